@@ -1,0 +1,203 @@
+//! `gazerace bench`: runs laps headless, seeds in parallel, and reports the Table I metrics,
+//! trajectory hashes and real-time factors. Outside the core: it reads the wall clock.
+
+use crate::airframe::Airframe;
+use crate::pilot::{GazeBot, GazeBotParams, Pilot, ReplayPilot, StickBot, StickBotParams};
+use crate::race::{LapMetrics, Replay};
+use crate::run::{RunConfig, RunOutcome, fly};
+use crate::track::Track;
+use serde::Serialize;
+use std::io::{IsTerminal, Write};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+/// Which simulated pilot to bench.
+#[derive(Debug, Clone)]
+pub enum PilotSpec {
+    /// The gaze bot.
+    GazeBot(GazeBotParams),
+    /// The stick bot.
+    StickBot(StickBotParams),
+    /// A recorded replay.
+    Replay(Box<Replay>),
+}
+
+impl PilotSpec {
+    /// Name used in tables.
+    pub fn name(&self) -> String {
+        match self {
+            PilotSpec::GazeBot(_) => "gaze-bot".into(),
+            PilotSpec::StickBot(_) => "stick-bot".into(),
+            PilotSpec::Replay(r) => format!("replay:{}", r.pilot),
+        }
+    }
+
+    /// A fresh pilot for one seed.
+    pub fn build(&self, track: &Track, airframe: &Airframe, seed: u64) -> Box<dyn Pilot> {
+        match self {
+            PilotSpec::GazeBot(p) => Box::new(GazeBot::new(track, airframe, *p, seed)),
+            PilotSpec::StickBot(p) => Box::new(StickBot::new(track, airframe, *p, seed)),
+            PilotSpec::Replay(r) => Box::new(ReplayPilot::new(r)),
+        }
+    }
+}
+
+/// One run as written to the bench JSON.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchRun {
+    /// Seed.
+    pub seed: u64,
+    /// Pilot name.
+    pub pilot: String,
+    /// Per-lap metrics.
+    pub laps: Vec<LapMetrics>,
+    /// Trajectory hash.
+    pub trajectory_hash: String,
+    /// Simulated time, s.
+    pub sim_seconds: f64,
+    /// Wall-clock time of the run on its thread, s.
+    pub wall_seconds: f64,
+    /// sim_seconds / wall_seconds.
+    pub realtime_factor: f64,
+    /// Physics steps.
+    pub steps: u64,
+    /// Crash reason, if any.
+    pub crash: Option<String>,
+    /// Everything else the run produced (not serialised).
+    #[serde(skip)]
+    pub outcome: RunOutcome,
+}
+
+/// Runs `seeds` runs (seeds `first_seed..`) on up to `threads` threads. `progress` draws a bar
+/// on stderr.
+pub fn run_batch(
+    track: &Track,
+    airframe: &Airframe,
+    pilot: &PilotSpec,
+    cfg: RunConfig,
+    seeds: &[u64],
+    threads: usize,
+    progress: bool,
+) -> Vec<BenchRun> {
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let results = Mutex::new(Vec::with_capacity(seeds.len()));
+    let threads = threads.clamp(1, seeds.len().max(1));
+    let show = progress && std::io::stderr().is_terminal();
+    std::thread::scope(|scope| {
+        for _ in 0..threads {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&seed) = seeds.get(i) else { break };
+                    let mut p = pilot.build(track, airframe, seed);
+                    let mut c = cfg;
+                    c.sim.seed = seed;
+                    let t0 = Instant::now();
+                    let outcome = fly(track, airframe, p.as_mut(), c);
+                    let wall = t0.elapsed().as_secs_f64();
+                    let run = BenchRun {
+                        seed,
+                        pilot: pilot.name(),
+                        laps: outcome.laps.clone(),
+                        trajectory_hash: outcome.trajectory_hash.clone(),
+                        sim_seconds: outcome.sim_seconds,
+                        wall_seconds: wall,
+                        realtime_factor: outcome.sim_seconds / wall.max(1e-9),
+                        steps: outcome.steps,
+                        crash: outcome.crash.map(|c| format!("{c:?}")),
+                        outcome,
+                    };
+                    results
+                        .lock()
+                        .unwrap_or_else(|e| e.into_inner())
+                        .push((i, run));
+                    let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                    if show {
+                        draw_progress(n, seeds.len());
+                    }
+                }
+            });
+        }
+    });
+    if show {
+        eprintln!();
+    }
+    let mut v = results.into_inner().unwrap_or_else(|e| e.into_inner());
+    v.sort_by_key(|(i, _)| *i);
+    v.into_iter().map(|(_, r)| r).collect()
+}
+
+fn draw_progress(done: usize, total: usize) {
+    let width = 30;
+    let filled = done * width / total.max(1);
+    eprint!(
+        "\r[{}{}] {done}/{total} runs",
+        "#".repeat(filled),
+        "-".repeat(width - filled)
+    );
+    let _ = std::io::stderr().flush();
+}
+
+/// Mean and sample standard deviation.
+pub fn mean_sd(xs: &[f64]) -> (f64, f64) {
+    if xs.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let n = xs.len() as f64;
+    let m = xs.iter().sum::<f64>() / n;
+    let sd = if xs.len() > 1 {
+        (xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+    } else {
+        0.0
+    };
+    (m, sd)
+}
+
+/// The Table I summary of a batch as text: mean ± sd over completed laps, and the best lap.
+pub fn table(pilot: &str, runs: &[BenchRun]) -> String {
+    let laps: Vec<&LapMetrics> = runs
+        .iter()
+        .flat_map(|r| &r.laps)
+        .filter(|l| l.completed && !l.crashed)
+        .collect();
+    let all_laps: usize = runs.iter().map(|r| r.laps.len()).sum();
+    let col =
+        |f: &dyn Fn(&LapMetrics) -> f64| mean_sd(&laps.iter().map(|l| f(l)).collect::<Vec<_>>());
+    let mut s = String::new();
+    s += &format!(
+        "pilot: {pilot}   runs: {}   laps completed: {}/{}\n",
+        runs.len(),
+        laps.len(),
+        all_laps
+    );
+    s += &format!("{:<24}{:>18}\n", "metric", "mean ± sd");
+    let rows: [(&str, &dyn Fn(&LapMetrics) -> f64); 7] = [
+        ("Time, s", &|l| l.time_s),
+        ("Path length, m", &|l| l.path_length_m),
+        ("Average velocity, m/s", &|l| l.avg_speed_mps),
+        ("Maximal velocity, m/s", &|l| l.max_speed_mps),
+        ("Gates passed", &|l| l.gates_passed as f64),
+        ("Gates missed", &|l| l.gates_missed as f64),
+        ("Collisions", &|l| l.collisions as f64),
+    ];
+    for (name, f) in rows {
+        let (m, sd) = col(f);
+        s += &format!("{name:<24}{:>18}\n", format!("{m:.2} ± {sd:.2}"));
+    }
+    if let Some(best) = laps.iter().min_by(|a, b| a.time_s.total_cmp(&b.time_s)) {
+        s += &format!(
+            "best lap: {:.2} s, {:.2} m, {:.2} m/s average\n",
+            best.time_s, best.path_length_m, best.avg_speed_mps
+        );
+    }
+    let crashes = runs.iter().filter(|r| r.crash.is_some()).count();
+    let rtf = mean_sd(&runs.iter().map(|r| r.realtime_factor).collect::<Vec<_>>());
+    let sim: f64 = runs.iter().map(|r| r.sim_seconds).sum();
+    s += &format!(
+        "crashed runs: {crashes}   sim time: {sim:.1} s   realtime factor per run: {:.0}× ± {:.0}\n",
+        rtf.0, rtf.1
+    );
+    s
+}

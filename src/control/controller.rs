@@ -1,0 +1,532 @@
+//! The flight controller: arming state machine and the cascade
+//! position → velocity → attitude → body rate → motor mixing (with saturation).
+//!
+//! Pure and deterministic: it reads only the state and command it is given.
+
+use super::{Command, FlightMode, Sticks};
+use crate::airframe::{Airframe, ControllerParams};
+use crate::sim::GRAVITY_MPS2;
+use glam::{Mat3, Mat4, Quat, Vec2, Vec3, Vec4};
+use serde::{Deserialize, Serialize};
+
+/// The drone's state as the controller sees it (perfect sensing), world frame Z up.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DroneState {
+    /// Centre of mass, m.
+    pub position: Vec3,
+    /// Velocity, m/s.
+    pub velocity: Vec3,
+    /// Body-to-world rotation (body x forward, y left, z up).
+    pub attitude: Quat,
+    /// Angular velocity in the body frame, rad/s.
+    pub body_rates: Vec3,
+    /// Height of the centre of mass above the ground plane, m.
+    pub height_m: f32,
+    /// True while the airframe touches the ground.
+    pub on_ground: bool,
+}
+
+impl DroneState {
+    /// Heading: yaw of the body x axis, rad, CCW from +x.
+    pub fn yaw(&self) -> f32 {
+        let f = self.attitude * Vec3::X;
+        f.y.atan2(f.x)
+    }
+    /// Angle between body z and world up, rad.
+    pub fn tilt(&self) -> f32 {
+        (self.attitude * Vec3::Z).z.clamp(-1.0, 1.0).acos()
+    }
+}
+
+/// Arming / flight phase.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FlightPhase {
+    /// Motors stopped.
+    Disarmed,
+    /// Armed, climbing to the take-off height; sticks ignored.
+    TakingOff,
+    /// Under pilot control.
+    Flying,
+    /// Descending to touch down; horizontal sticks still act.
+    Landing,
+    /// Crashed: motors stopped for good.
+    Crashed,
+}
+
+/// Why a take-off was refused.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum TakeoffRefusal {
+    /// Something (a gate, an obstacle) is above the drone within this distance, m.
+    Blocked {
+        /// Free height above the drone, m.
+        headroom_m: f32,
+    },
+    /// The drone is not upright.
+    NotLevel,
+    /// The drone is still moving.
+    Moving,
+}
+
+/// Something the controller did that a pilot should hear about.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum FlightEvent {
+    /// Armed and climbing.
+    TakeoffStarted,
+    /// Take-off asked for but refused.
+    TakeoffRefused(TakeoffRefusal),
+    /// Reached the take-off height; the pilot has control.
+    Airborne,
+    /// Landing begun.
+    LandingStarted,
+    /// Touched down and disarmed.
+    Landed,
+    /// Motors stopped after a crash.
+    Crashed,
+}
+
+/// Free height above the drone needed to take off, beyond the take-off height, m.
+const TAKEOFF_CLEARANCE_M: f32 = 0.5;
+/// Gain of the target-velocity shaper, 1/s.
+const SHAPER_GAIN_PER_S: f32 = 2.0;
+/// Largest magnitude of the velocity integrator, m.
+const VEL_INTEGRAL_LIMIT_M: f32 = 1.0;
+/// Largest yaw lead of the yaw target over the drone, rad.
+const YAW_LEASH_RAD: f32 = 0.6;
+/// Time on the ground, slow, before a landing counts as touched down, s.
+const TOUCHDOWN_TIME_S: f32 = 0.4;
+/// Smallest collective fraction of hover thrust when flying.
+const MIN_THRUST_FRACTION: f32 = 0.2;
+
+/// The autopilot. One instance per drone; call [`FlightController::update`] every sim step.
+#[derive(Debug, Clone)]
+pub struct FlightController {
+    p: ControllerParams,
+    mode: FlightMode,
+    mass_kg: f32,
+    inertia: Vec3,
+    drag: Vec3,
+    max_thrust_n: f32,
+    span_m: f32,
+    /// Maps [T, τx, τy, τz] to the four rotor thrusts.
+    mixer_inv: Mat4,
+    phase: FlightPhase,
+    pos_tgt: Vec3,
+    vel_tgt: Vec3,
+    acc_tgt: Vec3,
+    yaw_tgt: f32,
+    vel_integral: Vec3,
+    takeoff_z: f32,
+    touchdown_s: f32,
+}
+
+impl FlightController {
+    /// A disarmed controller for this airframe.
+    pub fn new(airframe: &Airframe, mode: FlightMode) -> Self {
+        let rotors = airframe.rotor_positions();
+        let k = airframe.yaw_moment_per_thrust_m;
+        let col = |i: usize| {
+            let r = rotors[i];
+            Vec4::new(
+                1.0,
+                r.y,
+                -r.x,
+                airframe.rotors[i].spin.body_torque_sign() * k,
+            )
+        };
+        let mixer = Mat4::from_cols(col(0), col(1), col(2), col(3));
+        Self {
+            p: airframe.controller.clone(),
+            mode,
+            mass_kg: airframe.mass_kg,
+            inertia: Vec3::from(airframe.inertia_kgm2),
+            drag: Vec3::from(airframe.drag_n_per_mps2),
+            max_thrust_n: airframe.max_thrust_per_rotor_n,
+            span_m: airframe.span_m(),
+            mixer_inv: mixer.inverse(),
+            phase: FlightPhase::Disarmed,
+            pos_tgt: Vec3::ZERO,
+            vel_tgt: Vec3::ZERO,
+            acc_tgt: Vec3::ZERO,
+            yaw_tgt: 0.0,
+            vel_integral: Vec3::ZERO,
+            takeoff_z: 0.0,
+            touchdown_s: 0.0,
+        }
+    }
+
+    /// The current phase.
+    pub fn phase(&self) -> FlightPhase {
+        self.phase
+    }
+
+    /// The current flight mode.
+    pub fn mode(&self) -> FlightMode {
+        self.mode
+    }
+
+    /// The position target being held, m (meaningful when flying in position hold).
+    pub fn position_target(&self) -> Vec3 {
+        self.pos_tgt
+    }
+
+    /// Stops the motors for good (called by the sim on a crash).
+    pub fn crash(&mut self) -> Option<FlightEvent> {
+        if self.phase == FlightPhase::Crashed {
+            return None;
+        }
+        self.phase = FlightPhase::Crashed;
+        Some(FlightEvent::Crashed)
+    }
+
+    /// One control step of `dt_s`. `headroom_m` is asked only when a take-off is requested and
+    /// returns the free height above the drone, m. Returns the commanded thrust of each rotor, N
+    /// (within 0..max), and what happened.
+    pub fn update(
+        &mut self,
+        cmd: &Command,
+        s: &DroneState,
+        dt_s: f32,
+        headroom_m: impl FnOnce() -> f32,
+    ) -> ([f32; 4], Option<FlightEvent>) {
+        let sticks = cmd.sticks.clamped();
+        let mut event = None;
+        if cmd.toggle_arm {
+            event = self.toggle(s, headroom_m);
+        }
+        match self.phase {
+            FlightPhase::Disarmed | FlightPhase::Crashed => {
+                self.reset_targets(s);
+                return ([0.0; 4], event);
+            }
+            FlightPhase::TakingOff => {
+                let rising =
+                    (self.takeoff_z - self.pos_tgt.z).clamp(0.0, self.p.takeoff_speed_mps * dt_s);
+                self.pos_tgt.z += rising;
+                self.vel_tgt = Vec3::new(
+                    0.0,
+                    0.0,
+                    if rising > 0.0 {
+                        self.p.takeoff_speed_mps
+                    } else {
+                        0.0
+                    },
+                );
+                self.acc_tgt = Vec3::ZERO;
+                if (s.position.z - self.takeoff_z).abs() < 0.15 && s.velocity.length() < 0.5 {
+                    self.phase = FlightPhase::Flying;
+                    event = event.or(Some(FlightEvent::Airborne));
+                }
+            }
+            FlightPhase::Flying | FlightPhase::Landing => {
+                if self.phase == FlightPhase::Landing {
+                    let h = Sticks {
+                        throttle: 0.0,
+                        yaw: 0.0,
+                        ..sticks
+                    };
+                    self.shape_targets(&h, s, dt_s, Some(-self.p.land_speed_mps));
+                    let slow = s.velocity.z.abs() < 0.3;
+                    if (s.on_ground || s.height_m < 0.12) && slow {
+                        self.touchdown_s += dt_s;
+                    } else {
+                        self.touchdown_s = 0.0;
+                    }
+                    if self.touchdown_s >= TOUCHDOWN_TIME_S {
+                        self.phase = FlightPhase::Disarmed;
+                        self.reset_targets(s);
+                        return ([0.0; 4], Some(FlightEvent::Landed));
+                    }
+                } else if self.mode == FlightMode::PositionHold {
+                    self.shape_targets(&sticks, s, dt_s, None);
+                }
+            }
+        }
+        let yaw_rate = if self.phase == FlightPhase::Flying {
+            -sticks.yaw * self.p.max_yaw_rate_dps.to_radians()
+        } else {
+            0.0
+        };
+        self.yaw_tgt = wrap_angle(self.yaw_tgt + yaw_rate * dt_s);
+        let yaw_err = wrap_angle(self.yaw_tgt - s.yaw());
+        if yaw_err.abs() > YAW_LEASH_RAD {
+            self.yaw_tgt = wrap_angle(s.yaw() + YAW_LEASH_RAD * yaw_err.signum());
+        }
+
+        let (q_des, collective_n) =
+            if self.mode == FlightMode::Angle && self.phase == FlightPhase::Flying {
+                self.angle_mode_attitude(&sticks, s)
+            } else {
+                self.position_attitude(s, dt_s)
+            };
+        let rates = self.attitude_to_rates(s, q_des, yaw_rate);
+        let torque = self.rates_to_torque(s, rates);
+        (self.mix(collective_n, torque), event)
+    }
+
+    fn toggle(&mut self, s: &DroneState, headroom_m: impl FnOnce() -> f32) -> Option<FlightEvent> {
+        match self.phase {
+            FlightPhase::Disarmed => {
+                if s.tilt() > 30f32.to_radians() {
+                    return Some(FlightEvent::TakeoffRefused(TakeoffRefusal::NotLevel));
+                }
+                if s.velocity.length() > 0.5 {
+                    return Some(FlightEvent::TakeoffRefused(TakeoffRefusal::Moving));
+                }
+                let headroom = headroom_m();
+                if headroom < self.p.takeoff_height_m + TAKEOFF_CLEARANCE_M {
+                    return Some(FlightEvent::TakeoffRefused(TakeoffRefusal::Blocked {
+                        headroom_m: headroom,
+                    }));
+                }
+                self.reset_targets(s);
+                self.takeoff_z = s.position.z - s.height_m + self.p.takeoff_height_m;
+                self.phase = FlightPhase::TakingOff;
+                Some(FlightEvent::TakeoffStarted)
+            }
+            FlightPhase::TakingOff | FlightPhase::Flying => {
+                self.phase = FlightPhase::Landing;
+                self.touchdown_s = 0.0;
+                if self.mode == FlightMode::Angle {
+                    // Landing always holds position: start from where the drone is.
+                    self.reset_targets(s);
+                }
+                Some(FlightEvent::LandingStarted)
+            }
+            FlightPhase::Landing | FlightPhase::Crashed => None,
+        }
+    }
+
+    fn reset_targets(&mut self, s: &DroneState) {
+        self.pos_tgt = s.position;
+        self.vel_tgt = Vec3::ZERO;
+        self.acc_tgt = Vec3::ZERO;
+        self.yaw_tgt = s.yaw();
+        self.vel_integral = Vec3::ZERO;
+    }
+
+    /// Moves the position/velocity/acceleration targets toward what the sticks ask, with the
+    /// Loiter acceleration and jerk limits. `vz_override` forces a vertical speed (landing).
+    fn shape_targets(&mut self, st: &Sticks, s: &DroneState, dt: f32, vz_override: Option<f32>) {
+        let p = &self.p;
+        let yaw = self.yaw_tgt;
+        let fwd = Vec2::new(yaw.cos(), yaw.sin());
+        let left = Vec2::new(-fwd.y, fwd.x);
+        let mut stick = Vec2::new(st.pitch, st.roll);
+        if stick.length() > 1.0 {
+            stick = stick.normalize();
+        }
+        let v_des_h = (fwd * stick.x - left * stick.y) * p.max_speed_mps;
+        let vz_des = vz_override.unwrap_or(if st.throttle >= 0.0 {
+            st.throttle * p.max_climb_mps
+        } else {
+            st.throttle * p.max_descent_mps
+        });
+        let h_limit = if stick.length() < 0.02 {
+            p.brake_accel_mps2
+        } else {
+            p.max_accel_mps2
+        };
+        let a_des_h =
+            ((v_des_h - self.vel_tgt.truncate()) * SHAPER_GAIN_PER_S).clamp_length_max(h_limit);
+        let a_des_z = ((vz_des - self.vel_tgt.z) * SHAPER_GAIN_PER_S)
+            .clamp(-p.max_accel_z_mps2, p.max_accel_z_mps2);
+        let a_des = a_des_h.extend(a_des_z);
+        let jerk_step = p.max_jerk_mps3 * dt;
+        self.acc_tgt += (a_des - self.acc_tgt).clamp_length_max(jerk_step);
+        self.vel_tgt += self.acc_tgt * dt;
+        self.pos_tgt += self.vel_tgt * dt;
+        let lead = self.pos_tgt - s.position;
+        if lead.length() > p.leash_m {
+            self.pos_tgt = s.position + lead.normalize() * p.leash_m;
+        }
+    }
+
+    /// Position and velocity loops: desired attitude and collective thrust (N).
+    fn position_attitude(&mut self, s: &DroneState, dt: f32) -> (Quat, f32) {
+        let p = &self.p;
+        let v_cmd = self.vel_tgt + (self.pos_tgt - s.position) * p.pos_p;
+        let v_err = v_cmd - s.velocity;
+        self.vel_integral = (self.vel_integral + v_err * dt).clamp_length_max(VEL_INTEGRAL_LIMIT_M);
+        let acc = self.acc_tgt + v_err * p.vel_p + self.vel_integral * p.vel_i;
+        let drag_ff = self.drag * s.velocity * s.velocity.abs();
+        let mut f = self.mass_kg * (acc + Vec3::Z * GRAVITY_MPS2) + drag_ff;
+        let min_fz = MIN_THRUST_FRACTION * self.mass_kg * GRAVITY_MPS2;
+        f.z = f.z.max(min_fz);
+        let max_h = f.z * p.max_tilt_deg.to_radians().tan();
+        let fh = f.truncate().clamp_length_max(max_h);
+        let f = fh.extend(f.z);
+        let q_des = attitude_from_thrust_dir(f.normalize(), self.yaw_tgt);
+        let body_z = s.attitude * Vec3::Z;
+        let collective = f.dot(body_z).max(0.0);
+        (q_des, collective)
+    }
+
+    /// Angle mode: sticks are lean angles; throttle is vertical acceleration around hover.
+    fn angle_mode_attitude(&mut self, st: &Sticks, s: &DroneState) -> (Quat, f32) {
+        let max_tilt = self.p.angle_mode_max_tilt_deg.to_radians();
+        let q_des = Quat::from_rotation_z(self.yaw_tgt)
+            * Quat::from_rotation_y(st.pitch * max_tilt)
+            * Quat::from_rotation_x(st.roll * max_tilt);
+        let az = st.throttle * self.p.max_accel_z_mps2;
+        let cos_tilt = (s.attitude * Vec3::Z).z.max(0.5);
+        let collective = self.mass_kg * (GRAVITY_MPS2 + az) / cos_tilt;
+        self.reset_targets_keep_yaw(s);
+        (q_des, collective)
+    }
+
+    fn reset_targets_keep_yaw(&mut self, s: &DroneState) {
+        let yaw = self.yaw_tgt;
+        self.reset_targets(s);
+        self.yaw_tgt = yaw;
+    }
+
+    /// Attitude loop: body-rate setpoint, rad/s.
+    fn attitude_to_rates(&self, s: &DroneState, q_des: Quat, yaw_rate_ff: f32) -> Vec3 {
+        let mut q_err = s.attitude.inverse() * q_des;
+        if q_err.w < 0.0 {
+            q_err = -q_err;
+        }
+        let e = Vec3::new(q_err.x, q_err.y, q_err.z) * 2.0;
+        let mut rates = Vec3::new(e.x * self.p.att_p, e.y * self.p.att_p, e.z * self.p.yaw_p);
+        rates.z += yaw_rate_ff;
+        let max = self.p.max_rate_dps.to_radians();
+        rates.clamp(Vec3::splat(-max), Vec3::splat(max))
+    }
+
+    /// Rate loop: body torque, N·m.
+    fn rates_to_torque(&self, s: &DroneState, rates: Vec3) -> Vec3 {
+        let w = s.body_rates;
+        let ang_acc = (rates - w) * self.p.rate_p;
+        self.inertia * ang_acc + w.cross(self.inertia * w)
+    }
+
+    /// Motor mixing with saturation: attitude (roll/pitch) first, then collective, yaw last.
+    fn mix(&self, collective_n: f32, torque: Vec3) -> [f32; 4] {
+        let max = self.max_thrust_n;
+        let rp = self.mixer_inv * Vec4::new(collective_n, torque.x, torque.y, 0.0);
+        let yaw = self.mixer_inv * Vec4::new(0.0, 0.0, 0.0, torque.z);
+        let mut u = rp.to_array();
+        // Shift the collective so roll/pitch fit, if they can.
+        let (lo, hi) = u
+            .iter()
+            .fold((f32::MAX, f32::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+        if hi - lo <= max {
+            let shift = if lo < 0.0 {
+                -lo
+            } else if hi > max {
+                max - hi
+            } else {
+                0.0
+            };
+            u.iter_mut().for_each(|v| *v += shift);
+        }
+        // Largest share of the yaw demand that still fits.
+        let y = yaw.to_array();
+        let mut alpha = 1.0f32;
+        for i in 0..4 {
+            let t = u[i] + y[i];
+            if t > max && y[i] > 0.0 {
+                alpha = alpha.min(((max - u[i]) / y[i]).max(0.0));
+            } else if t < 0.0 && y[i] < 0.0 {
+                alpha = alpha.min((u[i] / -y[i]).max(0.0));
+            }
+        }
+        std::array::from_fn(|i| (u[i] + alpha * y[i]).clamp(0.0, max))
+    }
+
+    /// Rotor tip-to-tip span of the airframe being controlled, m.
+    pub fn span_m(&self) -> f32 {
+        self.span_m
+    }
+}
+
+/// The attitude whose body z is `z` and whose heading is `yaw` (rad).
+fn attitude_from_thrust_dir(z: Vec3, yaw: f32) -> Quat {
+    let xc = Vec3::new(yaw.cos(), yaw.sin(), 0.0);
+    let y = z.cross(xc).normalize_or(Vec3::Y);
+    let x = y.cross(z);
+    Quat::from_mat3(&Mat3::from_cols(x, y, z)).normalize()
+}
+
+/// Wraps an angle to (−π, π].
+pub fn wrap_angle(a: f32) -> f32 {
+    use std::f32::consts::{PI, TAU};
+    let mut a = a % TAU;
+    if a > PI {
+        a -= TAU;
+    } else if a <= -PI {
+        a += TAU;
+    }
+    a
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn level(z: f32) -> DroneState {
+        DroneState {
+            position: Vec3::new(0.0, 0.0, z),
+            velocity: Vec3::ZERO,
+            attitude: Quat::IDENTITY,
+            body_rates: Vec3::ZERO,
+            height_m: z,
+            on_ground: z < 0.1,
+        }
+    }
+
+    #[test]
+    fn mixer_reproduces_hover_and_torques() {
+        let a = Airframe::default_iris();
+        let fc = FlightController::new(&a, FlightMode::PositionHold);
+        let hover = a.mass_kg * GRAVITY_MPS2;
+        let u = fc.mix(hover, Vec3::ZERO);
+        let sum: f32 = u.iter().sum();
+        assert!((sum - hover).abs() < 1e-3, "sum {sum} vs {hover}");
+        // A positive roll torque (right side down) loads the left (+y) rotors.
+        let u = fc.mix(hover, Vec3::new(0.2, 0.0, 0.0));
+        assert!(u[1] > u[0] && u[2] > u[3]);
+    }
+
+    #[test]
+    fn mixer_saturates_within_limits() {
+        let a = Airframe::default_iris();
+        let fc = FlightController::new(&a, FlightMode::PositionHold);
+        for t in [0.0, 10.0, 60.0] {
+            let u = fc.mix(t, Vec3::new(5.0, -5.0, 3.0));
+            assert!(
+                u.iter()
+                    .all(|&v| (0.0..=a.max_thrust_per_rotor_n).contains(&v))
+            );
+        }
+    }
+
+    #[test]
+    fn takeoff_refused_under_a_gate() {
+        let a = Airframe::default_iris();
+        let mut fc = FlightController::new(&a, FlightMode::PositionHold);
+        let (_, ev) = fc.update(&Command::toggle(), &level(0.05), 0.0025, || 1.0);
+        assert!(matches!(
+            ev,
+            Some(FlightEvent::TakeoffRefused(TakeoffRefusal::Blocked { .. }))
+        ));
+        assert_eq!(fc.phase(), FlightPhase::Disarmed);
+        let (_, ev) = fc.update(&Command::toggle(), &level(0.05), 0.0025, || f32::INFINITY);
+        assert_eq!(ev, Some(FlightEvent::TakeoffStarted));
+        assert_eq!(fc.phase(), FlightPhase::TakingOff);
+        let (_, ev) = fc.update(&Command::toggle(), &level(0.3), 0.0025, || f32::INFINITY);
+        assert_eq!(ev, Some(FlightEvent::LandingStarted));
+    }
+
+    #[test]
+    fn wrap_angle_range() {
+        for a in [-10.0f32, -3.2, 0.0, 3.2, 10.0] {
+            let w = wrap_angle(a);
+            assert!(w > -std::f32::consts::PI - 1e-6 && w <= std::f32::consts::PI + 1e-6);
+            assert!(
+                ((w - a) / std::f32::consts::TAU).fract().abs() < 1e-4
+                    || ((w - a) / std::f32::consts::TAU).fract().abs() > 1.0 - 1e-4
+            );
+        }
+    }
+}

@@ -1,0 +1,41 @@
+//! Pilots: anything that turns what it sees into a [`Command`] each step. Simulated pilots
+//! (the bots) and the replay live here; keyboard, gamepad and gaze pilots plug into the same
+//! trait from outside the core.
+
+mod gaze_bot;
+mod guidance;
+mod replay;
+mod stick_bot;
+
+pub use gaze_bot::{GazeBot, GazeBotParams};
+pub use guidance::{Guidance, Route};
+pub use replay::ReplayPilot;
+pub use stick_bot::{StickBot, StickBotParams};
+
+use crate::control::{Command, DroneState, FlightPhase};
+use crate::track::Track;
+
+/// What a pilot sees on a step.
+#[derive(Debug, Clone, Copy)]
+pub struct Observation<'a> {
+    /// Step index about to be simulated.
+    pub step: u64,
+    /// Sim time, s.
+    pub t_s: f64,
+    /// The drone (after the previous step).
+    pub state: &'a DroneState,
+    /// Flight phase.
+    pub phase: FlightPhase,
+    /// Index into the order of the next gate to pass; `None` once the race is over.
+    pub next_order_index: Option<usize>,
+    /// The track.
+    pub track: &'a Track,
+}
+
+/// A source of commands, called once per sim step.
+pub trait Pilot {
+    /// Short name used in tables and files (e.g. "gaze-bot").
+    fn name(&self) -> &str;
+    /// The command for this step.
+    fn command(&mut self, obs: &Observation) -> Command;
+}

@@ -1,0 +1,217 @@
+//! Recording: the trajectory (CSV), the replay file (seed + full command stream) and the
+//! trajectory hash that identifies a run.
+
+use crate::control::{Command, DroneState, FlightMode, FlightPhase};
+use crate::rng::Fnv1a;
+use glam::{EulerRot, Vec3};
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Version of the replay file format; bumped on incompatible changes.
+pub const REPLAY_FORMAT_VERSION: u32 = 1;
+
+/// One row of the trajectory, taken at a fixed rate.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TrajectorySample {
+    /// Sim time, s.
+    pub t_s: f64,
+    /// Position, m.
+    pub position: Vec3,
+    /// Velocity, m/s.
+    pub velocity: Vec3,
+    /// Roll, pitch, yaw (Z-Y-X intrinsic), deg.
+    pub attitude_deg: Vec3,
+    /// The command applied on this step.
+    pub command: Command,
+    /// Flight phase after the step.
+    pub phase: FlightPhase,
+}
+
+impl TrajectorySample {
+    /// A sample of the given state and command.
+    pub fn new(t_s: f64, s: &DroneState, command: Command, phase: FlightPhase) -> Self {
+        let (yaw, pitch, roll) = s.attitude.to_euler(EulerRot::ZYX);
+        Self {
+            t_s,
+            position: s.position,
+            velocity: s.velocity,
+            attitude_deg: Vec3::new(roll, pitch, yaw) * (180.0 / std::f32::consts::PI),
+            command,
+            phase,
+        }
+    }
+}
+
+/// Writes samples as CSV with a header row; units are in the column names.
+pub fn write_trajectory_csv(path: &Path, samples: &[TrajectorySample]) -> Result<(), RecordError> {
+    let io = |source| RecordError::Io {
+        path: path.to_owned(),
+        source,
+    };
+    let file = std::fs::File::create(path).map_err(io)?;
+    let mut w = std::io::BufWriter::new(file);
+    writeln!(
+        w,
+        "t_s,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,speed_mps,roll_deg,pitch_deg,yaw_deg,\
+         cmd_roll,cmd_pitch,cmd_yaw,cmd_throttle,cmd_toggle_arm,action,phase"
+    )
+    .map_err(io)?;
+    for s in samples {
+        let c = &s.command;
+        writeln!(
+            w,
+            "{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.2},{:.2},{:.2},{:.3},{:.3},{:.3},{:.3},{},{},{:?}",
+            s.t_s,
+            s.position.x,
+            s.position.y,
+            s.position.z,
+            s.velocity.x,
+            s.velocity.y,
+            s.velocity.z,
+            s.velocity.length(),
+            s.attitude_deg.x,
+            s.attitude_deg.y,
+            s.attitude_deg.z,
+            c.sticks.roll,
+            c.sticks.pitch,
+            c.sticks.yaw,
+            c.sticks.throttle,
+            c.toggle_arm as u8,
+            c.action.map(|a| a.name()).unwrap_or(""),
+            s.phase
+        )
+        .map_err(io)?;
+    }
+    w.flush().map_err(io)
+}
+
+/// Accumulates the bit patterns of every step's state: equal hashes mean equal trajectories.
+#[derive(Debug, Clone, Default)]
+pub struct TrajectoryHasher(Fnv1a);
+
+impl TrajectoryHasher {
+    /// Feeds one step's state.
+    pub fn add(&mut self, s: &DroneState) {
+        for v in [s.position, s.velocity, s.body_rates] {
+            for c in v.to_array() {
+                self.0.write_f32(c);
+            }
+        }
+        for c in s.attitude.to_array() {
+            self.0.write_f32(c);
+        }
+    }
+    /// The hash as 16 hex digits.
+    pub fn hex(&self) -> String {
+        format!("{:016x}", self.0.finish())
+    }
+}
+
+/// A run that can be replayed bit-identically: its settings and every command change.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Replay {
+    /// [`REPLAY_FORMAT_VERSION`] when written.
+    pub version: u32,
+    /// The run's seed (wind, bots).
+    pub seed: u64,
+    /// Who flew (e.g. "gaze-bot").
+    pub pilot: String,
+    /// Track name, for messages.
+    pub track_name: String,
+    /// Hash of the track's content: replaying on another track is refused.
+    pub track_hash: String,
+    /// Hash of the airframe's content.
+    pub airframe_hash: String,
+    /// Physics rate, Hz.
+    pub physics_rate_hz: u32,
+    /// Flight mode of the run.
+    pub flight_mode: FlightMode,
+    /// Laps asked for.
+    pub laps: u32,
+    /// Number of steps the run took.
+    pub steps: u64,
+    /// Trajectory hash of the recorded run.
+    pub trajectory_hash: String,
+    /// Command changes: (step index, command from that step on). Step 0 is always present.
+    pub commands: Vec<(u64, Command)>,
+}
+
+impl Replay {
+    /// Appends the command of step `step` if it differs from the last one.
+    pub fn push(&mut self, step: u64, cmd: Command) {
+        if self.commands.last().map(|(_, c)| *c != cmd).unwrap_or(true) {
+            self.commands.push((step, cmd));
+        }
+    }
+
+    /// Writes the replay as JSON.
+    pub fn save(&self, path: &Path) -> Result<(), RecordError> {
+        let io = |source| RecordError::Io {
+            path: path.to_owned(),
+            source,
+        };
+        let text = serde_json::to_string(self).map_err(|e| RecordError::Corrupt {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })?;
+        std::fs::write(path, text).map_err(io)
+    }
+
+    /// Reads a replay file, checking its version and structure.
+    pub fn load(path: &Path) -> Result<Self, RecordError> {
+        let text = std::fs::read_to_string(path).map_err(|source| RecordError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        let r: Replay = serde_json::from_str(&text).map_err(|e| RecordError::Corrupt {
+            path: path.to_owned(),
+            message: format!("line {} column {}: {e}", e.line(), e.column()),
+        })?;
+        if r.version != REPLAY_FORMAT_VERSION {
+            return Err(RecordError::Version {
+                path: path.to_owned(),
+                found: r.version,
+            });
+        }
+        let ordered = r.commands.windows(2).all(|w| w[0].0 < w[1].0);
+        if r.commands.first().map(|c| c.0) != Some(0) || !ordered {
+            return Err(RecordError::Corrupt {
+                path: path.to_owned(),
+                message: "command steps must start at 0 and increase".into(),
+            });
+        }
+        Ok(r)
+    }
+}
+
+/// Errors reading or writing recordings.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    /// File system error.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// The file is not a valid recording.
+    #[error("{path}: corrupt recording: {message}")]
+    Corrupt {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// Written by an incompatible version.
+    #[error(
+        "{path}: replay format version {found} is not supported (expected {REPLAY_FORMAT_VERSION})"
+    )]
+    Version {
+        /// The file.
+        path: PathBuf,
+        /// The version found.
+        found: u32,
+    },
+}

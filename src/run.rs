@@ -1,0 +1,236 @@
+//! One run: a pilot flies a track for N laps in the deterministic sim, with race timing,
+//! trajectory recording, the trajectory hash and the replay. Used by the bench, the tests and
+//! (step by step) by the game.
+
+use crate::airframe::Airframe;
+use crate::control::{Command, FlightEvent, FlightPhase};
+use crate::pilot::{Observation, Pilot};
+use crate::race::{
+    LapMetrics, REPLAY_FORMAT_VERSION, Race, RaceEvent, Replay, TrajectoryHasher, TrajectorySample,
+};
+use crate::rng::fnv1a64;
+use crate::sim::{CrashReason, Sim, SimConfig};
+use crate::track::Track;
+use serde::{Deserialize, Serialize};
+
+/// Default trajectory sampling: every 8th step (50 Hz at 400 Hz physics).
+pub const DEFAULT_SAMPLE_EVERY_STEPS: u32 = 8;
+/// How long a run may go on after the race ends (landing), s.
+const AFTER_FINISH_S: f64 = 15.0;
+
+/// Settings of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RunConfig {
+    /// Simulation settings; its seed is the run's seed.
+    pub sim: SimConfig,
+    /// Laps to fly.
+    pub laps: u32,
+    /// The run is abandoned after this much sim time, s.
+    pub max_sim_s: f64,
+    /// Record a trajectory sample every this many steps (0 = record none).
+    pub sample_every_steps: u32,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        Self {
+            sim: SimConfig::default(),
+            laps: 1,
+            max_sim_s: 600.0,
+            sample_every_steps: DEFAULT_SAMPLE_EVERY_STEPS,
+        }
+    }
+}
+
+/// Everything a finished run produced.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RunOutcome {
+    /// Pilot name.
+    pub pilot: String,
+    /// The run's seed.
+    pub seed: u64,
+    /// Closed laps (the last may be incomplete or crashed).
+    pub laps: Vec<LapMetrics>,
+    /// Race events, in order.
+    pub events: Vec<RaceEvent>,
+    /// Hash of every step's state: equal for bit-identical runs.
+    pub trajectory_hash: String,
+    /// Simulated time, s.
+    pub sim_seconds: f64,
+    /// Steps simulated.
+    pub steps: u64,
+    /// The crash, if any.
+    pub crash: Option<CrashReason>,
+    /// Sampled trajectory.
+    #[serde(skip)]
+    pub trajectory: Vec<TrajectorySample>,
+    /// The replay of this run.
+    #[serde(skip)]
+    pub replay: Option<Replay>,
+}
+
+impl RunOutcome {
+    /// True when every lap asked for was completed without a crash.
+    pub fn all_laps_completed(&self, laps: u32) -> bool {
+        self.laps.len() as u32 == laps && self.laps.iter().all(|l| l.completed && !l.crashed)
+    }
+}
+
+/// A stable hash of an airframe's content (for replay files).
+pub fn airframe_hash(a: &Airframe) -> String {
+    format!(
+        "{:016x}",
+        fnv1a64(ron::to_string(a).unwrap_or_default().as_bytes())
+    )
+}
+
+/// A run in progress, advanced one step at a time (the game drives it from its frame loop).
+pub struct Run<'t> {
+    track: &'t Track,
+    cfg: RunConfig,
+    sim: Sim,
+    race: Race,
+    hasher: TrajectoryHasher,
+    trajectory: Vec<TrajectorySample>,
+    replay: Replay,
+    finish_s: Option<f64>,
+}
+
+impl<'t> Run<'t> {
+    /// A run on a checked track; the drone sits disarmed on the start pad.
+    pub fn new(track: &'t Track, airframe: &Airframe, pilot_name: &str, cfg: RunConfig) -> Self {
+        let replay = Replay {
+            version: REPLAY_FORMAT_VERSION,
+            seed: cfg.sim.seed,
+            pilot: pilot_name.to_owned(),
+            track_name: track.name.clone(),
+            track_hash: format!("{:016x}", track.content_hash()),
+            airframe_hash: airframe_hash(airframe),
+            physics_rate_hz: cfg.sim.physics_rate_hz,
+            flight_mode: cfg.sim.flight_mode,
+            laps: cfg.laps,
+            steps: 0,
+            trajectory_hash: String::new(),
+            commands: Vec::new(),
+        };
+        Self {
+            track,
+            cfg,
+            sim: Sim::new(track, airframe, cfg.sim),
+            race: Race::new(track, cfg.laps),
+            hasher: TrajectoryHasher::default(),
+            trajectory: Vec::new(),
+            replay,
+            finish_s: None,
+        }
+    }
+
+    /// What a pilot sees before the next step.
+    pub fn observation(&self) -> Observation<'_> {
+        Observation {
+            step: self.sim.step_index(),
+            t_s: self.sim.time_s(),
+            state: self.sim.state(),
+            phase: self.sim.phase(),
+            next_order_index: if self.race.finished() {
+                None
+            } else {
+                Some(self.race.next_order_index())
+            },
+            track: self.track,
+        }
+    }
+
+    /// Advances one step with this command.
+    pub fn step(&mut self, cmd: Command) {
+        let step = self.sim.step_index();
+        let t0 = self.sim.time_s();
+        self.replay.push(step, cmd);
+        let p0 = self.sim.state().position;
+        let out = self.sim.step(&cmd);
+        if out.flight_event == Some(FlightEvent::TakeoffStarted) {
+            self.race.start(t0);
+        }
+        let s = *self.sim.state();
+        let t = self.sim.time_s();
+        self.race
+            .update(t, p0, s.position, s.velocity.length(), &out);
+        self.hasher.add(&s);
+        let every = self.cfg.sample_every_steps as u64;
+        if every > 0 && step % every == 0 {
+            self.trajectory
+                .push(TrajectorySample::new(t, &s, cmd, self.sim.phase()));
+        }
+        if t >= self.cfg.max_sim_s {
+            self.race.abandon(t);
+        }
+        if self.race.finished() && self.finish_s.is_none() {
+            self.finish_s = Some(t);
+        }
+    }
+
+    /// True when the run is over: the race ended and the drone is down (or gave up landing),
+    /// or the time limit passed.
+    pub fn done(&self) -> bool {
+        let t = self.sim.time_s();
+        match self.finish_s {
+            Some(f) => {
+                matches!(
+                    self.sim.phase(),
+                    FlightPhase::Disarmed | FlightPhase::Crashed
+                ) || t - f > AFTER_FINISH_S
+                    || t >= self.cfg.max_sim_s
+            }
+            None => t >= self.cfg.max_sim_s,
+        }
+    }
+
+    /// The simulation (read-only).
+    pub fn sim(&self) -> &Sim {
+        &self.sim
+    }
+    /// The race (read-only).
+    pub fn race(&self) -> &Race {
+        &self.race
+    }
+    /// The trajectory so far.
+    pub fn trajectory(&self) -> &[TrajectorySample] {
+        &self.trajectory
+    }
+
+    /// Ends the run and hands over everything it produced.
+    pub fn finish(mut self, pilot: &str) -> RunOutcome {
+        let t = self.sim.time_s();
+        self.race.abandon(t);
+        self.replay.steps = self.sim.step_index();
+        self.replay.trajectory_hash = self.hasher.hex();
+        RunOutcome {
+            pilot: pilot.to_owned(),
+            seed: self.cfg.sim.seed,
+            laps: self.race.laps().to_vec(),
+            events: self.race.events().to_vec(),
+            trajectory_hash: self.hasher.hex(),
+            sim_seconds: t,
+            steps: self.sim.step_index(),
+            crash: self.sim.crash(),
+            trajectory: self.trajectory,
+            replay: Some(self.replay),
+        }
+    }
+}
+
+/// Flies a whole run with one pilot until it is done.
+pub fn fly(
+    track: &Track,
+    airframe: &Airframe,
+    pilot: &mut dyn Pilot,
+    cfg: RunConfig,
+) -> RunOutcome {
+    let name = pilot.name().to_owned();
+    let mut run = Run::new(track, airframe, &name, cfg);
+    while !run.done() {
+        let cmd = pilot.command(&run.observation());
+        run.step(cmd);
+    }
+    run.finish(&name)
+}

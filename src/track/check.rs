@@ -1,0 +1,275 @@
+//! Semantic checks of a parsed track: everything that parses but cannot be flown.
+
+use super::{Gate, Track};
+use glam::{Quat, Vec3};
+use rapier3d::math::Pose;
+use rapier3d::parry::query::details::intersection_test_cuboid_cuboid;
+use rapier3d::parry::shape::Cuboid;
+use std::fmt;
+
+/// Clearance a gate opening must leave around the airframe, as a factor of its span.
+pub const OPENING_MARGIN_FACTOR: f32 = 1.25;
+
+/// One reason a track cannot be flown.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TrackProblem {
+    /// `order` is empty.
+    EmptyOrder,
+    /// The track has no gates.
+    NoGates,
+    /// Two gates share an id.
+    DuplicateGateId(String),
+    /// `order[index]` names a gate that does not exist.
+    UnknownGate {
+        /// Position in `order`.
+        index: usize,
+        /// The unknown id.
+        id: String,
+    },
+    /// A gate's opening leaves too little room for the airframe.
+    OpeningTooSmall {
+        /// Gate id.
+        gate: String,
+        /// The opening, m.
+        opening_m: f32,
+        /// The smallest acceptable opening, m.
+        needed_m: f32,
+    },
+    /// Two gates' frames intersect.
+    GatesOverlap(String, String),
+    /// A gate's frame or an obstacle intersects a gate frame.
+    ObstacleOverlapsGate {
+        /// Obstacle name (or index).
+        obstacle: String,
+        /// Gate id.
+        gate: String,
+    },
+    /// A gate reaches outside the arena or below the ground.
+    GateOutOfBounds(String),
+    /// The start position lies outside the arena.
+    StartOutOfBounds,
+    /// The start position lies within a gate's frame volume.
+    StartInsideGate(String),
+    /// The start position lies within an obstacle.
+    StartInsideObstacle(String),
+    /// A number is not finite or a size is not positive.
+    BadNumber(String),
+}
+
+impl fmt::Display for TrackProblem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            TrackProblem::EmptyOrder => write!(f, "`order` is empty: nothing to fly"),
+            TrackProblem::NoGates => write!(f, "the track has no gates"),
+            TrackProblem::DuplicateGateId(id) => write!(f, "gate id \"{id}\" is used twice"),
+            TrackProblem::UnknownGate { index, id } => {
+                write!(
+                    f,
+                    "order[{index}] names gate \"{id}\", which does not exist"
+                )
+            }
+            TrackProblem::OpeningTooSmall {
+                gate,
+                opening_m,
+                needed_m,
+            } => write!(
+                f,
+                "gate \"{gate}\": opening {opening_m:.2} m is too small for the airframe (needs ≥ {needed_m:.2} m)"
+            ),
+            TrackProblem::GatesOverlap(a, b) => write!(f, "gates \"{a}\" and \"{b}\" overlap"),
+            TrackProblem::ObstacleOverlapsGate { obstacle, gate } => {
+                write!(f, "obstacle \"{obstacle}\" overlaps gate \"{gate}\"")
+            }
+            TrackProblem::GateOutOfBounds(g) => {
+                write!(
+                    f,
+                    "gate \"{g}\" reaches outside the arena bounds or below the ground"
+                )
+            }
+            TrackProblem::StartOutOfBounds => {
+                write!(f, "the start position is outside the arena bounds")
+            }
+            TrackProblem::StartInsideGate(g) => {
+                write!(f, "the start position is inside gate \"{g}\"")
+            }
+            TrackProblem::StartInsideObstacle(o) => {
+                write!(f, "the start position is inside obstacle \"{o}\"")
+            }
+            TrackProblem::BadNumber(what) => write!(f, "{what}"),
+        }
+    }
+}
+
+/// An oriented box: centre, rotation and half-extents, m.
+#[derive(Debug, Clone, Copy)]
+struct Obb {
+    center: Vec3,
+    rotation: Quat,
+    half: Vec3,
+}
+
+impl Obb {
+    fn intersects(&self, other: &Obb) -> bool {
+        let p1 = Pose::from_parts(self.center, self.rotation);
+        let p2 = Pose::from_parts(other.center, other.rotation);
+        intersection_test_cuboid_cuboid(
+            &p1.inv_mul(&p2),
+            &Cuboid::new(self.half),
+            &Cuboid::new(other.half),
+        )
+    }
+    fn contains(&self, p: Vec3, margin: f32) -> bool {
+        let local = self.rotation.inverse() * (p - self.center);
+        local.abs().cmple(self.half + Vec3::splat(margin)).all()
+    }
+}
+
+fn gate_obb(g: &Gate) -> Obb {
+    let o = g.outer_half_m();
+    Obb {
+        center: g.center(),
+        rotation: g.rotation(),
+        half: Vec3::new(g.depth_m / 2.0, o, o),
+    }
+}
+
+fn obstacle_name(t: &Track, i: usize) -> String {
+    let n = &t.obstacles[i].name;
+    if n.is_empty() {
+        format!("#{i}")
+    } else {
+        n.clone()
+    }
+}
+
+/// Checks a parsed track for an airframe of the given span (rotor tip to rotor tip), m.
+///
+/// Returns every problem found, in a stable order; an empty list means the track is flyable.
+pub fn check_track(t: &Track, airframe_span_m: f32) -> Vec<TrackProblem> {
+    let mut out = Vec::new();
+    let finite3 = |v: &[f32; 3]| v.iter().all(|x| x.is_finite());
+
+    if !finite3(&t.bounds.min)
+        || !finite3(&t.bounds.max)
+        || (0..3).any(|i| t.bounds.min[i] >= t.bounds.max[i])
+    {
+        out.push(TrackProblem::BadNumber(
+            "bounds: `min` must be below `max` on every axis".into(),
+        ));
+    }
+    if !finite3(&t.start.position) || !t.start.heading_deg.is_finite() {
+        out.push(TrackProblem::BadNumber(
+            "start: position and heading must be finite".into(),
+        ));
+    }
+    if t.gates.is_empty() {
+        out.push(TrackProblem::NoGates);
+    }
+    if t.order.is_empty() {
+        out.push(TrackProblem::EmptyOrder);
+    }
+    for (i, g) in t.gates.iter().enumerate() {
+        if t.gates[..i].iter().any(|o| o.id == g.id) {
+            out.push(TrackProblem::DuplicateGateId(g.id.clone()));
+        }
+        if !finite3(&g.center)
+            || !g.heading_deg.is_finite()
+            || !(g.opening_m > 0.0 && g.frame_m > 0.0 && g.depth_m > 0.0)
+        {
+            out.push(TrackProblem::BadNumber(format!(
+                "gate \"{}\": centre and heading must be finite, opening/frame/depth positive",
+                g.id
+            )));
+        }
+    }
+    for (i, o) in t.obstacles.iter().enumerate() {
+        let h = o.half_extents();
+        if !finite3(&o.center) || !(h.min_element() > 0.0) || !h.is_finite() {
+            out.push(TrackProblem::BadNumber(format!(
+                "obstacle \"{}\": centre must be finite and sizes positive",
+                obstacle_name(t, i)
+            )));
+        }
+    }
+    if !out.is_empty() {
+        // Geometry checks below assume sane numbers.
+        return out;
+    }
+    for (index, pass) in t.order.iter().enumerate() {
+        if t.gate_index(pass.gate_id()).is_none() {
+            out.push(TrackProblem::UnknownGate {
+                index,
+                id: pass.gate_id().to_owned(),
+            });
+        }
+    }
+    let needed_m = airframe_span_m * OPENING_MARGIN_FACTOR;
+    for g in &t.gates {
+        if g.opening_m < needed_m {
+            out.push(TrackProblem::OpeningTooSmall {
+                gate: g.id.clone(),
+                opening_m: g.opening_m,
+                needed_m,
+            });
+        }
+    }
+    let obbs: Vec<Obb> = t.gates.iter().map(gate_obb).collect();
+    for i in 0..obbs.len() {
+        for j in i + 1..obbs.len() {
+            if obbs[i].intersects(&obbs[j]) {
+                out.push(TrackProblem::GatesOverlap(
+                    t.gates[i].id.clone(),
+                    t.gates[j].id.clone(),
+                ));
+            }
+        }
+    }
+    let obstacle_obbs: Vec<Obb> = t
+        .obstacles
+        .iter()
+        .map(|o| Obb {
+            center: o.center.into(),
+            rotation: Quat::from_rotation_z(o.heading_deg.to_radians()),
+            half: o.half_extents(),
+        })
+        .collect();
+    for (oi, ob) in obstacle_obbs.iter().enumerate() {
+        for (gi, gb) in obbs.iter().enumerate() {
+            if ob.intersects(gb) {
+                out.push(TrackProblem::ObstacleOverlapsGate {
+                    obstacle: obstacle_name(t, oi),
+                    gate: t.gates[gi].id.clone(),
+                });
+            }
+        }
+    }
+    for (g, b) in t.gates.iter().zip(&obbs) {
+        let corners_inside = [-1.0f32, 1.0].iter().all(|&sx| {
+            [-1.0f32, 1.0].iter().all(|&sy| {
+                [-1.0f32, 1.0].iter().all(|&sz| {
+                    t.bounds
+                        .contains(b.center + b.rotation * (b.half * Vec3::new(sx, sy, sz)))
+                })
+            })
+        });
+        if !corners_inside {
+            out.push(TrackProblem::GateOutOfBounds(g.id.clone()));
+        }
+    }
+    let start = t.start_position();
+    if !t.bounds.contains(start) {
+        out.push(TrackProblem::StartOutOfBounds);
+    }
+    let radius = airframe_span_m / 2.0;
+    for (g, b) in t.gates.iter().zip(&obbs) {
+        if b.contains(start, radius) {
+            out.push(TrackProblem::StartInsideGate(g.id.clone()));
+        }
+    }
+    for (oi, b) in obstacle_obbs.iter().enumerate() {
+        if b.contains(start, radius) {
+            out.push(TrackProblem::StartInsideObstacle(obstacle_name(t, oi)));
+        }
+    }
+    out
+}
