@@ -64,6 +64,8 @@ pub struct BenchRun {
     pub steps: u64,
     /// Crash reason, if any.
     pub crash: Option<String>,
+    /// Race events (gates, misses, collisions), in order.
+    pub events: Vec<crate::race::RaceEvent>,
     /// Everything else the run produced (not serialised).
     #[serde(skip)]
     pub outcome: RunOutcome,
@@ -107,6 +109,7 @@ pub fn run_batch(
                         realtime_factor: outcome.sim_seconds / wall.max(1e-9),
                         steps: outcome.steps,
                         crash: outcome.crash.map(|c| format!("{c:?}")),
+                        events: outcome.events.clone(),
                         outcome,
                     };
                     results

@@ -361,13 +361,19 @@ impl FlightController {
         (q_des, collective)
     }
 
-    /// Angle mode: sticks are lean angles; throttle is vertical acceleration around hover.
+    /// Angle mode: sticks are lean angles; throttle is climb rate (altitude hold when centred).
     fn angle_mode_attitude(&mut self, st: &Sticks, s: &DroneState) -> (Quat, f32) {
         let max_tilt = self.p.angle_mode_max_tilt_deg.to_radians();
         let q_des = Quat::from_rotation_z(self.yaw_tgt)
             * Quat::from_rotation_y(st.pitch * max_tilt)
             * Quat::from_rotation_x(st.roll * max_tilt);
-        let az = st.throttle * self.p.max_accel_z_mps2;
+        let climb = if st.throttle >= 0.0 {
+            st.throttle * self.p.max_climb_mps
+        } else {
+            st.throttle * self.p.max_descent_mps
+        };
+        let az = ((climb - s.velocity.z) * self.p.vel_p)
+            .clamp(-self.p.max_accel_z_mps2, self.p.max_accel_z_mps2);
         let cos_tilt = (s.attitude * Vec3::Z).z.max(0.5);
         let collective = self.mass_kg * (GRAVITY_MPS2 + az) / cos_tilt;
         self.reset_targets_keep_yaw(s);

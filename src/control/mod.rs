@@ -101,8 +101,8 @@ pub enum FlightMode {
     /// (ArduPilot Loiter: accel- and jerk-limited).
     #[default]
     PositionHold,
-    /// Self-levelling: sticks command lean angles and yaw rate, throttle commands vertical
-    /// acceleration around hover.
+    /// Self-levelling: sticks command lean angles and yaw rate, throttle commands climb rate
+    /// (centred throttle holds altitude, like ArduPilot AltHold).
     Angle,
 }
 

@@ -34,10 +34,14 @@ impl Default for GazeBotParams {
 
 /// Heading error that starts a yaw correction, rad; the correction stops at a third of it.
 const YAW_START_RAD: f32 = 0.35;
-/// Height error that starts a climb/descent, m.
-const HEIGHT_START_M: f32 = 0.3;
-/// Lateral error (final approach) that starts a roll correction, m.
-const LATERAL_START_M: f32 = 0.25;
+/// Approach speed in the last metres before a gate, m/s.
+const APPROACH_SPEED_MPS: f32 = 2.0;
+/// Distance before a gate from which the bot faces along the gate, m.
+const LOOK_AT_GATE_M: f32 = 5.0;
+/// Weight of vertical velocity errors against horizontal ones when choosing an action.
+const VERTICAL_WEIGHT: f32 = 3.0;
+/// Wanted speed below which the bot holds (center), m/s.
+const HOLD_BELOW_MPS: f32 = 0.25;
 
 /// The gaze bot. Deterministic for a given seed.
 pub struct GazeBot {
@@ -48,7 +52,10 @@ pub struct GazeBot {
     next_decision_s: f64,
     pending: VecDeque<(f64, GazeAction)>,
     current: GazeAction,
-    correcting: Option<GazeAction>,
+    max_speed_mps: f32,
+    max_climb_mps: f32,
+    max_descent_mps: f32,
+    brake_accel_mps2: f32,
 }
 
 impl GazeBot {
@@ -67,7 +74,10 @@ impl GazeBot {
             next_decision_s: 0.0,
             pending: VecDeque::new(),
             current: GazeAction::Center,
-            correcting: None,
+            max_speed_mps: airframe.controller.max_speed_mps,
+            max_climb_mps: airframe.controller.max_climb_mps,
+            max_descent_mps: airframe.controller.max_descent_mps,
+            brake_accel_mps2: airframe.controller.brake_accel_mps2,
         }
     }
 
@@ -82,68 +92,84 @@ impl GazeBot {
             return GazeAction::Center;
         };
         let s = obs.state;
-        let rel = g.aim - s.position;
-        let horiz = glam::Vec2::new(rel.x, rel.y);
-        let want_heading = if g.final_approach || horiz.length() < 1.0 {
+        let top = self.action_velocity(GazeAction::Wide).x;
+        let v_des = g.desired_velocity(
+            s.position,
+            s.velocity,
+            top,
+            APPROACH_SPEED_MPS,
+            self.brake_accel_mps2,
+            0.6,
+            0.15,
+        );
+        let horiz = glam::Vec2::new(v_des.x, v_des.y);
+        let want_heading = if g.along_m > -LOOK_AT_GATE_M || horiz.length() < 0.3 {
             g.pass.travel.y.atan2(g.pass.travel.x)
         } else {
             horiz.y.atan2(horiz.x)
         };
-        let yaw_err = wrap_angle(want_heading - s.yaw());
-        let dz = if g.final_approach {
-            g.pass.crossing.z - s.position.z
-        } else {
-            rel.z
-        };
-        let lateral = (s.position - g.pass.crossing).dot(g.pass.lateral);
-        let keep = |a: GazeAction, c: Option<GazeAction>| c == Some(a);
-        // Hysteresis: a correction in progress continues until its error is a third of the start.
+        let yaw = s.yaw();
+        let yaw_err = wrap_angle(want_heading - yaw);
         let yaw_action = if yaw_err > 0.0 {
             GazeAction::FarLeft
         } else {
             GazeAction::FarRight
         };
-        let yaw_thr = if keep(yaw_action, self.correcting) {
+        let yaw_thr = if self.current == yaw_action {
             YAW_START_RAD / 3.0
         } else {
             YAW_START_RAD
         };
-        let z_action = if dz > 0.0 {
-            GazeAction::Up
-        } else {
-            GazeAction::Down
+        if yaw_err.abs() > yaw_thr && g.along_m < -0.5 {
+            return yaw_action;
+        }
+        // The action that moves most along the wanted velocity (height errors weigh more: the
+        // openings are small and climbing is slow); the current action is favoured a little.
+        // Small wants hold (center): a person nudges with short glances, not with half-actions.
+        let body = glam::Quat::from_rotation_z(yaw);
+        let mut want = body.inverse() * v_des;
+        want.z *= VERTICAL_WEIGHT;
+        let score = |a: GazeAction| {
+            let dir = self.action_velocity(a).normalize_or_zero();
+            let s = want.dot(dir);
+            if a == self.current { s * 1.15 } else { s }
         };
-        let z_thr = if keep(z_action, self.correcting) {
-            HEIGHT_START_M / 3.0
+        let best = MOVES
+            .into_iter()
+            .max_by(|a, b| score(*a).total_cmp(&score(*b)))
+            .unwrap_or(GazeAction::Center);
+        if score(best) < HOLD_BELOW_MPS {
+            GazeAction::Center
         } else {
-            HEIGHT_START_M
-        };
-        let lat_action = if lateral > 0.0 {
-            GazeAction::Right
+            best
+        }
+    }
+
+    /// Steady velocity an action holds, body frame (x forward, y left, z up), m/s.
+    fn action_velocity(&self, a: GazeAction) -> glam::Vec3 {
+        let st = self.params.magnitudes.sticks(a);
+        let vz = if st.throttle >= 0.0 {
+            st.throttle * self.max_climb_mps
         } else {
-            GazeAction::Left
+            st.throttle * self.max_descent_mps
         };
-        let lat_thr = if keep(lat_action, self.correcting) {
-            LATERAL_START_M / 3.0
-        } else {
-            LATERAL_START_M
-        };
-        let in_gate = g.along_m > -0.4;
-        let choice = if in_gate {
-            None
-        } else if yaw_err.abs() > yaw_thr {
-            Some(yaw_action)
-        } else if dz.abs() > z_thr {
-            Some(z_action)
-        } else if g.final_approach && lateral.abs() > lat_thr {
-            Some(lat_action)
-        } else {
-            None
-        };
-        self.correcting = choice;
-        choice.unwrap_or(GazeAction::Wide)
+        glam::Vec3::new(
+            st.pitch * self.max_speed_mps,
+            -st.roll * self.max_speed_mps,
+            vz,
+        )
     }
 }
+
+/// The actions that move the drone without turning it.
+const MOVES: [GazeAction; 6] = [
+    GazeAction::Wide,
+    GazeAction::Squint,
+    GazeAction::Left,
+    GazeAction::Right,
+    GazeAction::Up,
+    GazeAction::Down,
+];
 
 impl Pilot for GazeBot {
     fn name(&self) -> &str {

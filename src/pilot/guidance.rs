@@ -78,7 +78,9 @@ pub struct Guidance {
 impl Guidance {
     /// A velocity to fly, m/s: toward the aim at up to `cruise_mps`, slowing to `approach_mps`
     /// near the line-up point; on the final approach along the gate axis at `approach_mps` while
-    /// closing any offset from the axis (damped by the drone's `velocity` across it).
+    /// closing any offset from the axis (damped by the drone's `velocity` across it). The speed
+    /// along the axis falls linearly with the offset, to `min_fraction` of `approach_mps` at
+    /// `align_tolerance_m`.
     pub fn desired_velocity(
         &self,
         position: Vec3,
@@ -86,11 +88,14 @@ impl Guidance {
         cruise_mps: f32,
         approach_mps: f32,
         brake_mps2: f32,
+        align_tolerance_m: f32,
+        min_fraction: f32,
     ) -> Vec3 {
         if self.final_approach {
             // Slow down while off the axis: alignment first, speed second.
             let off = self.off_axis.length();
-            let along_speed = approach_mps * (1.0 - off / 0.6).clamp(0.15, 1.0);
+            let along_speed =
+                approach_mps * (1.0 - off / align_tolerance_m).clamp(min_fraction, 1.0);
             // PD on the offset: the velocity across the axis damps the correction.
             let v_across = velocity - self.pass.travel * velocity.dot(self.pass.travel);
             let correction = (-self.off_axis * 1.5 - v_across * 0.8).clamp_length_max(1.5);

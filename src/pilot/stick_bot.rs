@@ -104,6 +104,8 @@ impl Pilot for StickBot {
             self.params.cruise_speed_mps,
             self.params.approach_speed_mps,
             self.brake_accel_mps2,
+            0.35,
+            0.0,
         );
         let horiz = Vec3::new(v_des.x, v_des.y, 0.0);
         let want_heading = if g.along_m > -LOOK_AT_GATE_M || horiz.length() < 0.5 {

@@ -176,7 +176,11 @@ pub struct Race {
     finished: bool,
     laps: Vec<LapMetrics>,
     events: Vec<RaceEvent>,
+    last_collision: Option<(Solid, f64)>,
 }
+
+/// Contacts with the same solid closer together than this count as one collision, s.
+pub const COLLISION_DEBOUNCE_S: f64 = 1.0;
 
 impl Race {
     /// A race of `laps` laps on a checked track.
@@ -206,6 +210,7 @@ impl Race {
             finished: false,
             laps: Vec::new(),
             events: Vec::new(),
+            last_collision: None,
         }
     }
 
@@ -227,8 +232,16 @@ impl Race {
         self.lap.path_length_m += (p1 - p0).length() as f64;
         self.lap.max_speed_mps = self.lap.max_speed_mps.max(speed_mps as f64);
         if let Some(with) = outcome.collision {
-            self.lap.collisions += 1;
-            self.events.push(RaceEvent::Collision { with, t_s });
+            // Sliding along a frame makes and breaks contact many times: one impact per solid
+            // per debounce window.
+            let repeat = self
+                .last_collision
+                .is_some_and(|(w, t)| w == with && t_s - t < COLLISION_DEBOUNCE_S);
+            if !repeat {
+                self.lap.collisions += 1;
+                self.events.push(RaceEvent::Collision { with, t_s });
+            }
+            self.last_collision = Some((with, t_s));
         }
         for gi in 0..self.planes.len() {
             if let Some(c) = self.planes[gi].crossing(p0, p1) {

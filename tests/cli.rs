@@ -1,0 +1,135 @@
+//! The `gazerace` binary: `track check` and `bench`, end to end.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn gazerace() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_gazerace"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gazerace-cli-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn track_check_prints_the_shortest_path() {
+    let out = gazerace()
+        .args(["track", "check", "tracks/gazerace.ron"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("shortest flyable path"), "{text}");
+}
+
+#[test]
+fn track_check_fails_with_path_line_col() {
+    let dir = tmp("broken");
+    let f = dir.join("broken.ron");
+    std::fs::write(
+        &f,
+        "Track(\n  name: \"x\",\n  bounds: (min: (0.0, 0.0, 0.0) max: (1.0, 1.0, 1.0)),\n)",
+    )
+    .unwrap();
+    let out = gazerace()
+        .arg("track")
+        .arg("check")
+        .arg(&f)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.starts_with(&format!("{}:3:", f.display())), "{err}");
+}
+
+#[test]
+fn bench_writes_json_csv_and_a_replay_that_replays() {
+    let dir = tmp("bench");
+    let json = dir.join("bench.json");
+    let out = gazerace()
+        .args([
+            "bench",
+            "--track",
+            "tracks/gazerace.ron",
+            "--pilot",
+            "stick-bot",
+            "--pilot",
+            "gaze-bot",
+            "--seeds",
+            "2",
+        ])
+        .arg("--json")
+        .arg(&json)
+        .arg("--csv")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let table = String::from_utf8_lossy(&out.stdout);
+    for needle in [
+        "pilot: stick-bot",
+        "pilot: gaze-bot",
+        "Time, s",
+        "Path length, m",
+        "Maximal velocity, m/s",
+        "real time",
+    ] {
+        assert!(table.contains(needle), "missing {needle}: {table}");
+    }
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let runs = doc["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 4);
+    for r in runs {
+        for key in [
+            "seed",
+            "pilot",
+            "laps",
+            "trajectory_hash",
+            "sim_seconds",
+            "wall_seconds",
+            "realtime_factor",
+        ] {
+            assert!(!r[key].is_null(), "{key} missing in {r}");
+        }
+        let lap = &r["laps"][0];
+        for key in [
+            "time_s",
+            "path_length_m",
+            "avg_speed_mps",
+            "max_speed_mps",
+            "gates_passed",
+            "gates_missed",
+            "collisions",
+            "crashed",
+        ] {
+            assert!(!lap[key].is_null(), "{key} missing in {lap}");
+        }
+    }
+    let csv = std::fs::read_to_string(dir.join("stick-bot-seed1.csv")).unwrap();
+    assert!(csv.starts_with("t_s,x_m,y_m,z_m,"));
+    assert!(csv.lines().count() > 100);
+    // The replay flies again to the same hash; the bench says so and exits 0.
+    let replay = dir.join("stick-bot-seed1.replay.json");
+    let out = gazerace()
+        .args(["bench", "--track", "tracks/gazerace.ron", "--pilot"])
+        .arg(format!("replay:{}", replay.display()))
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success() && text.contains("identical"), "{text}");
+    // A replay on another track is refused.
+    let out = gazerace()
+        .args(["bench", "--track", "tracks/figure-eight.ron", "--pilot"])
+        .arg(format!("replay:{}", replay.display()))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    std::fs::remove_dir_all(&dir).ok();
+}
