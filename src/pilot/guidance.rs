@@ -69,8 +69,6 @@ pub struct Guidance {
     pub along_m: f32,
     /// Offset of the drone from the gate's axis through the crossing point, m.
     pub off_axis: Vec3,
-    /// Distance from the drone to the aim point, m.
-    pub aim_distance_m: f32,
     /// True in the last metres before the gate, where alignment matters.
     pub final_approach: bool,
 }
@@ -153,7 +151,6 @@ impl Guidance {
             pass,
             along_m: along,
             off_axis: off_line,
-            aim_distance_m: (aim - p).length(),
             final_approach,
         })
     }

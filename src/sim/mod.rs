@@ -240,10 +240,10 @@ impl Sim {
     pub fn step(&mut self, cmd: &Command) -> StepOutcome {
         let mut out = StepOutcome::default();
         let state = self.state;
-        let (world, drone, dc) = (&self.world, self.drone, self.drone_collider);
-        let (targets, ev) = self.fc.update(cmd, &state, self.dt_s, || {
-            headroom(world, drone, dc, &state)
-        });
+        let (world, drone) = (&self.world, self.drone);
+        let (targets, ev) = self
+            .fc
+            .update(cmd, &state, self.dt_s, || headroom(world, drone, &state));
         out.flight_event = ev;
         for (t, c) in self.thrust_n.iter_mut().zip(targets) {
             *t += (c - *t) * self.motor_alpha;
@@ -401,13 +401,8 @@ fn fixed_box(center: Vec3, rot: Quat, half: Vec3, solid: Solid) -> Collider {
         .build()
 }
 
-/// Free height above the drone's top, m (infinite when nothing is above within 100 m).
-fn headroom(
-    world: &PhysicsWorld,
-    drone: RigidBodyHandle,
-    _collider: ColliderHandle,
-    s: &DroneState,
-) -> f32 {
+/// Free height above the drone's centre, m (infinite when nothing is above within 100 m).
+fn headroom(world: &PhysicsWorld, drone: RigidBodyHandle, s: &DroneState) -> f32 {
     let filter = QueryFilter::default().exclude_rigid_body(drone);
     let ray = Ray::new(s.position, Vector::Z);
     world
