@@ -125,18 +125,14 @@ impl Guidance {
             // In the gate: keep going straight through.
             pass.crossing + pass.travel * (along + FOLLOW_THROUGH_M + 0.5)
         } else if along >= -0.3 {
-            // On the wrong side: go round the frame to a point before the gate.
+            // On the wrong side: go round the frame, beside the gate and a little before it;
+            // once before the plane the branches below line up again.
             let side = if rel.dot(pass.lateral) >= 0.0 {
                 1.0
             } else {
                 -1.0
             };
-            if along > -0.5 {
-                pass.crossing - pass.travel * 0.5
-                    + pass.lateral * side * (pass.half_opening_m + 1.5)
-            } else {
-                pass.crossing - pass.travel * LINE_UP_M
-            }
+            pass.crossing - pass.travel * 0.5 + pass.lateral * side * (pass.half_opening_m + 1.5)
         } else if along < -LINE_UP_M {
             // Far: head for a point on the gate axis just inside the line-up distance.
             pass.crossing - pass.travel * (LINE_UP_M - 0.5)
