@@ -196,8 +196,7 @@ impl Airframe {
         if !pos(self.max_thrust_per_rotor_n) || !pos(self.motor_time_constant_s) {
             return Err("max thrust and motor time constant must be positive".into());
         }
-        let hover_fraction =
-            self.mass_kg * crate::sim::GRAVITY_MPS2 / (4.0 * self.max_thrust_per_rotor_n);
+        let hover_fraction = self.hover_throttle();
         if hover_fraction >= 0.9 {
             return Err(format!(
                 "the rotors cannot lift the airframe (hover needs {:.0} % thrust)",

@@ -106,7 +106,6 @@ pub struct FlightController {
     inertia: Vec3,
     drag: Vec3,
     max_thrust_n: f32,
-    span_m: f32,
     /// Maps [T, τx, τy, τz] to the four rotor thrusts.
     mixer_inv: Mat4,
     phase: FlightPhase,
@@ -141,7 +140,6 @@ impl FlightController {
             inertia: Vec3::from(airframe.inertia_kgm2),
             drag: Vec3::from(airframe.drag_n_per_mps2),
             max_thrust_n: airframe.max_thrust_per_rotor_n,
-            span_m: airframe.span_m(),
             mixer_inv: mixer.inverse(),
             phase: FlightPhase::Disarmed,
             pos_tgt: Vec3::ZERO,
@@ -438,11 +436,6 @@ impl FlightController {
             }
         }
         std::array::from_fn(|i| (u[i] + alpha * y[i]).clamp(0.0, max))
-    }
-
-    /// Rotor tip-to-tip span of the airframe being controlled, m.
-    pub fn span_m(&self) -> f32 {
-        self.span_m
     }
 }
 

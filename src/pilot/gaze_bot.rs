@@ -36,8 +36,6 @@ impl Default for GazeBotParams {
 const YAW_START_RAD: f32 = 0.35;
 /// Approach speed in the last metres before a gate, m/s.
 const APPROACH_SPEED_MPS: f32 = 2.0;
-/// Distance before a gate from which the bot faces along the gate, m.
-const LOOK_AT_GATE_M: f32 = 5.0;
 /// Weight of vertical velocity errors against horizontal ones when choosing an action.
 const VERTICAL_WEIGHT: f32 = 3.0;
 /// Wanted speed below which the bot holds (center), m/s.
@@ -102,12 +100,7 @@ impl GazeBot {
             0.6,
             0.15,
         );
-        let horiz = glam::Vec2::new(v_des.x, v_des.y);
-        let want_heading = if g.along_m > -LOOK_AT_GATE_M || horiz.length() < 0.3 {
-            g.pass.travel.y.atan2(g.pass.travel.x)
-        } else {
-            horiz.y.atan2(horiz.x)
-        };
+        let want_heading = g.wanted_heading(v_des, 0.3);
         let yaw = s.yaw();
         let yaw_err = wrap_angle(want_heading - yaw);
         let yaw_action = if yaw_err > 0.0 {

@@ -6,6 +6,8 @@ use glam::Vec3;
 
 /// Distance before a gate at which the bots line up with its normal, m.
 const LINE_UP_M: f32 = 3.0;
+/// Distance before a gate from which the bots face along the gate, m.
+const LOOK_AT_GATE_M: f32 = 5.0;
 /// Distance past a gate the bots keep flying straight, m.
 const FOLLOW_THROUGH_M: f32 = 0.8;
 
@@ -108,9 +110,17 @@ impl Guidance {
             .min((approach_mps * approach_mps + 2.0 * plan_brake * to_line_up.max(0.0)).sqrt());
         to_aim.normalize_or_zero() * speed
     }
-}
 
-impl Guidance {
+    /// Heading to hold, rad: along the gate in its last metres, or when the wanted velocity
+    /// `v_des` is slower than `min_speed_mps` horizontally; else along `v_des`.
+    pub fn wanted_heading(&self, v_des: Vec3, min_speed_mps: f32) -> f32 {
+        if self.along_m > -LOOK_AT_GATE_M || v_des.truncate().length() < min_speed_mps {
+            self.pass.travel.y.atan2(self.pass.travel.x)
+        } else {
+            v_des.y.atan2(v_des.x)
+        }
+    }
+
     /// Guidance for the observation, or `None` once the race is over.
     pub fn compute(route: &Route, obs: &Observation) -> Option<Guidance> {
         let pass = *route.passes.get(obs.next_order_index?)?;

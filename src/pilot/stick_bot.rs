@@ -28,9 +28,6 @@ impl Default for StickBotParams {
     }
 }
 
-/// Distance before a gate from which the bot faces along the gate, m.
-const LOOK_AT_GATE_M: f32 = 5.0;
-
 /// The stick bot. Deterministic for a given seed.
 pub struct StickBot {
     params: StickBotParams,
@@ -108,11 +105,7 @@ impl Pilot for StickBot {
             0.0,
         );
         let horiz = Vec3::new(v_des.x, v_des.y, 0.0);
-        let want_heading = if g.along_m > -LOOK_AT_GATE_M || horiz.length() < 0.5 {
-            g.pass.travel.y.atan2(g.pass.travel.x)
-        } else {
-            horiz.y.atan2(horiz.x)
-        };
+        let want_heading = g.wanted_heading(v_des, 0.5);
         let heading_err = wrap_angle(want_heading - yaw);
         let fwd = Vec3::new(yaw.cos(), yaw.sin(), 0.0);
         let left = Vec3::new(-fwd.y, fwd.x, 0.0);
