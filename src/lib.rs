@@ -35,6 +35,7 @@ pub mod bench;
 pub mod control;
 pub mod pilot;
 pub mod race;
+pub mod render;
 pub mod rng;
 pub mod run;
 pub mod sim;

@@ -1,14 +1,16 @@
-//! The `gazerace` command line: track checks and the headless bench.
+//! The `gazerace` command line: track checks, off-screen pictures and the headless bench.
 
 use clap::{Args, Parser, Subcommand};
 use gazerace::airframe::Airframe;
-use gazerace::bench::{PilotSpec, run_batch, table};
+use gazerace::bench::{PilotSpec, render_table, render_throughput, run_batch, table, write_frames};
 use gazerace::control::FlightMode;
-use gazerace::pilot::{GazeBotParams, StickBotParams};
+use gazerace::pilot::{GazeBotParams, ReplayPilot, StickBotParams};
+use gazerace::render::{CameraKind, CameraSettings, Moment, Shooter, film, save_png};
 use gazerace::race::{Replay, write_trajectory_csv};
 use gazerace::run::RunConfig;
 use gazerace::sim::SimConfig;
 use gazerace::track::{PathOptions, Track, shortest_path};
+use glam::{UVec2, Vec3};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -32,6 +34,56 @@ enum Cmd {
     },
     /// Fly laps headless with simulated pilots and print the metrics.
     Bench(BenchArgs),
+    /// Render one frame off-screen (no display or GPU needed) and write it as PNG.
+    Render(RenderArgs),
+}
+
+#[derive(Args)]
+struct RenderArgs {
+    /// The track file.
+    #[arg(long, default_value = "tracks/gazerace.ron")]
+    track: PathBuf,
+    /// fpv | chase | top.
+    #[arg(long, default_value = "fpv")]
+    camera: CameraKind,
+    /// Drone hovering at x,y,z (m) with an optional heading in degrees: x,y,z[,heading].
+    #[arg(long, conflicts_with = "replay")]
+    pose: Option<String>,
+    /// A replay file: the frame shows that run at `--at` seconds, with its trail.
+    #[arg(long)]
+    replay: Option<PathBuf>,
+    /// Sim time of the frame in the replay, s (default: the end of the run).
+    #[arg(long, requires = "replay")]
+    at: Option<f64>,
+    /// A second replay drawn as a ghost trajectory.
+    #[arg(long)]
+    ghost: Option<PathBuf>,
+    /// Image size, WIDTHxHEIGHT px.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    size: UVec2,
+    /// MSAA samples, 1 or 4 (default: 4 where the adapter allows).
+    #[arg(long)]
+    msaa: Option<u32>,
+    /// FPV camera up-tilt, degrees.
+    #[arg(long, default_value_t = CameraSettings::default().fpv_uptilt_deg)]
+    uptilt: f32,
+    /// FPV horizontal field of view, degrees.
+    #[arg(long, default_value_t = CameraSettings::default().fpv_fov_deg)]
+    fov: f32,
+    /// Airframe file (default: the built-in Iris).
+    #[arg(long)]
+    airframe: Option<PathBuf>,
+    /// Output PNG.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+fn parse_size(s: &str) -> Result<UVec2, String> {
+    let (w, h) = s
+        .split_once(['x', 'X', '×'])
+        .ok_or_else(|| format!("size `{s}`: expected WIDTHxHEIGHT, e.g. 640x480"))?;
+    let n = |v: &str| v.trim().parse::<u32>().map_err(|e| format!("size `{s}`: {e}"));
+    Ok(UVec2::new(n(w)?, n(h)?))
 }
 
 #[derive(Subcommand)]
@@ -52,7 +104,7 @@ struct BenchArgs {
     #[arg(long, default_value = "tracks/gazerace.ron")]
     track: PathBuf,
     /// gaze-bot | stick-bot | replay:FILE (repeat for several pilots).
-    #[arg(long, required = true)]
+    #[arg(long, required_unless_present = "render")]
     pilot: Vec<String>,
     /// Laps per run.
     #[arg(long, default_value_t = 1)]
@@ -81,6 +133,23 @@ struct BenchArgs {
     /// Gaze bot: probability that an action is misrecognised.
     #[arg(long, default_value_t = GazeBotParams::default().misclassification_rate)]
     misclassification: f32,
+    /// Write FPV frames (PNG) along each run into this directory, one folder per run.
+    #[arg(long)]
+    frames: Option<PathBuf>,
+    /// With --frames: one frame every N trajectory samples (50 Hz), i.e. N = 10 gives 5 frames
+    /// per simulated second.
+    #[arg(long, default_value_t = 10, requires = "frames")]
+    every: u32,
+    /// Frame size for --frames, WIDTHxHEIGHT px.
+    #[arg(long, default_value = "640x480", value_parser = parse_size)]
+    size: UVec2,
+    /// Measure off-screen render throughput (FPV, 640×480 and 1280×720, with and without
+    /// readback) instead of, or after, the flights.
+    #[arg(long)]
+    render: bool,
+    /// MSAA samples for rendering, 1 or 4 (default: 4 where the adapter allows).
+    #[arg(long)]
+    msaa: Option<u32>,
 }
 
 fn main() -> ExitCode {
@@ -90,6 +159,7 @@ fn main() -> ExitCode {
             command: TrackCmd::Check { file, airframe },
         } => track_check(&file, airframe.as_deref()),
         Cmd::Bench(args) => bench(args),
+        Cmd::Render(args) => render(args),
     };
     match result {
         Ok(code) => code,
@@ -170,6 +240,7 @@ fn bench(args: BenchArgs) -> Result<ExitCode, String> {
     }
     let mut all = Vec::new();
     let mut code = ExitCode::SUCCESS;
+    let mut shooter: Option<Shooter> = None;
     for spec in &specs {
         let mut cfg = RunConfig {
             sim: SimConfig {
@@ -227,7 +298,36 @@ fn bench(args: BenchArgs) -> Result<ExitCode, String> {
                 }
             }
         }
+        if let Some(dir) = &args.frames {
+            let shooter = match &mut shooter {
+                Some(s) => s,
+                None => shooter.insert(
+                    Shooter::new(&track, &airframe, args.size, args.msaa).map_err(|e| e.to_string())?,
+                ),
+            };
+            for r in &runs {
+                let stem = format!("{}-seed{}", spec.name().replace([':', '/'], "_"), r.seed);
+                let mut pilot = spec.build(&track, &airframe, r.seed);
+                let run_cfg = RunConfig {
+                    sim: SimConfig { seed: r.seed, ..cfg.sim },
+                    ..cfg
+                };
+                let t0 = std::time::Instant::now();
+                let n = write_frames(shooter, &track, &airframe, pilot.as_mut(), run_cfg, args.every, &dir.join(&stem))?;
+                println!(
+                    "frames: {n} FPV frames of {stem} in {} ({:.1} s)",
+                    dir.join(&stem).display(),
+                    t0.elapsed().as_secs_f64()
+                );
+            }
+        }
         all.extend(runs);
+    }
+    let mut render_rows = Vec::new();
+    if args.render {
+        let sizes = [UVec2::new(640, 480), UVec2::new(1280, 720)];
+        render_rows = render_throughput(&track, &airframe, &sizes, args.msaa, 2.0).map_err(|e| e.to_string())?;
+        println!("{}", render_table(&render_rows));
     }
     if let Some(path) = &args.json {
         let doc = serde_json::json!({
@@ -236,9 +336,94 @@ fn bench(args: BenchArgs) -> Result<ExitCode, String> {
             "physics_rate_hz": args.rate,
             "threads": threads,
             "runs": all,
+            "render": render_rows,
         });
         let text = serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?;
         std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))?;
     }
     Ok(code)
+}
+
+fn parse_pose(s: &str) -> Result<(Vec3, f32), String> {
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("pose `{s}`: {e}"))?;
+    match v.as_slice() {
+        [x, y, z] => Ok((Vec3::new(*x, *y, *z), 0.0)),
+        [x, y, z, h] => Ok((Vec3::new(*x, *y, *z), *h)),
+        _ => Err(format!("pose `{s}`: expected x,y,z or x,y,z,heading_deg")),
+    }
+}
+
+/// Films a replay up to `until_s` (the whole run when `None`), checking it belongs to `track`.
+fn film_replay(
+    path: &Path,
+    track: &Track,
+    airframe: &Airframe,
+    until_s: Option<f64>,
+) -> Result<gazerace::render::Film, String> {
+    let r = Replay::load(path).map_err(|e| e.to_string())?;
+    if r.track_hash != format!("{:016x}", track.content_hash()) {
+        return Err(format!(
+            "{}: this replay was recorded on another track (\"{}\")",
+            path.display(),
+            r.track_name
+        ));
+    }
+    let cfg = RunConfig {
+        sim: SimConfig {
+            physics_rate_hz: r.physics_rate_hz,
+            flight_mode: r.flight_mode,
+            seed: r.seed,
+        },
+        laps: r.laps,
+        ..RunConfig::default()
+    };
+    let mut pilot = ReplayPilot::new(&r);
+    Ok(film(track, airframe, &mut pilot, cfg, u64::MAX, until_s))
+}
+
+fn render(args: RenderArgs) -> Result<ExitCode, String> {
+    let airframe = load_airframe(args.airframe.as_deref())?;
+    let track = Track::load(&args.track, airframe.span_m()).map_err(|e| e.to_string())?;
+    let (moment, trail) = match (&args.replay, &args.pose) {
+        (Some(path), _) => {
+            let f = film_replay(path, &track, &airframe, args.at)?;
+            let m = f.moments.last().cloned().ok_or("the replay has no steps")?;
+            (m, f.trail)
+        }
+        (None, Some(pose)) => {
+            let (p, heading) = parse_pose(pose)?;
+            (Moment::hovering(&track, &airframe, p, heading), Vec::new())
+        }
+        (None, None) => (Moment::at_start(&track, &airframe), Vec::new()),
+    };
+    let ghost = match &args.ghost {
+        Some(path) => film_replay(path, &track, &airframe, None)?.trail,
+        None => Vec::new(),
+    };
+    let mut shooter = Shooter::new(&track, &airframe, args.size, args.msaa).map_err(|e| e.to_string())?;
+    let settings = CameraSettings {
+        fpv_uptilt_deg: args.uptilt,
+        fpv_fov_deg: args.fov,
+        ..CameraSettings::default()
+    };
+    let camera = shooter.camera(args.camera, &settings, &moment);
+    let image = shooter
+        .shoot(&camera, &moment, &trail, &ghost, true)
+        .map_err(|e| e.to_string())?
+        .expect("readback was asked for");
+    save_png(&args.out, image).map_err(|e| e.to_string())?;
+    println!(
+        "{}: {}×{} {:?} view at t = {:.2} s on {}",
+        args.out.display(),
+        args.size.x,
+        args.size.y,
+        args.camera,
+        moment.t_s,
+        shooter.describe()
+    );
+    Ok(ExitCode::SUCCESS)
 }

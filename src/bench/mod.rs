@@ -204,3 +204,6 @@ pub fn table(pilot: &str, runs: &[BenchRun]) -> String {
     );
     s
 }
+
+mod render;
+pub use render::{RenderBenchRow, render_table, render_throughput, write_frames};

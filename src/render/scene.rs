@@ -1,0 +1,96 @@
+//! Per-frame scene state derived from the core: how each gate looks, and the rotor blades' spin.
+
+use crate::race::{Race, RaceEvent};
+use crate::track::Track;
+use glam::{Quat, Vec3};
+
+/// How a gate is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GateLook {
+    /// Still to come in this lap.
+    #[default]
+    Upcoming,
+    /// The next gate to pass (highlighted).
+    Next,
+    /// Passed in this lap.
+    Passed,
+    /// Skipped in this lap.
+    Missed,
+}
+
+impl GateLook {
+    /// The look's colour (sRGB, 0–1) and emission (0 = lit only, 1 = full-bright).
+    pub fn color_srgb(self) -> ([f32; 3], f32) {
+        match self {
+            GateLook::Upcoming => ([0.95, 0.42, 0.08], 0.15),
+            GateLook::Next => ([1.0, 0.86, 0.1], 0.65),
+            GateLook::Passed => ([0.25, 0.72, 0.35], 0.1),
+            GateLook::Missed => ([0.85, 0.1, 0.12], 0.3),
+        }
+    }
+}
+
+/// Fills `out` (one entry per gate of `track`) from the race: gates passed in the current lap
+/// are `Passed`, gates skipped `Missed` (for a gate flown twice, its latest pass decides), the
+/// next gate is `Next`, the rest `Upcoming`. Once the race is over, the gates show its last lap
+/// and none is `Next`.
+pub fn gate_looks(track: &Track, race: &Race, out: &mut Vec<GateLook>) {
+    out.clear();
+    out.resize(track.gates.len(), GateLook::Upcoming);
+    let lap = match race.laps().last() {
+        Some(last) if race.finished() => last.lap,
+        _ => race.current_lap(),
+    };
+    let gate_of = |k: usize| track.order.get(k).and_then(|p| track.gate_index(p.gate_id()));
+    for e in race.events() {
+        let (look, k) = match e {
+            RaceEvent::GatePassed { lap: l, order_index, .. } if *l == lap => (GateLook::Passed, *order_index),
+            RaceEvent::GateMissed { lap: l, order_index, .. } if *l == lap => (GateLook::Missed, *order_index),
+            _ => continue,
+        };
+        if let Some(g) = gate_of(k) {
+            out[g] = look;
+        }
+    }
+    if let Some(g) = race.next_gate() {
+        out[g] = GateLook::Next;
+    }
+}
+
+/// The drone as drawn: pose and blade angles.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DronePose {
+    /// Centre of mass, m.
+    pub position: Vec3,
+    /// Body → world.
+    pub attitude: Quat,
+    /// Blade angle of each rotor about its hub, rad.
+    pub rotor_angles_rad: [f32; 4],
+}
+
+/// Visual rotor spin: a blade rate that follows thrust, slow enough (≤ 9 rev/s) to read as
+/// rotation at game frame rates rather than alias.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RotorSpin {
+    angles_rad: [f32; 4],
+}
+
+/// Visual blade rate at full thrust, rev/s.
+const MAX_VISUAL_REV_S: f32 = 9.0;
+
+impl RotorSpin {
+    /// Advances the blades by `dt_s` at rates set by each rotor's thrust (N) against the
+    /// maximum (N); `spin_signs` are +1 for CCW rotors and −1 for CW ones.
+    pub fn advance(&mut self, dt_s: f32, thrusts_n: [f32; 4], max_thrust_n: f32, spin_signs: [f32; 4]) {
+        for r in 0..4 {
+            let frac = (thrusts_n[r] / max_thrust_n.max(1e-6)).clamp(0.0, 1.0);
+            let rate = MAX_VISUAL_REV_S * std::f32::consts::TAU * frac.sqrt();
+            self.angles_rad[r] = (self.angles_rad[r] + spin_signs[r] * rate * dt_s) % std::f32::consts::TAU;
+        }
+    }
+
+    /// The current blade angles, rad.
+    pub fn angles_rad(&self) -> [f32; 4] {
+        self.angles_rad
+    }
+}
