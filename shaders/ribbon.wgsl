@@ -21,7 +21,12 @@ fn vs_main(in: RibbonIn) -> RibbonOut {
     return out;
 }
 
+// Ribbons fade out within a few metres of the camera: a trail passing next to the FPV camera
+// would otherwise sweep across the whole view.
+const NEAR_FADE_M: vec2<f32> = vec2<f32>(1.0, 3.0);
+
 @fragment
 fn fs_main(in: RibbonOut) -> @location(0) vec4<f32> {
-    return vec4<f32>(apply_fog(in.color.rgb, in.world), in.color.a);
+    let near = smoothstep(NEAR_FADE_M.x, NEAR_FADE_M.y, distance(in.world, globals.eye.xyz));
+    return vec4<f32>(apply_fog(in.color.rgb, in.world), in.color.a * near);
 }

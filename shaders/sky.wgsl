@@ -3,7 +3,10 @@
 
 struct SkyOut {
     @builtin(position) clip: vec4<f32>,
-    @location(0) ndc: vec2<f32>,
+    // The pixel's points on the near and far planes, homogeneous world coordinates: linear in
+    // screen space, so the vertex stage computes them and the fragment stage only divides.
+    @location(0) near: vec4<f32>,
+    @location(1) far: vec4<f32>,
 };
 
 @vertex
@@ -12,15 +15,14 @@ fn vs_main(@builtin(vertex_index) index: u32) -> SkyOut {
     let ndc = uv * 2.0 - 1.0;
     var out: SkyOut;
     out.clip = vec4<f32>(ndc, 1.0, 1.0);
-    out.ndc = ndc;
+    out.near = globals.inv_view_proj * vec4<f32>(ndc, 0.0, 1.0);
+    out.far = globals.inv_view_proj * vec4<f32>(ndc, 1.0, 1.0);
     return out;
 }
 
 @fragment
 fn fs_main(in: SkyOut) -> @location(0) vec4<f32> {
-    let near = globals.inv_view_proj * vec4<f32>(in.ndc, 0.0, 1.0);
-    let far = globals.inv_view_proj * vec4<f32>(in.ndc, 1.0, 1.0);
-    let dir = normalize(far.xyz / far.w - near.xyz / near.w);
+    let dir = normalize(in.far.xyz / in.far.w - in.near.xyz / in.near.w);
     let up = clamp(dir.z, 0.0, 1.0);
     var c = mix(globals.sky_horizon.rgb, globals.sky_zenith.rgb, sqrt(up));
     let sun = max(dot(dir, globals.sun_dir.xyz), 0.0);

@@ -58,11 +58,12 @@ fn vs_main(in: VertexIn) -> VertexOut {
     return out;
 }
 
-// 1 on a grid line of the given spacing, 0 between lines; anti-aliased by screen-space width
-// and faded out where lines get denser than a few pixels.
-fn grid_line(coord: vec2<f32>, spacing_m: f32, width_px: f32) -> f32 {
+// 1 on a grid line of the given spacing, 0 between lines; anti-aliased by the screen-space
+// footprint `fw` of one pixel (fwidth of the coordinate, m) and faded out where lines get
+// denser than a few pixels.
+fn grid_line(coord: vec2<f32>, fw: vec2<f32>, spacing_m: f32, width_px: f32) -> f32 {
     let c = coord / spacing_m;
-    let w = max(fwidth(c), vec2<f32>(1e-5));
+    let w = max(fw / spacing_m, vec2<f32>(1e-5));
     let d = abs(fract(c - 0.5) - 0.5) / w;
     let line = 1.0 - min(min(d.x, d.y) / width_px, 1.0);
     let density = max(w.x, w.y);
@@ -74,8 +75,9 @@ fn ground_color(xy: vec2<f32>) -> vec3<f32> {
     let tile = (i32(floor(xy.x / 5.0)) + i32(floor(xy.y / 5.0))) & 1;
     var base = select(vec3<f32>(0.12, 0.17, 0.10), vec3<f32>(0.16, 0.22, 0.14), inside);
     base = base * select(1.0, 0.85, tile == 1);
-    let fine = grid_line(xy, 1.0, 1.0);
-    let coarse = grid_line(xy, 5.0, 1.5);
+    let fw = fwidth(xy);
+    let fine = grid_line(xy, fw, 1.0, 1.0);
+    let coarse = grid_line(xy, fw, 5.0, 1.5);
     var c = mix(base, base * 1.9, max(fine * 0.5, coarse));
     // The arena's edge as a painted orange line.
     let edge = min(

@@ -5,8 +5,8 @@ use gazerace::airframe::Airframe;
 use gazerace::bench::{PilotSpec, render_table, render_throughput, run_batch, table, write_frames};
 use gazerace::control::FlightMode;
 use gazerace::pilot::{GazeBotParams, ReplayPilot, StickBotParams};
-use gazerace::render::{CameraKind, CameraSettings, Moment, Shooter, film, save_png};
 use gazerace::race::{Replay, write_trajectory_csv};
+use gazerace::render::{CameraKind, CameraSettings, Moment, Shooter, film, save_png};
 use gazerace::run::RunConfig;
 use gazerace::sim::SimConfig;
 use gazerace::track::{PathOptions, Track, shortest_path};
@@ -82,7 +82,11 @@ fn parse_size(s: &str) -> Result<UVec2, String> {
     let (w, h) = s
         .split_once(['x', 'X', '×'])
         .ok_or_else(|| format!("size `{s}`: expected WIDTHxHEIGHT, e.g. 640x480"))?;
-    let n = |v: &str| v.trim().parse::<u32>().map_err(|e| format!("size `{s}`: {e}"));
+    let n = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .map_err(|e| format!("size `{s}`: {e}"))
+    };
     Ok(UVec2::new(n(w)?, n(h)?))
 }
 
@@ -140,9 +144,10 @@ struct BenchArgs {
     /// per simulated second.
     #[arg(long, default_value_t = 10, requires = "frames")]
     every: u32,
-    /// Frame size for --frames, WIDTHxHEIGHT px.
-    #[arg(long, default_value = "640x480", value_parser = parse_size)]
-    size: UVec2,
+    /// Frame size for --frames (default 640x480), WIDTHxHEIGHT px; with --render, one more
+    /// size to measure (e.g. 1920x1080 on a real GPU).
+    #[arg(long, value_parser = parse_size)]
+    size: Option<UVec2>,
     /// Measure off-screen render throughput (FPV, 640×480 and 1280×720, with and without
     /// readback) instead of, or after, the flights.
     #[arg(long)]
@@ -153,6 +158,7 @@ struct BenchArgs {
 }
 
 fn main() -> ExitCode {
+    give_mesa_a_runtime_dir();
     let cli = Cli::parse();
     let result = match cli.command {
         Cmd::Track {
@@ -167,6 +173,29 @@ fn main() -> ExitCode {
             eprintln!("{msg}");
             ExitCode::FAILURE
         }
+    }
+}
+
+/// Mesa's software drivers print "XDG_RUNTIME_DIR is invalid" on every start when it is unset
+/// (headless machines, CI). Point it at a private directory under the temp dir instead.
+fn give_mesa_a_runtime_dir() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_some() {
+        return;
+    }
+    let user = std::env::var("USER").unwrap_or_else(|_| "user".into());
+    let dir = std::env::temp_dir().join(format!("gazerace-runtime-{user}"));
+    #[cfg(unix)]
+    let made = {
+        use std::os::unix::fs::{DirBuilderExt, PermissionsExt};
+        let _ = std::fs::DirBuilder::new().mode(0o700).create(&dir);
+        // Only a directory private to this user will do (Mesa checks the same).
+        std::fs::metadata(&dir).is_ok_and(|m| m.is_dir() && m.permissions().mode() & 0o077 == 0)
+    };
+    #[cfg(not(unix))]
+    let made = false;
+    if made {
+        // SAFETY: called first thing in `main`, before any other thread exists.
+        unsafe { std::env::set_var("XDG_RUNTIME_DIR", &dir) };
     }
 }
 
@@ -302,18 +331,35 @@ fn bench(args: BenchArgs) -> Result<ExitCode, String> {
             let shooter = match &mut shooter {
                 Some(s) => s,
                 None => shooter.insert(
-                    Shooter::new(&track, &airframe, args.size, args.msaa).map_err(|e| e.to_string())?,
+                    Shooter::new(
+                        &track,
+                        &airframe,
+                        args.size.unwrap_or(UVec2::new(640, 480)),
+                        args.msaa,
+                    )
+                    .map_err(|e| e.to_string())?,
                 ),
             };
             for r in &runs {
                 let stem = format!("{}-seed{}", spec.name().replace([':', '/'], "_"), r.seed);
                 let mut pilot = spec.build(&track, &airframe, r.seed);
                 let run_cfg = RunConfig {
-                    sim: SimConfig { seed: r.seed, ..cfg.sim },
+                    sim: SimConfig {
+                        seed: r.seed,
+                        ..cfg.sim
+                    },
                     ..cfg
                 };
                 let t0 = std::time::Instant::now();
-                let n = write_frames(shooter, &track, &airframe, pilot.as_mut(), run_cfg, args.every, &dir.join(&stem))?;
+                let n = write_frames(
+                    shooter,
+                    &track,
+                    &airframe,
+                    pilot.as_mut(),
+                    run_cfg,
+                    args.every,
+                    &dir.join(&stem),
+                )?;
                 println!(
                     "frames: {n} FPV frames of {stem} in {} ({:.1} s)",
                     dir.join(&stem).display(),
@@ -325,8 +371,12 @@ fn bench(args: BenchArgs) -> Result<ExitCode, String> {
     }
     let mut render_rows = Vec::new();
     if args.render {
-        let sizes = [UVec2::new(640, 480), UVec2::new(1280, 720)];
-        render_rows = render_throughput(&track, &airframe, &sizes, args.msaa, 2.0).map_err(|e| e.to_string())?;
+        let mut sizes = vec![UVec2::new(640, 480), UVec2::new(1280, 720)];
+        if let Some(extra) = args.size.filter(|s| !sizes.contains(s)) {
+            sizes.push(extra);
+        }
+        render_rows = render_throughput(&track, &airframe, &sizes, args.msaa, 2.0)
+            .map_err(|e| e.to_string())?;
         println!("{}", render_table(&render_rows));
     }
     if let Some(path) = &args.json {
@@ -404,7 +454,8 @@ fn render(args: RenderArgs) -> Result<ExitCode, String> {
         Some(path) => film_replay(path, &track, &airframe, None)?.trail,
         None => Vec::new(),
     };
-    let mut shooter = Shooter::new(&track, &airframe, args.size, args.msaa).map_err(|e| e.to_string())?;
+    let mut shooter =
+        Shooter::new(&track, &airframe, args.size, args.msaa).map_err(|e| e.to_string())?;
     let settings = CameraSettings {
         fpv_uptilt_deg: args.uptilt,
         fpv_fov_deg: args.fov,

@@ -1,4 +1,4 @@
-//! The `gazerace` binary: `track check` and `bench`, end to end.
+//! The `gazerace` binary: `track check`, `bench` and `render`, end to end.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -132,4 +132,55 @@ fn bench_writes_json_csv_and_a_replay_that_replays() {
         .unwrap();
     assert!(!out.status.success());
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn render_replays_a_bench_run_into_png_frames() {
+    let dir = tmp("render");
+    let out = gazerace()
+        .args(["bench", "--pilot", "stick-bot", "--seeds", "1", "--csv"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let png = dir.join("chase.png");
+    let out = gazerace()
+        .args([
+            "render", "--camera", "chase", "--at", "10", "--size", "320x240", "--replay",
+        ])
+        .arg(dir.join("stick-bot-seed1.replay.json"))
+        .arg("--out")
+        .arg(&png)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if !out.status.success()
+        && stderr.contains("no graphics adapter")
+        && std::env::var_os("CI").is_none()
+    {
+        eprintln!("skipping: {stderr}");
+        return;
+    }
+    assert!(out.status.success(), "{stderr}");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("t = 10.00 s"), "{text}");
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+
+    // Bad input gets a message and exit 1, never a panic.
+    for bad in [["--size", "0x240"], ["--pose", "1,2"]] {
+        let out = gazerace()
+            .arg("render")
+            .args(bad)
+            .arg("--out")
+            .arg(&png)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(1), "{bad:?}");
+        assert!(!String::from_utf8_lossy(&out.stderr).contains("panicked"));
+    }
 }

@@ -115,7 +115,10 @@ pub fn write_frames(
 pub fn render_table(rows: &[RenderBenchRow]) -> String {
     let mut s = String::new();
     if let Some(r) = rows.first() {
-        s += &format!("render throughput, FPV view along a stick-bot lap, on {}\n", r.adapter);
+        s += &format!(
+            "render throughput, FPV view along a stick-bot lap, on {}\n",
+            r.adapter
+        );
     }
     s += "| size | readback | frames | frames/s | ms/frame |\n|---|---|---|---|---|\n";
     for r in rows {

@@ -109,7 +109,14 @@ impl Camera {
         let forward = state.attitude * Vec3::new(tilt.cos(), 0.0, tilt.sin());
         let up = state.attitude * Vec3::new(-tilt.sin(), 0.0, tilt.cos());
         let eye = state.position + state.attitude * FPV_MOUNT_M;
-        Self::perspective(CameraKind::Fpv, eye, forward, up, settings.fpv_fov_deg, size_px)
+        Self::perspective(
+            CameraKind::Fpv,
+            eye,
+            forward,
+            up,
+            settings.fpv_fov_deg,
+            size_px,
+        )
     }
 
     /// A chase camera behind and above the drone along its heading (yaw only, so it does not
@@ -126,7 +133,14 @@ impl Camera {
             + Vec3::Z * settings.chase_height_m;
         eye.z = eye.z.max(track.bounds.ground_z() + 0.3);
         let target = state.position + heading * 1.5;
-        Self::perspective(CameraKind::Chase, eye, target - eye, Vec3::Z, settings.chase_fov_deg, size_px)
+        Self::perspective(
+            CameraKind::Chase,
+            eye,
+            target - eye,
+            Vec3::Z,
+            settings.chase_fov_deg,
+            size_px,
+        )
     }
 
     /// The top-down orthographic view of the whole arena (its bounds plus a margin), +x to the
@@ -238,7 +252,11 @@ mod tests {
     #[test]
     fn fpv_projects_a_point_ahead_to_the_centre_column_and_below_the_middle() {
         let s = CameraSettings::default();
-        let cam = Camera::fpv(&hover(Vec3::new(0.0, 0.0, 2.0), 90.0), &s, UVec2::new(640, 480));
+        let cam = Camera::fpv(
+            &hover(Vec3::new(0.0, 0.0, 2.0), 90.0),
+            &s,
+            UVec2::new(640, 480),
+        );
         // 10 m ahead (+y at yaw 90°) at the camera's height: centred horizontally; the up-tilt
         // puts it below the image centre.
         let p = cam.project(Vec3::new(0.0, 10.0, 2.04)).unwrap();

@@ -30,7 +30,11 @@ impl Moment {
     pub fn at_start(track: &Track, airframe: &Airframe) -> Self {
         let sim = Sim::new(track, airframe, Default::default());
         let mut gates = vec![GateLook::Upcoming; track.gates.len()];
-        if let Some(g) = track.order.first().and_then(|p| track.gate_index(p.gate_id())) {
+        if let Some(g) = track
+            .order
+            .first()
+            .and_then(|p| track.gate_index(p.gate_id()))
+        {
             gates[g] = GateLook::Next;
         }
         Self {
@@ -83,16 +87,17 @@ pub fn film(
     let every = every_steps.max(1);
     let mut moments = Vec::new();
     let mut looks = Vec::new();
-    let keep = |moments: &mut Vec<Moment>, run: &Run, spin: &RotorSpin, looks: &mut Vec<GateLook>| {
-        gate_looks(track, run.race(), looks);
-        moments.push(Moment {
-            t_s: run.sim().time_s(),
-            state: *run.sim().state(),
-            rotor_angles_rad: spin.angles_rad(),
-            gates: looks.clone(),
-            trail_len: run.trajectory().len(),
-        });
-    };
+    let keep =
+        |moments: &mut Vec<Moment>, run: &Run, spin: &RotorSpin, looks: &mut Vec<GateLook>| {
+            gate_looks(track, run.race(), looks);
+            moments.push(Moment {
+                t_s: run.sim().time_s(),
+                state: *run.sim().state(),
+                rotor_angles_rad: spin.angles_rad(),
+                gates: looks.clone(),
+                trail_len: run.trajectory().len(),
+            });
+        };
     keep(&mut moments, &run, &spin, &mut looks);
     loop {
         if run.done() || until_s.is_some_and(|u| run.sim().time_s() >= u) {
@@ -106,7 +111,7 @@ pub fn film(
             airframe.max_thrust_per_rotor_n,
             spin_signs,
         );
-        if run.sim().step_index() % every == 0 {
+        if run.sim().step_index().is_multiple_of(every) {
             keep(&mut moments, &run, &spin, &mut looks);
         }
     }

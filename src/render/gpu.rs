@@ -19,7 +19,8 @@ impl GpuContext {
     /// (`vulkan`, `gl`, ...) when set, else Vulkan, Metal, DX12 and GL; with no GPU, Vulkan
     /// finds lavapipe and GL finds EGL/llvmpipe.
     pub fn headless() -> Result<Self, RenderError> {
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         pollster::block_on(Self::with_instance(instance, None))
     }
 

@@ -140,7 +140,15 @@ impl MeshData {
     /// Seven-segment digits of `text` (digits and spaces) on a plane: `origin` is the text's
     /// bottom-left corner, `right` and `up` are unit axes of the plane and the text faces
     /// `right × up`. Each character cell is `height_m × 0.6` wide.
-    pub fn digits(&mut self, text: &str, origin: Vec3, right: Vec3, up: Vec3, height_m: f32, color: [f32; 3]) {
+    pub fn digits(
+        &mut self,
+        text: &str,
+        origin: Vec3,
+        right: Vec3,
+        up: Vec3,
+        height_m: f32,
+        color: [f32; 3],
+    ) {
         let (w, h, t) = (height_m * 0.6, height_m, height_m * 0.14);
         let normal = right.cross(up).normalize();
         // Segment rectangles (u0, v0, u1, v1) in a cell: a b c d e f g.
@@ -154,8 +162,8 @@ impl MeshData {
             (0.0, (h - t) / 2.0, w, (h + t) / 2.0),
         ];
         const MASKS: [u8; 10] = [
-            0b0111111, 0b0000110, 0b1011011, 0b1001111, 0b1100110, 0b1101101, 0b1111101,
-            0b0000111, 0b1111111, 0b1101111,
+            0b0111111, 0b0000110, 0b1011011, 0b1001111, 0b1100110, 0b1101101, 0b1111101, 0b0000111,
+            0b1111111, 0b1101111,
         ];
         for (cell, ch) in text.chars().enumerate() {
             let Some(d) = ch.to_digit(10) else { continue };
@@ -165,7 +173,12 @@ impl MeshData {
                     continue;
                 }
                 let p = |u: f32, v: f32| origin + right * (x0 + u) + up * v + normal * 0.003;
-                self.polygon(&[p(u0, v0), p(u1, v0), p(u1, v1), p(u0, v1)], normal, color, Tag::EMISSIVE);
+                self.polygon(
+                    &[p(u0, v0), p(u1, v0), p(u1, v1), p(u0, v1)],
+                    normal,
+                    color,
+                    Tag::EMISSIVE,
+                );
             }
         }
     }
@@ -192,7 +205,12 @@ pub fn world_mesh(track: &Track) -> MeshData {
     let (bmin, bmax) = (Vec3::from(track.bounds.min), Vec3::from(track.bounds.max));
     let c = (bmin + bmax) / 2.0;
     let g = |x: f32, y: f32| Vec3::new(c.x + x * GROUND_HALF_M, c.y + y * GROUND_HALF_M, ground_z);
-    m.polygon(&[g(-1.0, -1.0), g(1.0, -1.0), g(1.0, 1.0), g(-1.0, 1.0)], Vec3::Z, [0.0; 3], Tag::GROUND);
+    m.polygon(
+        &[g(-1.0, -1.0), g(1.0, -1.0), g(1.0, 1.0), g(-1.0, 1.0)],
+        Vec3::Z,
+        [0.0; 3],
+        Tag::GROUND,
+    );
 
     let post = srgb(0.55, 0.55, 0.58);
     let panel = srgb(0.08, 0.08, 0.1);
@@ -223,7 +241,9 @@ pub fn world_mesh(track: &Track) -> MeshData {
             // side −1: the face an approaching drone sees (normal against travel).
             let normal = gate.normal() * side;
             let right = normal.cross(Vec3::Z) * -1.0;
-            let origin = panel_c + normal * half.x - right * (text_w / 2.0) - Vec3::Z * (DIGIT_HEIGHT_M / 2.0);
+            let origin = panel_c + normal * half.x
+                - right * (text_w / 2.0)
+                - Vec3::Z * (DIGIT_HEIGHT_M / 2.0);
             m.digits(&label, origin, right, Vec3::Z, DIGIT_HEIGHT_M, digit);
         }
         // A gate-coloured mark on the ground under the gate and its number painted beside it,
@@ -234,7 +254,14 @@ pub fn world_mesh(track: &Track) -> MeshData {
         let w = MeshData::digits_width(&label, GROUND_DIGIT_HEIGHT_M);
         let beside = under + gate.lateral() * (gate.outer_half_m() + 0.6 + w / 2.0)
             - Vec3::new(w / 2.0, GROUND_DIGIT_HEIGHT_M / 2.0, 0.0);
-        m.digits(&label, beside, Vec3::X, Vec3::Y, GROUND_DIGIT_HEIGHT_M, digit);
+        m.digits(
+            &label,
+            beside,
+            Vec3::X,
+            Vec3::Y,
+            GROUND_DIGIT_HEIGHT_M,
+            digit,
+        );
     }
 
     let concrete = srgb(0.62, 0.6, 0.56);
@@ -256,18 +283,46 @@ pub fn world_mesh(track: &Track) -> MeshData {
     let pad_z = ground_z + 0.01;
     let heading = track.start.heading_deg.to_radians();
     let rot = Quat::from_rotation_z(heading);
-    m.cuboid(Vec3::new(start.x, start.y, pad_z), rot, Vec3::new(0.5, 0.5, 0.01), srgb(0.2, 0.2, 0.24), Tag::PLAIN);
-    let a = |x: f32, y: f32| Vec3::new(start.x, start.y, pad_z + 0.012) + rot * Vec3::new(x, y, 0.0);
+    m.cuboid(
+        Vec3::new(start.x, start.y, pad_z),
+        rot,
+        Vec3::new(0.5, 0.5, 0.01),
+        srgb(0.2, 0.2, 0.24),
+        Tag::PLAIN,
+    );
+    let a =
+        |x: f32, y: f32| Vec3::new(start.x, start.y, pad_z + 0.012) + rot * Vec3::new(x, y, 0.0);
     let arrow = srgb(0.2, 0.9, 1.0);
-    m.polygon(&[a(-0.3, -0.06), a(0.1, -0.06), a(0.1, 0.06), a(-0.3, 0.06)], Vec3::Z, arrow, Tag::EMISSIVE);
-    m.polygon(&[a(0.1, -0.18), a(0.38, 0.0), a(0.1, 0.18)], Vec3::Z, arrow, Tag::EMISSIVE);
+    m.polygon(
+        &[a(-0.3, -0.06), a(0.1, -0.06), a(0.1, 0.06), a(-0.3, 0.06)],
+        Vec3::Z,
+        arrow,
+        Tag::EMISSIVE,
+    );
+    m.polygon(
+        &[a(0.1, -0.18), a(0.38, 0.0), a(0.1, 0.18)],
+        Vec3::Z,
+        arrow,
+        Tag::EMISSIVE,
+    );
 
     // Corner poles of the arena's bounds.
     let pole = srgb(0.95, 0.45, 0.1);
     let height = bmax.z - ground_z;
-    for (x, y) in [(bmin.x, bmin.y), (bmax.x, bmin.y), (bmax.x, bmax.y), (bmin.x, bmax.y)] {
+    for (x, y) in [
+        (bmin.x, bmin.y),
+        (bmax.x, bmin.y),
+        (bmax.x, bmax.y),
+        (bmin.x, bmax.y),
+    ] {
         let center = Vec3::new(x, y, ground_z + height / 2.0);
-        m.cuboid(center, Quat::IDENTITY, Vec3::new(0.06, 0.06, height / 2.0), pole, Tag::EMISSIVE);
+        m.cuboid(
+            center,
+            Quat::IDENTITY,
+            Vec3::new(0.06, 0.06, height / 2.0),
+            pole,
+            Tag::EMISSIVE,
+        );
     }
     m
 }
@@ -278,7 +333,13 @@ pub fn drone_mesh(airframe: &Airframe) -> MeshData {
     let mut m = MeshData::default();
     let body = Vec3::from(airframe.body_size_m);
     let shell = srgb(0.15, 0.16, 0.18);
-    m.cuboid(Vec3::ZERO, Quat::IDENTITY, Vec3::new(body.x * 0.22, body.y * 0.14, body.z * 0.35), shell, Tag::PLAIN);
+    m.cuboid(
+        Vec3::ZERO,
+        Quat::IDENTITY,
+        Vec3::new(body.x * 0.22, body.y * 0.14, body.z * 0.35),
+        shell,
+        Tag::PLAIN,
+    );
     m.cuboid(
         Vec3::new(body.x * 0.22, 0.0, body.z * 0.1),
         Quat::IDENTITY,
@@ -287,14 +348,30 @@ pub fn drone_mesh(airframe: &Airframe) -> MeshData {
         Tag::PLAIN,
     );
     for (r, hub) in airframe.rotor_positions().into_iter().enumerate() {
-        let arm_color = if hub.x > 0.0 { srgb(0.85, 0.12, 0.1) } else { srgb(0.7, 0.7, 0.72) };
+        let arm_color = if hub.x > 0.0 {
+            srgb(0.85, 0.12, 0.1)
+        } else {
+            srgb(0.7, 0.7, 0.72)
+        };
         let flat = Vec3::new(hub.x, hub.y, 0.0);
         let len = flat.length();
         let yaw = Quat::from_rotation_z(hub.y.atan2(hub.x));
-        m.cuboid(flat / 2.0, yaw, Vec3::new(len / 2.0, 0.012, 0.008), arm_color, Tag::PLAIN);
+        m.cuboid(
+            flat / 2.0,
+            yaw,
+            Vec3::new(len / 2.0, 0.012, 0.008),
+            arm_color,
+            Tag::PLAIN,
+        );
         m.cylinder(hub, 0.02, 0.03, 12, srgb(0.3, 0.3, 0.32), Tag::PLAIN);
         let blade = Vec3::new(airframe.prop_radius_m, 0.014, 0.003);
-        m.cuboid(hub + Vec3::Z * 0.02, Quat::IDENTITY, blade, srgb(0.05, 0.05, 0.06), Tag::rotor(r));
+        m.cuboid(
+            hub + Vec3::Z * 0.02,
+            Quat::IDENTITY,
+            blade,
+            srgb(0.05, 0.05, 0.06),
+            Tag::rotor(r),
+        );
     }
     m
 }

@@ -44,7 +44,12 @@ pub const PIPELINE_SHADERS: [&str; 3] = ["world.wgsl", "sky.wgsl", "ribbon.wgsl"
 /// The complete WGSL of one pipeline: `globals.wgsl` then the named file. `None` for an unknown
 /// name. The renderer and the naga test both build their sources here, so they check the same text.
 pub fn shader_source(file: &str) -> Option<String> {
-    let find = |name: &str| SHADER_FILES.iter().find(|(n, _)| *n == name).map(|(_, s)| *s);
+    let find = |name: &str| {
+        SHADER_FILES
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, s)| *s)
+    };
     if file == "globals.wgsl" {
         return None;
     }

@@ -1,9 +1,9 @@
 //! Rendering into a texture and reading it back: `gazerace render`, `bench --frames` and
 //! `bench --render`, and the tests. Works with no GPU on lavapipe or EGL/llvmpipe.
 
+use super::RenderError;
 use super::gpu::GpuContext;
 use super::renderer::{Frame, RenderTargets, Renderer};
-use super::RenderError;
 use glam::UVec2;
 use std::path::Path;
 
@@ -25,17 +25,28 @@ impl Image {
             return None;
         }
         let i = ((y * self.width + x) * 4) as usize;
-        Some([self.rgba[i], self.rgba[i + 1], self.rgba[i + 2], self.rgba[i + 3]])
+        Some([
+            self.rgba[i],
+            self.rgba[i + 1],
+            self.rgba[i + 2],
+            self.rgba[i + 3],
+        ])
     }
 }
 
 /// Writes an image as PNG.
 pub fn save_png(path: &Path, image: &Image) -> Result<(), RenderError> {
-    image::save_buffer(path, &image.rgba, image.width, image.height, image::ExtendedColorType::Rgba8)
-        .map_err(|source| RenderError::Image {
-            path: path.to_owned(),
-            source,
-        })
+    image::save_buffer(
+        path,
+        &image.rgba,
+        image.width,
+        image.height,
+        image::ExtendedColorType::Rgba8,
+    )
+    .map_err(|source| RenderError::Image {
+        path: path.to_owned(),
+        source,
+    })
 }
 
 /// An off-screen colour texture of one size with its depth/MSAA targets and a readback buffer.
@@ -112,7 +123,9 @@ impl OffscreenTarget {
         renderer.prepare(&gpu.queue, frame);
         let mut encoder = gpu
             .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("offscreen") });
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("offscreen"),
+            });
         renderer.encode(&mut encoder, &self.targets, &self.view);
         if readback.is_some() {
             encoder.copy_texture_to_buffer(

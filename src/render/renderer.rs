@@ -168,7 +168,11 @@ impl GpuMesh {
     }
 }
 
-fn uniform_layout(device: &wgpu::Device, label: &str, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayout {
+fn uniform_layout(
+    device: &wgpu::Device,
+    label: &str,
+    visibility: wgpu::ShaderStages,
+) -> wgpu::BindGroupLayout {
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some(label),
         entries: &[wgpu::BindGroupLayoutEntry {
@@ -184,7 +188,11 @@ fn uniform_layout(device: &wgpu::Device, label: &str, visibility: wgpu::ShaderSt
     })
 }
 
-fn bind_uniform(device: &wgpu::Device, layout: &wgpu::BindGroupLayout, buffer: &wgpu::Buffer) -> wgpu::BindGroup {
+fn bind_uniform(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    buffer: &wgpu::Buffer,
+) -> wgpu::BindGroup {
     device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: None,
         layout,
@@ -441,13 +449,22 @@ impl Renderer {
         self.trail_range = push_ribbon(&mut self.ribbon_scratch, frame.trail, cam, trail_color);
         self.ghost_range = push_ribbon(&mut self.ribbon_scratch, frame.ghost, cam, ghost_color);
         if !self.ribbon_scratch.is_empty() {
-            queue.write_buffer(&self.ribbon_buffer, 0, bytemuck::cast_slice(&self.ribbon_scratch));
+            queue.write_buffer(
+                &self.ribbon_buffer,
+                0,
+                bytemuck::cast_slice(&self.ribbon_scratch),
+            );
         }
     }
 
     /// Records the scene pass: clears, draws into `targets` and resolves into `output` (a view
     /// of a texture in [`Renderer::format`] with the targets' size).
-    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, targets: &RenderTargets, output: &wgpu::TextureView) {
+    pub fn encode(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &RenderTargets,
+        output: &wgpu::TextureView,
+    ) {
         let (view, resolve_target) = match &targets.msaa_view {
             Some(msaa) => (msaa, Some(output)),
             None => (output, None),
@@ -510,7 +527,12 @@ impl GpuMesh {
 
 /// Appends a camera-facing strip through `points` (decimated to [`MAX_RIBBON_POINTS`]) and
 /// returns its vertex range. Zero-length steps (hovering) reuse the previous side vector.
-fn push_ribbon(out: &mut Vec<RibbonVertex>, points: &[Vec3], cam: &Camera, color: [f32; 4]) -> Range<u32> {
+fn push_ribbon(
+    out: &mut Vec<RibbonVertex>,
+    points: &[Vec3],
+    cam: &Camera,
+    color: [f32; 4],
+) -> Range<u32> {
     let start = out.len() as u32;
     if points.len() < 2 {
         return start..start;
@@ -527,12 +549,72 @@ fn push_ribbon(out: &mut Vec<RibbonVertex>, points: &[Vec3], cam: &Camera, color
             side = s.normalize();
         }
         let half = (cam.pixel_size_at(p) * RIBBON_MIN_HALF_PX).max(RIBBON_MIN_HALF_M);
-        out.push(RibbonVertex { position: (p + side * half).to_array(), color });
-        out.push(RibbonVertex { position: (p - side * half).to_array(), color });
+        out.push(RibbonVertex {
+            position: (p + side * half).to_array(),
+            color,
+        });
+        out.push(RibbonVertex {
+            position: (p - side * half).to_array(),
+            color,
+        });
         if i == last {
             break;
         }
         i = (i + stride).min(last);
     }
     start..out.len() as u32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::CameraKind;
+
+    fn camera() -> Camera {
+        let track = Track::from_ron_str(
+            r#"Track(name: "t", bounds: (min: (-50.0, -50.0, 0.0), max: (50.0, 50.0, 8.0)),
+               start: (position: (0.0, 0.0, 0.0)), gates: [(id: "a", center: (20.0, 0.0, 2.0))],
+               order: [Forward("a")])"#,
+            std::path::Path::new("t.ron"),
+            0.5,
+        )
+        .unwrap();
+        let state = crate::render::Moment::at_start(&track, &Airframe::default_iris()).state;
+        Camera::new(
+            CameraKind::Top,
+            &state,
+            &track,
+            &Default::default(),
+            UVec2::new(640, 480),
+        )
+    }
+
+    #[test]
+    fn long_trails_are_decimated_to_the_buffer_and_keep_both_ends() {
+        let cam = camera();
+        let n = 3 * MAX_RIBBON_POINTS + 7;
+        let points: Vec<Vec3> = (0..n)
+            .map(|i| Vec3::new(i as f32 * 1e-3, 0.0, 1.0))
+            .collect();
+        let mut out = Vec::new();
+        let range = push_ribbon(&mut out, &points, &cam, [1.0; 4]);
+        assert!(
+            range.end as usize <= 2 * (MAX_RIBBON_POINTS + 1),
+            "{range:?}"
+        );
+        let mid = |k: usize| (Vec3::from(out[k].position) + Vec3::from(out[k + 1].position)) / 2.0;
+        assert!((mid(0) - points[0]).length() < 1e-5);
+        assert!((mid(out.len() - 2) - points[n - 1]).length() < 1e-5);
+    }
+
+    #[test]
+    fn hovering_in_place_gives_a_finite_ribbon() {
+        let cam = camera();
+        let points = vec![Vec3::new(1.0, 2.0, 1.0); 10];
+        let mut out = Vec::new();
+        let range = push_ribbon(&mut out, &points, &cam, [1.0; 4]);
+        assert_eq!(range, 0..20);
+        assert!(out.iter().all(|v| v.position.iter().all(|c| c.is_finite())));
+        assert!(push_ribbon(&mut out, &points[..1], &cam, [1.0; 4]).is_empty());
+    }
 }

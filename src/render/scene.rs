@@ -41,11 +41,24 @@ pub fn gate_looks(track: &Track, race: &Race, out: &mut Vec<GateLook>) {
         Some(last) if race.finished() => last.lap,
         _ => race.current_lap(),
     };
-    let gate_of = |k: usize| track.order.get(k).and_then(|p| track.gate_index(p.gate_id()));
+    let gate_of = |k: usize| {
+        track
+            .order
+            .get(k)
+            .and_then(|p| track.gate_index(p.gate_id()))
+    };
     for e in race.events() {
         let (look, k) = match e {
-            RaceEvent::GatePassed { lap: l, order_index, .. } if *l == lap => (GateLook::Passed, *order_index),
-            RaceEvent::GateMissed { lap: l, order_index, .. } if *l == lap => (GateLook::Missed, *order_index),
+            RaceEvent::GatePassed {
+                lap: l,
+                order_index,
+                ..
+            } if *l == lap => (GateLook::Passed, *order_index),
+            RaceEvent::GateMissed {
+                lap: l,
+                order_index,
+                ..
+            } if *l == lap => (GateLook::Missed, *order_index),
             _ => continue,
         };
         if let Some(g) = gate_of(k) {
@@ -81,11 +94,18 @@ const MAX_VISUAL_REV_S: f32 = 9.0;
 impl RotorSpin {
     /// Advances the blades by `dt_s` at rates set by each rotor's thrust (N) against the
     /// maximum (N); `spin_signs` are +1 for CCW rotors and −1 for CW ones.
-    pub fn advance(&mut self, dt_s: f32, thrusts_n: [f32; 4], max_thrust_n: f32, spin_signs: [f32; 4]) {
+    pub fn advance(
+        &mut self,
+        dt_s: f32,
+        thrusts_n: [f32; 4],
+        max_thrust_n: f32,
+        spin_signs: [f32; 4],
+    ) {
         for r in 0..4 {
             let frac = (thrusts_n[r] / max_thrust_n.max(1e-6)).clamp(0.0, 1.0);
             let rate = MAX_VISUAL_REV_S * std::f32::consts::TAU * frac.sqrt();
-            self.angles_rad[r] = (self.angles_rad[r] + spin_signs[r] * rate * dt_s) % std::f32::consts::TAU;
+            self.angles_rad[r] =
+                (self.angles_rad[r] + spin_signs[r] * rate * dt_s) % std::f32::consts::TAU;
         }
     }
 

@@ -1,12 +1,12 @@
 //! Off-screen pictures of a track in one call: a GPU context, a renderer and a target together.
 
+use super::RenderError;
 use super::camera::{Camera, CameraKind, CameraSettings};
 use super::film::Moment;
 use super::gpu::GpuContext;
 use super::offscreen::{Image, OffscreenTarget};
 use super::renderer::{Frame, Renderer};
 use super::scene::DronePose;
-use super::RenderError;
 use crate::airframe::Airframe;
 use crate::track::Track;
 use glam::{UVec2, Vec3};
@@ -23,7 +23,12 @@ pub struct Shooter {
 impl Shooter {
     /// Opens a headless device and prepares `track`. `msaa` forces a sample count (1 or 4);
     /// `None` takes 4 where the adapter allows.
-    pub fn new(track: &Track, airframe: &Airframe, size: UVec2, msaa: Option<u32>) -> Result<Self, RenderError> {
+    pub fn new(
+        track: &Track,
+        airframe: &Airframe,
+        size: UVec2,
+        msaa: Option<u32>,
+    ) -> Result<Self, RenderError> {
         let gpu = GpuContext::headless()?;
         let samples = msaa.unwrap_or_else(|| gpu.msaa_samples(OffscreenTarget::FORMAT));
         let renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, samples, track, airframe)?;
@@ -39,7 +44,11 @@ impl Shooter {
 
     /// The adapter in use, one line.
     pub fn describe(&self) -> String {
-        format!("{}, {}× MSAA", self.gpu.describe(), self.renderer.sample_count())
+        format!(
+            "{}, {}× MSAA",
+            self.gpu.describe(),
+            self.renderer.sample_count()
+        )
     }
 
     /// The image size, px.
@@ -49,7 +58,13 @@ impl Shooter {
 
     /// The camera of `kind` for a moment.
     pub fn camera(&self, kind: CameraKind, settings: &CameraSettings, moment: &Moment) -> Camera {
-        Camera::new(kind, &moment.state, &self.track, settings, self.target.size())
+        Camera::new(
+            kind,
+            &moment.state,
+            &self.track,
+            settings,
+            self.target.size(),
+        )
     }
 
     /// Renders `moment` seen by `camera`, with `trail` (the film's trail, cut at the moment)
@@ -78,7 +93,8 @@ impl Shooter {
         };
         let image = readback.then_some(&mut self.image);
         let want = image.is_some();
-        self.target.render(&self.gpu, &mut self.renderer, &frame, image)?;
+        self.target
+            .render(&self.gpu, &mut self.renderer, &frame, image)?;
         Ok(want.then_some(&self.image))
     }
 
