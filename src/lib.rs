@@ -33,10 +33,13 @@
 pub mod airframe;
 pub mod bench;
 pub mod control;
+pub mod game;
+pub mod input;
 pub mod pilot;
 pub mod race;
 pub mod render;
 pub mod rng;
 pub mod run;
+pub mod settings;
 pub mod sim;
 pub mod track;

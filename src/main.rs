@@ -21,12 +21,15 @@ use std::process::ExitCode;
     about = "GazeRace: an eye-controlled drone-racing simulator"
 )]
 struct Cli {
+    /// With no command, the game opens (`play`).
     #[command(subcommand)]
-    command: Cmd,
+    command: Option<Cmd>,
 }
 
 #[derive(Subcommand)]
 enum Cmd {
+    /// Open the game window: menu, races, replays. With --input it starts racing at once.
+    Play(PlayArgs),
     /// Track files: check them.
     Track {
         #[command(subcommand)]
@@ -36,6 +39,51 @@ enum Cmd {
     Bench(BenchArgs),
     /// Render one frame off-screen (no display or GPU needed) and write it as PNG.
     Render(RenderArgs),
+}
+
+#[derive(Args, Default)]
+struct PlayArgs {
+    /// A track to race (it is added to the menu's list of `tracks/*.ron`).
+    #[arg(long)]
+    track: Option<PathBuf>,
+    /// Skip the menu and race with: keyboard | gamepad | stick-bot | gaze-bot.
+    #[arg(long)]
+    input: Option<gazerace::settings::InputKind>,
+    /// Race this many laps, then record, write the screenshot and exit (0 when all laps were
+    /// completed, 1 otherwise). For scripted runs.
+    #[arg(long)]
+    exit_after_laps: Option<u32>,
+    /// Exit after this many seconds (wall time), e.g. to script a look at the menu.
+    #[arg(long)]
+    exit_after_seconds: Option<f64>,
+    /// With --exit-after-laps or --exit-after-seconds: write the last frame (scene and UI)
+    /// here as PNG.
+    #[arg(long)]
+    screenshot: Option<PathBuf>,
+    /// Keep settings and recordings in this folder instead of the per-user ones.
+    #[arg(long)]
+    data_dir: Option<PathBuf>,
+    /// Start fullscreen (F11 toggles).
+    #[arg(long)]
+    fullscreen: bool,
+    /// Game seconds per wall second (1 = real time).
+    #[arg(long, default_value_t = 1.0)]
+    time_scale: f64,
+    /// fpv | chase | top.
+    #[arg(long)]
+    camera: Option<CameraKind>,
+    /// position-hold | angle.
+    #[arg(long)]
+    mode: Option<FlightMode>,
+    /// Pilot name (recordings and best laps are per pilot).
+    #[arg(long)]
+    pilot: Option<String>,
+    /// Turn vsync off and cap the frame rate (0 = uncapped).
+    #[arg(long)]
+    max_fps: Option<u32>,
+    /// Seed of the first attempt.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
 }
 
 #[derive(Args)]
@@ -160,7 +208,12 @@ struct BenchArgs {
 fn main() -> ExitCode {
     give_mesa_a_runtime_dir();
     let cli = Cli::parse();
-    let result = match cli.command {
+    let result = match cli.command.unwrap_or(Cmd::Play(PlayArgs {
+        time_scale: 1.0,
+        seed: 1,
+        ..PlayArgs::default()
+    })) {
+        Cmd::Play(args) => play(args),
         Cmd::Track {
             command: TrackCmd::Check { file, airframe },
         } => track_check(&file, airframe.as_deref()),
@@ -392,6 +445,36 @@ fn bench(args: BenchArgs) -> Result<ExitCode, String> {
         std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))?;
     }
     Ok(code)
+}
+
+fn play(a: PlayArgs) -> Result<ExitCode, String> {
+    if a.screenshot.is_some() && a.exit_after_laps.is_none() && a.exit_after_seconds.is_none() {
+        return Err("--screenshot needs --exit-after-laps or --exit-after-seconds (the shot is the last frame)".into());
+    }
+    if !(a.time_scale > 0.0 && a.time_scale <= 100.0) {
+        return Err(format!(
+            "--time-scale {}: must be in (0, 100]",
+            a.time_scale
+        ));
+    }
+    let opts = gazerace::game::PlayOptions {
+        track: a.track,
+        input: a.input,
+        exit_after_laps: a.exit_after_laps,
+        exit_after_s: a.exit_after_seconds,
+        screenshot: a.screenshot,
+        data_dir: a.data_dir,
+        fullscreen: a.fullscreen,
+        time_scale: a.time_scale,
+        camera: a.camera,
+        mode: a.mode,
+        pilot_name: a.pilot,
+        max_fps: a.max_fps,
+        seed: a.seed,
+        ..Default::default()
+    };
+    gazerace::game::play(opts).map_err(|e| e.to_string())?;
+    Ok(ExitCode::SUCCESS)
 }
 
 fn parse_pose(s: &str) -> Result<(Vec3, f32), String> {

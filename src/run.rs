@@ -85,8 +85,9 @@ pub fn airframe_hash(a: &Airframe) -> String {
 }
 
 /// A run in progress, advanced one step at a time (the game drives it from its frame loop).
-pub struct Run<'t> {
-    track: &'t Track,
+/// It keeps its own copy of the track, so a track reloaded from disk never changes a run.
+pub struct Run {
+    track: Track,
     cfg: RunConfig,
     sim: Sim,
     race: Race,
@@ -96,9 +97,9 @@ pub struct Run<'t> {
     finish_s: Option<f64>,
 }
 
-impl<'t> Run<'t> {
+impl Run {
     /// A run on a checked track; the drone sits disarmed on the start pad.
-    pub fn new(track: &'t Track, airframe: &Airframe, pilot_name: &str, cfg: RunConfig) -> Self {
+    pub fn new(track: &Track, airframe: &Airframe, pilot_name: &str, cfg: RunConfig) -> Self {
         let replay = Replay {
             version: REPLAY_FORMAT_VERSION,
             seed: cfg.sim.seed,
@@ -114,7 +115,7 @@ impl<'t> Run<'t> {
             commands: Vec::new(),
         };
         Self {
-            track,
+            track: track.clone(),
             cfg,
             sim: Sim::new(track, airframe, cfg.sim),
             race: Race::new(track, cfg.laps),
@@ -137,7 +138,7 @@ impl<'t> Run<'t> {
             } else {
                 Some(self.race.next_order_index())
             },
-            track: self.track,
+            track: &self.track,
         }
     }
 
@@ -185,6 +186,14 @@ impl<'t> Run<'t> {
         }
     }
 
+    /// The track this run flies.
+    pub fn track(&self) -> &Track {
+        &self.track
+    }
+    /// The settings this run was started with.
+    pub fn config(&self) -> &RunConfig {
+        &self.cfg
+    }
     /// The simulation (read-only).
     pub fn sim(&self) -> &Sim {
         &self.sim
@@ -198,24 +207,31 @@ impl<'t> Run<'t> {
         &self.trajectory
     }
 
-    /// Ends the run and hands over everything it produced.
-    pub fn finish(mut self, pilot: &str) -> RunOutcome {
-        let t = self.sim.time_s();
-        self.race.abandon(t);
-        self.replay.steps = self.sim.step_index();
-        self.replay.trajectory_hash = self.hasher.hex();
+    /// What the run has produced so far, without ending it: as [`Run::finish`] gives once the
+    /// race is over (for a race still on, the lap in progress is left out).
+    pub fn outcome(&self, pilot: &str) -> RunOutcome {
+        let mut replay = self.replay.clone();
+        replay.steps = self.sim.step_index();
+        replay.trajectory_hash = self.hasher.hex();
         RunOutcome {
             pilot: pilot.to_owned(),
             seed: self.cfg.sim.seed,
             laps: self.race.laps().to_vec(),
             events: self.race.events().to_vec(),
             trajectory_hash: self.hasher.hex(),
-            sim_seconds: t,
+            sim_seconds: self.sim.time_s(),
             steps: self.sim.step_index(),
             crash: self.sim.crash(),
-            trajectory: self.trajectory,
-            replay: Some(self.replay),
+            trajectory: self.trajectory.clone(),
+            replay: Some(replay),
         }
+    }
+
+    /// Ends the run and hands over everything it produced.
+    pub fn finish(mut self, pilot: &str) -> RunOutcome {
+        let t = self.sim.time_s();
+        self.race.abandon(t);
+        self.outcome(pilot)
     }
 }
 

@@ -8,7 +8,7 @@ use glam::{Mat4, UVec2, Vec2, Vec3};
 use std::str::FromStr;
 
 /// Which view to render.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum CameraKind {
     /// First-person view from the drone's nose camera.
     #[default]
@@ -17,6 +17,26 @@ pub enum CameraKind {
     Chase,
     /// Straight down over the whole arena, north (+y) up, orthographic.
     Top,
+}
+
+impl CameraKind {
+    /// The next camera in the cycle FPV → chase → top → FPV.
+    pub fn next(self) -> Self {
+        match self {
+            Self::Fpv => Self::Chase,
+            Self::Chase => Self::Top,
+            Self::Top => Self::Fpv,
+        }
+    }
+
+    /// A short name for menus and the HUD.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Fpv => "FPV",
+            Self::Chase => "chase",
+            Self::Top => "top-down",
+        }
+    }
 }
 
 impl FromStr for CameraKind {

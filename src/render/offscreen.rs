@@ -34,8 +34,14 @@ impl Image {
     }
 }
 
-/// Writes an image as PNG.
+/// Writes an image as PNG, creating the folder it goes in.
 pub fn save_png(path: &Path, image: &Image) -> Result<(), RenderError> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| RenderError::Image {
+            path: path.to_owned(),
+            source: image::ImageError::IoError(e),
+        })?;
+    }
     image::save_buffer(
         path,
         &image.rgba,
@@ -57,13 +63,15 @@ pub struct OffscreenTarget {
     targets: RenderTargets,
     readback: wgpu::Buffer,
     padded_row_bytes: u32,
+    bgra: bool,
 }
 
 impl OffscreenTarget {
-    /// The colour format of off-screen images (sRGB, so read-back bytes are display values).
+    /// The colour format of headless images (sRGB, so read-back bytes are display values).
     pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 
-    /// A target of `size` px for `renderer` (which must draw [`OffscreenTarget::FORMAT`]).
+    /// A target of `size` px in `renderer`'s format (RGBA or BGRA, 8 bits: a window's surface
+    /// format works, for screenshots).
     pub fn new(gpu: &GpuContext, renderer: &Renderer, size: UVec2) -> Result<Self, RenderError> {
         let max = gpu.device.limits().max_texture_dimension_2d;
         if size.x == 0 || size.y == 0 || size.x > max || size.y > max {
@@ -83,7 +91,7 @@ impl OffscreenTarget {
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: Self::FORMAT,
+            format: renderer.format(),
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
         });
@@ -103,6 +111,10 @@ impl OffscreenTarget {
             targets: RenderTargets::new(&gpu.device, renderer, size),
             readback,
             padded_row_bytes,
+            bgra: matches!(
+                renderer.format(),
+                wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
+            ),
         })
     }
 
@@ -121,12 +133,25 @@ impl OffscreenTarget {
         readback: Option<&mut Image>,
     ) -> Result<(), RenderError> {
         renderer.prepare(&gpu.queue, frame);
+        self.render_prepared(gpu, renderer, readback, |_, _| {})
+    }
+
+    /// Like [`OffscreenTarget::render`] for a renderer already prepared for this frame, with
+    /// `overlay` recording more passes onto the image (a HUD) before it is read back.
+    pub fn render_prepared(
+        &mut self,
+        gpu: &GpuContext,
+        renderer: &Renderer,
+        readback: Option<&mut Image>,
+        overlay: impl FnOnce(&mut wgpu::CommandEncoder, &wgpu::TextureView),
+    ) -> Result<(), RenderError> {
         let mut encoder = gpu
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("offscreen"),
             });
         renderer.encode(&mut encoder, &self.targets, &self.view);
+        overlay(&mut encoder, &self.view);
         if readback.is_some() {
             encoder.copy_texture_to_buffer(
                 self.texture.as_image_copy(),
@@ -163,6 +188,11 @@ impl OffscreenTarget {
             for y in 0..self.size.y as usize {
                 let start = y * self.padded_row_bytes as usize;
                 image.rgba.extend_from_slice(&mapped[start..start + row]);
+            }
+            if self.bgra {
+                for px in image.rgba.chunks_exact_mut(4) {
+                    px.swap(0, 2);
+                }
             }
         }
         self.readback.unmap();

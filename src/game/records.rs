@@ -1,0 +1,329 @@
+//! Where the game keeps its files, and the record of every attempt: one folder per attempt
+//! under `recordings/<track>/`, named `<date>_<time>_<pilot>_<input>`, holding the trajectory
+//! (CSV), the replay and the metrics (JSON). Best laps are read back from those folders.
+
+use crate::race::{LapMetrics, RaceEvent, write_trajectory_csv};
+use crate::run::RunOutcome;
+use glam::Vec3;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::time::{SystemTime, UNIX_EPOCH};
+
+/// The per-user folders: settings file and recordings.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DataDir {
+    /// The settings file.
+    pub settings_file: PathBuf,
+    /// Root of the recordings.
+    pub recordings: PathBuf,
+}
+
+impl DataDir {
+    /// Everything under one folder (`--data-dir`): `DIR/settings.ron`, `DIR/recordings/`.
+    pub fn at(dir: &Path) -> Self {
+        Self {
+            settings_file: dir.join("settings.ron"),
+            recordings: dir.join("recordings"),
+        }
+    }
+
+    /// The XDG places: settings in `$XDG_CONFIG_HOME/gazerace/` (else `~/.config/gazerace/`),
+    /// recordings in `$XDG_DATA_HOME/gazerace/recordings/` (else `~/.local/share/...`). With
+    /// no home directory at all, `./gazerace-data/`.
+    pub fn for_user() -> Self {
+        let env = |k: &str| {
+            std::env::var_os(k)
+                .filter(|v| !v.is_empty())
+                .map(PathBuf::from)
+        };
+        let home = env("HOME");
+        let config = env("XDG_CONFIG_HOME").or_else(|| home.as_ref().map(|h| h.join(".config")));
+        let data = env("XDG_DATA_HOME").or_else(|| home.as_ref().map(|h| h.join(".local/share")));
+        match (config, data) {
+            (Some(c), Some(d)) => Self {
+                settings_file: c.join("gazerace/settings.ron"),
+                recordings: d.join("gazerace/recordings"),
+            },
+            _ => Self::at(Path::new("gazerace-data")),
+        }
+    }
+}
+
+/// How an attempt ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum AttemptEnd {
+    /// Every lap was flown.
+    Finished,
+    /// The drone crashed.
+    Crashed,
+    /// The pilot restarted, went back to the menu or closed the game.
+    Abandoned,
+}
+
+/// `metrics.json` of one attempt.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AttemptRecord {
+    /// Pilot name.
+    pub pilot: String,
+    /// Input used (`keyboard`, `gamepad`, `eye`, `stick-bot`, ...).
+    pub input: String,
+    /// Track name.
+    pub track: String,
+    /// Track file, as given.
+    pub track_file: PathBuf,
+    /// Wall-clock start, UTC, `YYYY-MM-DD HH:MM:SS`.
+    pub started_utc: String,
+    /// How it ended.
+    pub end: AttemptEnd,
+    /// The run's seed.
+    pub seed: u64,
+    /// Per-lap metrics (Table I).
+    pub laps: Vec<LapMetrics>,
+    /// Sim time of each lap's start, s (same order as `laps`).
+    pub lap_start_s: Vec<f64>,
+    /// Everything that happened.
+    pub events: Vec<RaceEvent>,
+    /// The trajectory hash (equal for identical flights).
+    pub trajectory_hash: String,
+    /// Input latency figures, when the input measures them (eye control), ms.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub latency_ms: Option<serde_json::Value>,
+}
+
+/// A lap from the recordings, for the best-laps list and the ghost.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BestLap {
+    /// Lap time, s.
+    pub time_s: f64,
+    /// Attempt date, UTC.
+    pub when_utc: String,
+    /// Input used.
+    pub input: String,
+    /// The attempt folder.
+    pub dir: PathBuf,
+    /// Sim time of the lap's start and end, s (to cut the ghost from the trajectory).
+    pub span_s: (f64, f64),
+}
+
+/// Errors writing or reading recordings.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordingError {
+    /// A file or folder could not be written or read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The path.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// Writing the trajectory or replay failed.
+    #[error(transparent)]
+    Record(#[from] crate::race::RecordError),
+}
+
+/// A file-name-safe form of `s`: letters, digits, `-` and `_`; the rest become `-`.
+pub fn slug(s: &str) -> String {
+    let out: String = s
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c.to_ascii_lowercase()
+            } else {
+                '-'
+            }
+        })
+        .collect();
+    let out = out.trim_matches('-').to_owned();
+    if out.is_empty() {
+        "unnamed".into()
+    } else {
+        out
+    }
+}
+
+/// `YYYY-MM-DD HH:MM:SS` (UTC) of a time.
+pub fn utc_stamp(t: SystemTime) -> String {
+    let secs = t
+        .duration_since(UNIX_EPOCH)
+        .map(|d| d.as_secs())
+        .unwrap_or(0) as i64;
+    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
+    // Civil date from days since 1970-01-01 (H. Hinnant's algorithm).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "{y:04}-{m:02}-{d:02} {:02}:{:02}:{:02}",
+        rem / 3600,
+        rem % 3600 / 60,
+        rem % 60
+    )
+}
+
+/// Sim time at which each lap started: the take-off, then each previous lap's end.
+pub fn lap_starts(outcome: &RunOutcome) -> Vec<f64> {
+    let mut t = outcome
+        .events
+        .iter()
+        .find_map(|e| match e {
+            RaceEvent::Started { t_s } => Some(*t_s),
+            _ => None,
+        })
+        .unwrap_or(0.0);
+    outcome
+        .laps
+        .iter()
+        .map(|l| {
+            let start = t;
+            t += l.time_s;
+            start
+        })
+        .collect()
+}
+
+/// Writes one attempt's folder and returns it. Names never collide: a numeric suffix is added
+/// when an attempt of the same second exists.
+pub fn save_attempt(
+    data: &DataDir,
+    track_file: &Path,
+    outcome: &RunOutcome,
+    pilot: &str,
+    input: &str,
+    started: SystemTime,
+    end: AttemptEnd,
+) -> Result<PathBuf, RecordingError> {
+    let track = outcome
+        .replay
+        .as_ref()
+        .map(|r| r.track_name.clone())
+        .unwrap_or_default();
+    let stamp = utc_stamp(started);
+    let base = format!(
+        "{}_{}_{}",
+        stamp.replace([' ', ':'], "-"),
+        slug(pilot),
+        slug(input)
+    );
+    let parent = data.recordings.join(slug(&track));
+    let mut dir = parent.join(&base);
+    let mut k = 2;
+    while dir.exists() {
+        dir = parent.join(format!("{base}_{k}"));
+        k += 1;
+    }
+    std::fs::create_dir_all(&dir).map_err(|source| RecordingError::Io {
+        path: dir.clone(),
+        source,
+    })?;
+    write_trajectory_csv(&dir.join("trajectory.csv"), &outcome.trajectory)?;
+    if let Some(r) = &outcome.replay {
+        r.save(&dir.join("replay.json"))?;
+    }
+    let record = AttemptRecord {
+        pilot: pilot.to_owned(),
+        input: input.to_owned(),
+        track,
+        track_file: track_file.to_owned(),
+        started_utc: stamp,
+        end,
+        seed: outcome.seed,
+        laps: outcome.laps.clone(),
+        lap_start_s: lap_starts(outcome),
+        events: outcome.events.clone(),
+        trajectory_hash: outcome.trajectory_hash.clone(),
+        latency_ms: None,
+    };
+    let path = dir.join("metrics.json");
+    let text = serde_json::to_string_pretty(&record).expect("records always serialise");
+    std::fs::write(&path, text).map_err(|source| RecordingError::Io { path, source })?;
+    Ok(dir)
+}
+
+/// Every attempt recorded on `track_name`, newest first. Unreadable folders are skipped.
+pub fn attempts(data: &DataDir, track_name: &str) -> Vec<(PathBuf, AttemptRecord)> {
+    let Ok(entries) = std::fs::read_dir(data.recordings.join(slug(track_name))) else {
+        return Vec::new();
+    };
+    let mut out: Vec<(PathBuf, AttemptRecord)> = entries
+        .filter_map(|e| e.ok())
+        .filter_map(|e| {
+            let text = std::fs::read_to_string(e.path().join("metrics.json")).ok()?;
+            Some((e.path(), serde_json::from_str(&text).ok()?))
+        })
+        .collect();
+    out.sort_by(|a, b| b.1.started_utc.cmp(&a.1.started_utc).then(b.0.cmp(&a.0)));
+    out
+}
+
+/// The `n` fastest completed, crash-free laps of `pilot` on `track_name`.
+pub fn best_laps(data: &DataDir, track_name: &str, pilot: &str, n: usize) -> Vec<BestLap> {
+    let mut laps: Vec<BestLap> = attempts(data, track_name)
+        .into_iter()
+        .filter(|(_, r)| r.pilot == pilot)
+        .flat_map(|(dir, r)| {
+            r.laps
+                .iter()
+                .zip(r.lap_start_s.iter())
+                .filter(|(l, _)| l.completed && !l.crashed && l.gates_missed == 0)
+                .map(|(l, &start)| BestLap {
+                    time_s: l.time_s,
+                    when_utc: r.started_utc.clone(),
+                    input: r.input.clone(),
+                    dir: dir.clone(),
+                    span_s: (start, start + l.time_s),
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    laps.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+    laps.truncate(n);
+    laps
+}
+
+/// The positions of a lap, read from its attempt's `trajectory.csv` (for the ghost).
+pub fn lap_positions(lap: &BestLap) -> Vec<Vec3> {
+    let Ok(text) = std::fs::read_to_string(lap.dir.join("trajectory.csv")) else {
+        return Vec::new();
+    };
+    text.lines()
+        .skip(1)
+        .filter_map(|line| {
+            let mut f = line.split(',').map(|v| v.parse::<f64>());
+            let (t, x, y, z) = (
+                f.next()?.ok()?,
+                f.next()?.ok()?,
+                f.next()?.ok()?,
+                f.next()?.ok()?,
+            );
+            (t >= lap.span_s.0 && t <= lap.span_s.1)
+                .then(|| Vec3::new(x as f32, y as f32, z as f32))
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn utc_stamps_are_civil_dates() {
+        assert_eq!(utc_stamp(UNIX_EPOCH), "1970-01-01 00:00:00");
+        let t = UNIX_EPOCH + std::time::Duration::from_secs(1_797_086_829);
+        assert_eq!(utc_stamp(t), "2026-12-12 14:47:09");
+        let leap = UNIX_EPOCH + std::time::Duration::from_secs(951_782_400);
+        assert_eq!(utc_stamp(leap), "2000-02-29 00:00:00");
+    }
+
+    #[test]
+    fn slugs_are_safe_file_names() {
+        assert_eq!(slug("GazeRace"), "gazerace");
+        assert_eq!(slug("Ana María / 2"), "ana-mar-a---2");
+        assert_eq!(slug("../.."), "unnamed");
+    }
+}

@@ -1,0 +1,229 @@
+//! One race attempt as the game runs it, with no window: the countdown, the fixed-step sim
+//! decoupled from the frame rate (an accumulator, and interpolation for drawing), the driver
+//! (a human's sticks or a pilot), and the end (finished or crashed). Deterministic given the
+//! commands: the frame rate changes when steps happen, never what they compute.
+
+use crate::airframe::Airframe;
+use crate::control::{Command, DroneState, FlightPhase, Sticks};
+use crate::pilot::Pilot;
+use crate::race::RaceEvent;
+use crate::render::{GateLook, RotorSpin, gate_looks};
+use crate::run::{Run, RunConfig, RunOutcome};
+use crate::sim::CrashReason;
+use crate::track::Track;
+use glam::Vec3;
+
+/// Length of the countdown before the drone may arm, s.
+pub const COUNTDOWN_S: f64 = 3.0;
+/// At most this much sim time is stepped per frame; a slower frame makes the game run slow
+/// rather than spiral (each step costs wall time).
+pub const MAX_STEP_PER_FRAME_S: f64 = 0.25;
+
+/// Who flies this attempt.
+pub enum Driver {
+    /// A person: sticks and arm toggles come from [`Session::advance`].
+    Human,
+    /// A simulated or recorded pilot.
+    Pilot(Box<dyn Pilot>),
+}
+
+/// Where the attempt is.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Stage {
+    /// Counting down; the sim does not run.
+    Countdown {
+        /// Seconds left.
+        left_s: f64,
+    },
+    /// Flying.
+    Racing,
+    /// Every lap is done.
+    Finished,
+    /// The drone crashed.
+    Crashed(CrashReason),
+}
+
+/// One attempt.
+pub struct Session {
+    run: Run,
+    driver: Driver,
+    stage: Stage,
+    accumulator_s: f64,
+    previous: DroneState,
+    spin: RotorSpin,
+    spin_signs: [f32; 4],
+    max_thrust_n: f32,
+    looks: Vec<GateLook>,
+    trail: Vec<Vec3>,
+    pending_toggle: bool,
+    last_command: Command,
+    events_seen: usize,
+    pilot_name: String,
+}
+
+impl Session {
+    /// A new attempt on `track` starting with the countdown (`countdown: false` skips it).
+    pub fn new(
+        track: &Track,
+        airframe: &Airframe,
+        cfg: RunConfig,
+        driver: Driver,
+        pilot_name: &str,
+        countdown: bool,
+    ) -> Self {
+        let run = Run::new(track, airframe, pilot_name, cfg);
+        let previous = *run.sim().state();
+        let mut looks = Vec::new();
+        gate_looks(track, run.race(), &mut looks);
+        Self {
+            run,
+            driver,
+            stage: if countdown {
+                Stage::Countdown {
+                    left_s: COUNTDOWN_S,
+                }
+            } else {
+                Stage::Racing
+            },
+            accumulator_s: 0.0,
+            previous,
+            spin: RotorSpin::default(),
+            spin_signs: airframe.rotors.map(|r| -r.spin.body_torque_sign()),
+            max_thrust_n: airframe.max_thrust_per_rotor_n,
+            looks,
+            trail: Vec::new(),
+            pending_toggle: false,
+            last_command: Command::HOLD,
+            events_seen: 0,
+            pilot_name: pilot_name.to_owned(),
+        }
+    }
+
+    /// Asks for arm + take-off or land + disarm on the next step (human drivers).
+    pub fn toggle_arm(&mut self) {
+        if self.stage == Stage::Racing {
+            self.pending_toggle = true;
+        }
+    }
+
+    /// Advances by `dt_s` of game time (wall time × time scale): counts down, then runs as
+    /// many fixed sim steps as fit. `sticks` is the human's input for these steps (ignored for
+    /// a pilot driver). Returns the race events that happened.
+    pub fn advance(&mut self, dt_s: f64, sticks: Sticks) -> Vec<RaceEvent> {
+        match &mut self.stage {
+            Stage::Countdown { left_s } => {
+                *left_s -= dt_s.max(0.0);
+                if *left_s <= 0.0 {
+                    self.stage = Stage::Racing;
+                }
+                return Vec::new();
+            }
+            Stage::Racing => {}
+            Stage::Finished | Stage::Crashed(_) => return Vec::new(),
+        }
+        let step_s = self.run.sim().dt_s() as f64;
+        self.accumulator_s += dt_s.clamp(0.0, MAX_STEP_PER_FRAME_S);
+        while self.accumulator_s >= step_s && self.stage == Stage::Racing {
+            self.accumulator_s -= step_s;
+            let cmd = match &mut self.driver {
+                Driver::Human => Command {
+                    sticks,
+                    toggle_arm: std::mem::take(&mut self.pending_toggle),
+                    action: None,
+                },
+                Driver::Pilot(p) => p.command(&self.run.observation()),
+            };
+            self.step(cmd);
+        }
+        let events = self.run.race().events()[self.events_seen..].to_vec();
+        self.events_seen = self.run.race().events().len();
+        events
+    }
+
+    fn step(&mut self, cmd: Command) {
+        self.previous = *self.run.sim().state();
+        self.run.step(cmd);
+        self.last_command = cmd;
+        let sim = self.run.sim();
+        self.spin.advance(
+            sim.dt_s(),
+            sim.rotor_thrusts_n(),
+            self.max_thrust_n,
+            self.spin_signs,
+        );
+        let traj = self.run.trajectory();
+        if traj.len() > self.trail.len() {
+            self.trail
+                .extend(traj[self.trail.len()..].iter().map(|s| s.position));
+        }
+        gate_looks(self.run.track(), self.run.race(), &mut self.looks);
+        if let Some(reason) = self.run.sim().crash() {
+            self.stage = Stage::Crashed(reason);
+        } else if self.run.race().finished() {
+            self.stage = Stage::Finished;
+        }
+    }
+
+    /// The state to draw: between the last two steps, by how far game time has run past the
+    /// last one (so motion is smooth at any frame rate).
+    pub fn interpolated_state(&self) -> DroneState {
+        let cur = *self.run.sim().state();
+        let alpha = (self.accumulator_s / self.run.sim().dt_s() as f64).clamp(0.0, 1.0) as f32;
+        DroneState {
+            position: self.previous.position.lerp(cur.position, alpha),
+            attitude: self.previous.attitude.slerp(cur.attitude, alpha),
+            velocity: self.previous.velocity.lerp(cur.velocity, alpha),
+            ..cur
+        }
+    }
+
+    /// The stage.
+    pub fn stage(&self) -> &Stage {
+        &self.stage
+    }
+    /// The run (sim, race, trajectory).
+    pub fn run(&self) -> &Run {
+        &self.run
+    }
+    /// The flight phase.
+    pub fn phase(&self) -> FlightPhase {
+        self.run.sim().phase()
+    }
+    /// How each gate looks now.
+    pub fn gate_looks(&self) -> &[GateLook] {
+        &self.looks
+    }
+    /// The trail so far, m.
+    pub fn trail(&self) -> &[Vec3] {
+        &self.trail
+    }
+    /// Blade angles, rad.
+    pub fn rotor_angles_rad(&self) -> [f32; 4] {
+        self.spin.angles_rad()
+    }
+    /// The command of the last step.
+    pub fn last_command(&self) -> Command {
+        self.last_command
+    }
+    /// True when a person flies.
+    pub fn is_human(&self) -> bool {
+        matches!(self.driver, Driver::Human)
+    }
+    /// Completed laps so far.
+    pub fn laps_done(&self) -> usize {
+        self.run
+            .race()
+            .laps()
+            .iter()
+            .filter(|l| l.completed)
+            .count()
+    }
+    /// What the attempt produced so far (complete once it is finished or crashed).
+    pub fn outcome(&self) -> RunOutcome {
+        self.run.outcome(&self.pilot_name)
+    }
+    /// Ends the attempt and hands over what it produced.
+    pub fn finish(self) -> RunOutcome {
+        self.run.finish(&self.pilot_name)
+    }
+}

@@ -1,0 +1,738 @@
+//! The egui screens: the main menu, the race HUD, the pause menu and the results. They read
+//! the app and say what the pilot asked for in a [`UiOut`]; the app acts on it after the frame.
+
+use super::app::App;
+use super::records;
+use super::session::Stage;
+use crate::control::{FlightMode, FlightPhase};
+use crate::input::{AxisMap, KEY_HELP};
+use crate::race::LapMetrics;
+use crate::render::{CameraKind, GateLook};
+use crate::settings::InputKind;
+use crate::sim::{CrashReason, Solid};
+use crate::track::Track;
+use egui::{Align2, Color32, FontId, Pos2, RichText, Stroke, Vec2};
+use glam::Vec3;
+use std::path::PathBuf;
+
+/// UI state kept between frames.
+#[derive(Debug, Default)]
+pub struct MenuState {
+    show_controls: bool,
+    show_gamepad: bool,
+}
+
+/// What the pilot asked for this frame.
+#[derive(Debug, Default)]
+pub struct UiOut {
+    pub select_track: Option<usize>,
+    pub start: Option<InputKind>,
+    pub watch: Option<PathBuf>,
+    pub next_attempt: bool,
+    pub menu: bool,
+    pub resume: bool,
+    pub quit: bool,
+    pub settings_changed: bool,
+}
+
+// Nearly opaque: egui blends in linear light on the sRGB surface, so a lighter alpha washes out.
+const PANEL: Color32 = Color32::from_rgba_premultiplied(8, 10, 14, 238);
+
+fn panel() -> egui::Frame {
+    egui::Frame::new()
+        .fill(PANEL)
+        .inner_margin(10.0)
+        .corner_radius(6.0)
+}
+
+/// A crash in words.
+pub fn crash_text(r: &CrashReason) -> String {
+    match r {
+        CrashReason::Impact { speed_mps, with } => {
+            format!("hit {} at {speed_mps:.1} m/s", solid_text(*with))
+        }
+        CrashReason::OutOfBounds => "left the arena".into(),
+        CrashReason::Flipped => "flipped over".into(),
+    }
+}
+
+/// A solid in words.
+pub fn solid_text(s: Solid) -> String {
+    match s {
+        Solid::Ground => "the ground".into(),
+        Solid::GateFrame(i) => format!("a gate frame (gate {})", i + 1),
+        Solid::GatePost(i) => format!("a gate post (gate {})", i + 1),
+        Solid::Obstacle(i) => format!("obstacle {}", i + 1),
+    }
+}
+
+/// Draws the frame's UI.
+pub fn draw(ui: &mut egui::Ui, app: &mut App, out: &mut UiOut) {
+    let ctx = ui.ctx().clone();
+    if app.race.is_some() {
+        hud(&ctx, app);
+        let (paused, stage) = {
+            let r = app.race.as_ref().expect("checked");
+            (r.paused, r.session.stage().clone())
+        };
+        match stage {
+            Stage::Finished | Stage::Crashed(_) => results(&ctx, app, out),
+            _ if paused => pause(&ctx, out),
+            _ => {}
+        }
+    } else {
+        menu(&ctx, app, out);
+    }
+    toasts(&ctx, app);
+}
+
+fn toasts(ctx: &egui::Context, app: &App) {
+    if let Some(b) = &app.banner {
+        egui::Area::new(egui::Id::unique("banner"))
+            .anchor(Align2::CENTER_BOTTOM, [0.0, -12.0])
+            .show(ctx, |ui| {
+                egui::Frame::new()
+                    .fill(Color32::from_rgba_premultiplied(120, 20, 20, 230))
+                    .inner_margin(8.0)
+                    .corner_radius(4.0)
+                    .show(ui, |ui| {
+                        ui.label(RichText::new(b).color(Color32::WHITE).monospace())
+                    });
+            });
+    }
+    if app.toasts.is_empty() {
+        return;
+    }
+    egui::Area::new(egui::Id::unique("toasts"))
+        .anchor(Align2::CENTER_TOP, [0.0, 12.0])
+        .show(ctx, |ui| {
+            ui.style_mut().wrap_mode = Some(egui::TextWrapMode::Extend);
+            panel().show(ui, |ui| {
+                for (t, _) in &app.toasts {
+                    ui.label(RichText::new(t).size(16.0).color(Color32::WHITE));
+                }
+            });
+        });
+}
+
+fn menu(ctx: &egui::Context, app: &mut App, out: &mut UiOut) {
+    egui::Window::new("GazeRace")
+        .anchor(Align2::CENTER_CENTER, [0.0, 0.0])
+        .title_bar(false)
+        .collapsible(false)
+        .resizable(false)
+        .frame(panel())
+        .show(ctx, |ui| {
+            ui.heading(RichText::new("GazeRace").size(30.0).strong());
+            ui.label("Race seven gates with your eyes — or a gamepad, or the keyboard.");
+            ui.separator();
+            egui::Grid::new("menu").num_columns(2).spacing([16.0, 8.0]).show(ui, |ui| {
+                ui.label("Track");
+                let current = app
+                    .tracks
+                    .get(app.selected)
+                    .map(|t| track_label(&t.path, t.loaded.as_ref().ok()))
+                    .unwrap_or_else(|| "no tracks found".into());
+                egui::ComboBox::from_id_salt("track").selected_text(current).width(260.0).show_ui(ui, |ui| {
+                    for (i, t) in app.tracks.iter().enumerate() {
+                        let label = track_label(&t.path, t.loaded.as_ref().ok());
+                        if ui.selectable_label(i == app.selected, label).clicked() {
+                            out.select_track = Some(i);
+                        }
+                    }
+                });
+                ui.end_row();
+                if let Some(Err(e)) = app.tracks.get(app.selected).map(|t| &t.loaded) {
+                    ui.label("");
+                    ui.label(RichText::new(e).color(Color32::LIGHT_RED).monospace());
+                    ui.end_row();
+                }
+
+                ui.label("Input");
+                ui.vertical(|ui| {
+                    let pad = app.gamepads.active_name();
+                    for kind in InputKind::ALL {
+                        let (enabled, note) = match kind {
+                            InputKind::Keyboard => (true, "Mode 2 on W/A/S/D and the arrows".to_string()),
+                            InputKind::Gamepad => match &pad {
+                                Some(n) => (true, n.clone()),
+                                None => (
+                                    true,
+                                    app.gamepads.unavailable.clone().unwrap_or_else(|| "no gamepad connected: plug one in".into()),
+                                ),
+                            },
+                            InputKind::Eye => (false, "needs a webcam and a calibration: the gaze pipeline is not in this build yet".into()),
+                            InputKind::StickBot => (true, "watch the simulated gamepad pilot".into()),
+                            InputKind::GazeBot => (true, "watch the simulated eye-control pilot".into()),
+                        };
+                        ui.horizontal(|ui| {
+                            let r = ui.add_enabled(enabled, egui::RadioButton::new(app.settings.input == kind, kind.name()));
+                            if r.clicked() {
+                                app.settings.input = kind;
+                                out.settings_changed = true;
+                            }
+                            ui.label(RichText::new(note).weak());
+                        });
+                    }
+                });
+                ui.end_row();
+
+                ui.label("Flight mode");
+                ui.horizontal(|ui| {
+                    let m = &mut app.settings.flight_mode;
+                    out.settings_changed |= ui.radio_value(m, FlightMode::PositionHold, "position hold (the paper's)").changed();
+                    out.settings_changed |= ui.radio_value(m, FlightMode::Angle, "angle").changed();
+                });
+                ui.end_row();
+
+                ui.label("Camera");
+                ui.horizontal(|ui| {
+                    for c in [CameraKind::Fpv, CameraKind::Chase, CameraKind::Top] {
+                        out.settings_changed |= ui.radio_value(&mut app.settings.camera, c, c.label()).changed();
+                    }
+                });
+                ui.end_row();
+
+                ui.label("FPV camera");
+                ui.horizontal(|ui| {
+                    let cs = &mut app.settings.camera_settings;
+                    out.settings_changed |= ui.add(egui::Slider::new(&mut cs.fpv_uptilt_deg, 0.0..=50.0).text("up-tilt °")).changed();
+                    out.settings_changed |= ui.add(egui::Slider::new(&mut cs.fpv_fov_deg, 60.0..=150.0).text("FOV °")).changed();
+                });
+                ui.end_row();
+
+                ui.label("Laps");
+                out.settings_changed |= ui.add(egui::Slider::new(&mut app.settings.laps, 1..=10)).changed();
+                ui.end_row();
+
+                ui.label("Pilot");
+                out.settings_changed |= ui.text_edit_singleline(&mut app.settings.pilot_name).lost_focus();
+                ui.end_row();
+
+                ui.label("Display");
+                ui.horizontal(|ui| {
+                    out.settings_changed |= ui.checkbox(&mut app.settings.vsync, "vsync").changed();
+                    out.settings_changed |= ui.checkbox(&mut app.settings.show_ghost, "ghost of my best lap").changed();
+                    ui.label(RichText::new(format!("{:.0} frames/s", app.fps)).weak());
+                });
+                ui.end_row();
+            });
+            ui.separator();
+            ui.horizontal(|ui| {
+                let can = app.track().is_some() && app.settings.input != InputKind::Eye;
+                if ui.add_enabled(can, egui::Button::new(RichText::new("Race").size(20.0).strong())).clicked() {
+                    out.start = Some(app.settings.input);
+                }
+                ui.toggle_value(&mut app.menu.show_controls, "Controls");
+                ui.toggle_value(&mut app.menu.show_gamepad, "Gamepad setup");
+                if ui.button("Quit").clicked() {
+                    out.quit = true;
+                }
+            });
+            if app.menu.show_controls {
+                controls(ui);
+            }
+            if app.menu.show_gamepad {
+                out.settings_changed |= gamepad_setup(ui, app);
+            }
+            if let Some(track) = app.track().cloned() {
+                ui.separator();
+                recordings(ui, app, &track, out);
+            }
+            ui.label(RichText::new(format!("recordings: {}", app.data.recordings.display())).weak().small());
+        });
+}
+
+fn track_label(path: &std::path::Path, track: Option<&Track>) -> String {
+    match track {
+        Some(t) => format!("{} ({})", t.name, path.display()),
+        None => format!("{} (broken)", path.display()),
+    }
+}
+
+fn controls(ui: &mut egui::Ui) {
+    egui::Grid::new("keys").num_columns(2).show(ui, |ui| {
+        for (k, what) in KEY_HELP {
+            ui.label(RichText::new(k).monospace().strong());
+            ui.label(what);
+            ui.end_row();
+        }
+        ui.label(RichText::new("Gamepad").strong());
+        ui.label("Mode 2: left stick throttle + yaw, right stick pitch + roll; A arm, Start pause, Back restart, Y camera");
+        ui.end_row();
+    });
+}
+
+fn gamepad_setup(ui: &mut egui::Ui, app: &mut App) -> bool {
+    let mut changed = false;
+    let g = &mut app.settings.gamepad;
+    ui.horizontal(|ui| {
+        ui.label("Layout:");
+        if ui.button("Mode 2").clicked() {
+            g.axes = AxisMap::mode2();
+            changed = true;
+        }
+        if ui.button("Mode 1").clicked() {
+            g.axes = AxisMap::mode1();
+            changed = true;
+        }
+    });
+    egui::Grid::new("axes").num_columns(6).show(ui, |ui| {
+        for (name, b) in [
+            ("throttle", &mut g.axes.throttle),
+            ("yaw", &mut g.axes.yaw),
+            ("pitch", &mut g.axes.pitch),
+            ("roll", &mut g.axes.roll),
+        ] {
+            ui.label(name);
+            egui::ComboBox::from_id_salt(name)
+                .selected_text(format!("{:?}", b.axis))
+                .show_ui(ui, |ui| {
+                    use crate::input::PadAxis::*;
+                    for a in [
+                        LeftStickX,
+                        LeftStickY,
+                        RightStickX,
+                        RightStickY,
+                        LeftZ,
+                        RightZ,
+                    ] {
+                        changed |= ui
+                            .selectable_value(&mut b.axis, a, format!("{a:?}"))
+                            .changed();
+                    }
+                });
+            changed |= ui.checkbox(&mut b.invert, "invert").changed();
+            changed |= ui
+                .add(egui::Slider::new(&mut b.shaping.deadzone, 0.0..=0.3).text("deadzone"))
+                .changed();
+            changed |= ui
+                .add(egui::Slider::new(&mut b.shaping.expo, 0.0..=1.0).text("expo"))
+                .changed();
+            changed |= ui
+                .add(egui::Slider::new(&mut b.shaping.rate, 0.2..=1.0).text("rate"))
+                .changed();
+            ui.end_row();
+        }
+    });
+    if let Some(s) = app.gamepads.sticks(&app.settings.gamepad) {
+        ui.label(format!(
+            "live: throttle {:+.2}  yaw {:+.2}  pitch {:+.2}  roll {:+.2}",
+            s.throttle, s.yaw, s.pitch, s.roll
+        ));
+    }
+    changed
+}
+
+fn recordings(ui: &mut egui::Ui, app: &App, track: &Track, out: &mut UiOut) {
+    let best = records::best_laps(&app.data, &track.name, &app.settings.pilot_name, 5);
+    ui.label(
+        RichText::new(format!(
+            "Best laps of {} on {}",
+            app.settings.pilot_name, track.name
+        ))
+        .strong(),
+    );
+    if best.is_empty() {
+        ui.label(RichText::new("none yet").weak());
+    }
+    for (i, b) in best.iter().enumerate() {
+        ui.horizontal(|ui| {
+            ui.label(format!(
+                "{}. {:.2} s  ({}, {})",
+                i + 1,
+                b.time_s,
+                b.input,
+                b.when_utc
+            ));
+            if ui.small_button("watch").clicked() {
+                out.watch = Some(b.dir.clone());
+            }
+        });
+    }
+    let recent = records::attempts(&app.data, &track.name);
+    if !recent.is_empty() {
+        ui.collapsing(
+            format!("All attempts on this track ({})", recent.len()),
+            |ui| {
+                egui::ScrollArea::vertical()
+                    .max_height(160.0)
+                    .show(ui, |ui| {
+                        for (dir, r) in recent.iter().take(50) {
+                            ui.horizontal(|ui| {
+                                let t = r
+                                    .laps
+                                    .first()
+                                    .map(|l| format!("{:.2} s", l.time_s))
+                                    .unwrap_or_else(|| "—".into());
+                                ui.label(format!(
+                                    "{}  {}  {}  {:?}  {t}",
+                                    r.started_utc, r.pilot, r.input, r.end
+                                ));
+                                if ui.small_button("watch").clicked() {
+                                    out.watch = Some(dir.clone());
+                                }
+                            });
+                        }
+                    });
+            },
+        );
+    }
+}
+
+fn fmt_time(t: f64) -> String {
+    let t = t.max(0.0);
+    format!("{:02}:{:05.2}", (t / 60.0) as u32, t % 60.0)
+}
+
+fn hud(ctx: &egui::Context, app: &App) {
+    let race = app.race.as_ref().expect("a race is on");
+    let run = race.session.run();
+    let sim = run.sim();
+    let state = sim.state();
+    let track = run.track();
+    let r = run.race();
+    let lap_t = if r.started() && !r.finished() {
+        sim.time_s() - r.lap_start_s()
+    } else {
+        r.laps().last().map(|l| l.time_s).unwrap_or(0.0)
+    };
+    let n = track.order.len();
+    let passed = race
+        .session
+        .gate_looks()
+        .iter()
+        .filter(|l| **l == GateLook::Passed)
+        .count();
+    egui::Area::new(egui::Id::unique("hud"))
+        .anchor(Align2::LEFT_TOP, [12.0, 12.0])
+        .show(ctx, |ui| {
+            ui.style_mut().wrap_mode = Some(egui::TextWrapMode::Extend);
+            panel().show(ui, |ui| {
+                let title = if race.replay_of.is_some() {
+                    "REPLAY"
+                } else {
+                    "LAP"
+                };
+                ui.label(
+                    RichText::new(format!(
+                        "{title} {}/{}  {}",
+                        r.current_lap().min(run.config().laps),
+                        run.config().laps,
+                        fmt_time(lap_t)
+                    ))
+                    .size(26.0)
+                    .monospace()
+                    .strong()
+                    .color(Color32::WHITE),
+                );
+                ui.label(
+                    RichText::new(format!(
+                        "gates {}/{n}",
+                        r.next_order_index().max(passed).min(n)
+                    ))
+                    .size(20.0)
+                    .color(Color32::from_rgb(255, 220, 40)),
+                );
+                let speed = state.velocity.length();
+                let line = |ui: &mut egui::Ui, k: &str, v: String| {
+                    ui.horizontal(|ui| {
+                        ui.label(RichText::new(k).color(Color32::GRAY).monospace());
+                        ui.label(
+                            RichText::new(v)
+                                .color(Color32::WHITE)
+                                .monospace()
+                                .size(16.0),
+                        );
+                    });
+                };
+                line(ui, "speed   ", format!("{speed:5.2} m/s"));
+                line(ui, "altitude", format!("{:5.2} m", state.height_m));
+                line(
+                    ui,
+                    "mode    ",
+                    match sim_mode(app) {
+                        FlightMode::PositionHold => "position hold".into(),
+                        FlightMode::Angle => "angle".into(),
+                    },
+                );
+                line(ui, "phase   ", phase_text(race.session.phase()).into());
+                line(ui, "input   ", race.input.name().into());
+                let c = race.session.last_command();
+                line(
+                    ui,
+                    "sticks  ",
+                    format!(
+                        "T{:+.2} Y{:+.2} P{:+.2} R{:+.2}",
+                        c.sticks.throttle, c.sticks.yaw, c.sticks.pitch, c.sticks.roll
+                    ),
+                );
+                line(
+                    ui,
+                    "eye     ",
+                    c.action
+                        .map(|a| a.name().to_string())
+                        .unwrap_or_else(|| "—".into()),
+                );
+                if let Some(g) = r.next_gate() {
+                    next_gate_arrow(ui, state.position, state.yaw(), track.gates[g].center());
+                }
+            });
+        });
+    egui::Area::new(egui::Id::unique("hud-right"))
+        .anchor(Align2::RIGHT_TOP, [-12.0, 12.0])
+        .show(ctx, |ui| {
+            ui.style_mut().wrap_mode = Some(egui::TextWrapMode::Extend);
+            panel().show(ui, |ui| {
+                ui.label(
+                    RichText::new(format!(
+                        "{} camera  ·  {:.0} fps",
+                        race.camera.label(),
+                        app.fps
+                    ))
+                    .color(Color32::WHITE),
+                );
+                ui.label(
+                    RichText::new("C camera · Esc pause · R restart")
+                        .color(Color32::GRAY)
+                        .small(),
+                );
+            });
+        });
+    // Centre messages: countdown, take-off hint.
+    let msg = match race.session.stage() {
+        Stage::Countdown { left_s } => Some((format!("{}", left_s.ceil().max(1.0) as u32), 96.0)),
+        Stage::Racing
+            if race.session.is_human()
+                && race.session.phase() == FlightPhase::Disarmed
+                && !r.started() =>
+        {
+            Some(("press Space / A to take off".into(), 30.0))
+        }
+        _ => None,
+    };
+    if let Some((text, size)) = msg {
+        let rect = ctx.content_rect();
+        let painter = ctx.layer_painter(egui::LayerId::new(
+            egui::Order::Foreground,
+            egui::Id::unique("centre"),
+        ));
+        painter.text(
+            rect.center(),
+            Align2::CENTER_CENTER,
+            text,
+            FontId::proportional(size),
+            Color32::WHITE,
+        );
+    }
+}
+
+fn sim_mode(app: &App) -> FlightMode {
+    app.race
+        .as_ref()
+        .map(|r| r.session.run().config().sim.flight_mode)
+        .unwrap_or_default()
+}
+
+fn phase_text(p: FlightPhase) -> &'static str {
+    match p {
+        FlightPhase::Disarmed => "disarmed",
+        FlightPhase::TakingOff => "taking off",
+        FlightPhase::Flying => "flying",
+        FlightPhase::Landing => "landing",
+        FlightPhase::Crashed => "crashed",
+    }
+}
+
+/// An arrow to the next gate, relative to the drone's heading (up = straight ahead), with its
+/// distance and height difference.
+fn next_gate_arrow(ui: &mut egui::Ui, pos: Vec3, yaw: f32, gate: Vec3) {
+    let d = gate - pos;
+    let bearing = d.y.atan2(d.x) - yaw; // CCW from ahead
+    let (size, _) = ui.allocate_exact_size(Vec2::new(190.0, 64.0), egui::Sense::hover());
+    let painter = ui.painter();
+    let c = Pos2::new(size.left() + 32.0, size.center().y);
+    painter.circle_stroke(c, 28.0, Stroke::new(1.5, Color32::GRAY));
+    // Screen up is ahead; a CCW bearing (left) points left.
+    let dir = Vec2::new(-bearing.sin(), -bearing.cos());
+    let tip = c + dir * 24.0;
+    let side = Vec2::new(-dir.y, dir.x);
+    painter.line_segment(
+        [c - dir * 16.0, tip],
+        Stroke::new(4.0, Color32::from_rgb(255, 220, 40)),
+    );
+    painter.line_segment(
+        [tip, tip - dir * 10.0 + side * 8.0],
+        Stroke::new(4.0, Color32::from_rgb(255, 220, 40)),
+    );
+    painter.line_segment(
+        [tip, tip - dir * 10.0 - side * 8.0],
+        Stroke::new(4.0, Color32::from_rgb(255, 220, 40)),
+    );
+    painter.text(
+        Pos2::new(size.left() + 70.0, size.center().y),
+        Align2::LEFT_CENTER,
+        format!(
+            "next gate\n{:.1} m, {:+.1} m up",
+            d.truncate().length(),
+            d.z
+        ),
+        FontId::monospace(14.0),
+        Color32::WHITE,
+    );
+}
+
+fn pause(ctx: &egui::Context, out: &mut UiOut) {
+    egui::Window::new("Paused")
+        .anchor(Align2::CENTER_CENTER, [0.0, 0.0])
+        .collapsible(false)
+        .resizable(false)
+        .frame(panel())
+        .show(ctx, |ui| {
+            ui.heading("Paused");
+            if ui.button("Resume (Esc)").clicked() {
+                out.resume = true;
+            }
+            if ui.button("Restart (R)").clicked() {
+                out.next_attempt = true;
+            }
+            if ui.button("Back to menu").clicked() {
+                out.menu = true;
+            }
+            ui.separator();
+            controls(ui);
+        });
+}
+
+fn results(ctx: &egui::Context, app: &App, out: &mut UiOut) {
+    let race = app.race.as_ref().expect("a race is on");
+    let run = race.session.run();
+    let title = match race.session.stage() {
+        Stage::Crashed(r) => format!("Crashed: {}", crash_text(r)),
+        _ if race.replay_of.is_some() => "Replay finished".into(),
+        _ => "Finished".into(),
+    };
+    egui::Window::new("Results")
+        .anchor(Align2::CENTER_CENTER, [0.0, 40.0])
+        .collapsible(false)
+        .resizable(false)
+        .frame(panel())
+        .show(ctx, |ui| {
+            ui.heading(RichText::new(title).strong());
+            laps_table(ui, run.race().laps());
+            trajectory_plot(ui, run.track(), race.session.trail(), &race.ghost);
+            ui.label(RichText::new("Best laps").strong());
+            for (i, b) in race.best.iter().enumerate() {
+                ui.label(format!(
+                    "{}. {:.2} s  ({}, {})",
+                    i + 1,
+                    b.time_s,
+                    b.input,
+                    b.when_utc
+                ));
+            }
+            if let Some(d) = &race.saved {
+                ui.label(
+                    RichText::new(format!("recorded in {}", d.display()))
+                        .weak()
+                        .small(),
+                );
+            }
+            ui.horizontal(|ui| {
+                if ui.button("Next attempt (R)").clicked() {
+                    out.next_attempt = true;
+                }
+                if let Some(d) = race.saved.clone().or_else(|| race.replay_of.clone())
+                    && ui.button("Watch replay").clicked()
+                {
+                    out.watch = Some(d);
+                }
+                if ui.button("Menu (Esc)").clicked() {
+                    out.menu = true;
+                }
+            });
+        });
+}
+
+fn laps_table(ui: &mut egui::Ui, laps: &[LapMetrics]) {
+    egui::Grid::new("laps")
+        .striped(true)
+        .num_columns(8)
+        .show(ui, |ui| {
+            for h in [
+                "lap", "time, s", "path, m", "avg, m/s", "max, m/s", "gates", "missed", "hits",
+            ] {
+                ui.label(RichText::new(h).strong());
+            }
+            ui.end_row();
+            for l in laps {
+                ui.label(format!(
+                    "{}{}",
+                    l.lap,
+                    if l.completed { "" } else { " (unfinished)" }
+                ));
+                ui.label(format!("{:.2}", l.time_s));
+                ui.label(format!("{:.1}", l.path_length_m));
+                ui.label(format!("{:.2}", l.avg_speed_mps));
+                ui.label(format!("{:.2}", l.max_speed_mps));
+                ui.label(format!("{}", l.gates_passed));
+                ui.label(format!("{}", l.gates_missed));
+                ui.label(format!("{}", l.collisions));
+                ui.end_row();
+            }
+        });
+}
+
+/// The paper's trajectory figure, small: arena, gates, this flight and the ghost, north up.
+fn trajectory_plot(ui: &mut egui::Ui, track: &Track, trail: &[Vec3], ghost: &[Vec3]) {
+    let (min, max) = (Vec3::from(track.bounds.min), Vec3::from(track.bounds.max));
+    let extent = (max - min).truncate();
+    let width = 420.0f32;
+    let height = width * extent.y / extent.x.max(1e-3);
+    let (rect, _) =
+        ui.allocate_exact_size(Vec2::new(width, height.min(420.0)), egui::Sense::hover());
+    let scale = (rect.width() / extent.x).min(rect.height() / extent.y);
+    let to = |p: Vec3| {
+        Pos2::new(
+            rect.left() + (p.x - min.x) * scale,
+            rect.bottom() - (p.y - min.y) * scale,
+        )
+    };
+    let painter = ui.painter_at(rect);
+    painter.rect_filled(rect, 4.0, Color32::from_rgb(34, 48, 30));
+    painter.rect_stroke(
+        rect,
+        4.0,
+        Stroke::new(1.0, Color32::from_rgb(230, 110, 20)),
+        egui::StrokeKind::Inside,
+    );
+    let line = |pts: &[Vec3], color: Color32| {
+        let step = pts.len().div_ceil(1500).max(1);
+        let v: Vec<Pos2> = pts.iter().step_by(step).map(|&p| to(p)).collect();
+        if v.len() >= 2 {
+            painter.add(egui::Shape::line(v, Stroke::new(1.5, color)));
+        }
+    };
+    line(ghost, Color32::from_rgb(240, 80, 210));
+    line(trail, Color32::from_rgb(40, 220, 255));
+    for (k, pass) in track.order.iter().enumerate() {
+        if let Some(g) = track.gate_index(pass.gate_id()) {
+            let gate = &track.gates[g];
+            let half = gate.lateral() * (gate.opening_m / 2.0);
+            let (a, b) = (to(gate.center() - half), to(gate.center() + half));
+            painter.line_segment([a, b], Stroke::new(3.0, Color32::from_rgb(255, 200, 40)));
+            painter.text(
+                b + Vec2::new(4.0, 0.0),
+                Align2::LEFT_CENTER,
+                format!("{}", k + 1),
+                FontId::proportional(12.0),
+                Color32::WHITE,
+            );
+        }
+    }
+    painter.circle_filled(
+        to(track.start_position()),
+        4.0,
+        Color32::from_rgb(40, 220, 255),
+    );
+}

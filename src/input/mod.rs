@@ -1,0 +1,30 @@
+//! Human input for the remote-controller baseline: gamepads (gilrs) and the keyboard, shaped
+//! (deadzone, expo, rates) and mapped (Mode 2 by default, remappable) into [`Sticks`] — the same
+//! seam the bots and the gaze pipeline feed.
+//!
+//! [`mapping`] is pure and unit-tested; [`gamepad`] and [`keyboard`] read devices.
+//!
+//! [`Sticks`]: crate::control::Sticks
+
+pub mod gamepad;
+pub mod keyboard;
+pub mod mapping;
+
+pub use gamepad::{GamepadEvent, Gamepads};
+pub use keyboard::{KEY_HELP, KeyboardSettings, KeyboardSticks};
+pub use mapping::{
+    AxisBinding, AxisMap, ButtonMap, GamepadSettings, PadAxis, PadButton, StickShaping,
+};
+
+/// A discrete command from a button or key, outside the sticks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum UiAction {
+    /// Arm + take off, or land + disarm.
+    ToggleArm,
+    /// Pause or resume.
+    Pause,
+    /// Restart the attempt.
+    Reset,
+    /// Next camera (FPV → chase → top).
+    NextCamera,
+}

@@ -1,0 +1,189 @@
+//! The pilot's settings, kept in one RON file per user: name, input, flight mode, camera,
+//! gamepad mapping and shaping, keyboard feel, display. A missing file gives defaults; a broken
+//! one gives defaults and a message (and is kept aside when the settings are next saved).
+
+use crate::control::FlightMode;
+use crate::input::{GamepadSettings, KeyboardSettings};
+use crate::render::{CameraKind, CameraSettings};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Who flies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum InputKind {
+    /// The keyboard (Mode 2 on W/A/S/D and the arrows).
+    #[default]
+    Keyboard,
+    /// A gamepad or a radio in joystick mode.
+    Gamepad,
+    /// The eyes, through the webcam (needs the gaze pipeline and a calibration).
+    Eye,
+    /// The simulated gamepad pilot (a demo, and the scripted CI run).
+    StickBot,
+    /// The simulated eye-control pilot.
+    GazeBot,
+}
+
+impl InputKind {
+    /// Every kind, in menu order.
+    pub const ALL: [InputKind; 5] = [
+        InputKind::Keyboard,
+        InputKind::Gamepad,
+        InputKind::Eye,
+        InputKind::StickBot,
+        InputKind::GazeBot,
+    ];
+
+    /// The name used on the command line and in file names.
+    pub fn name(self) -> &'static str {
+        match self {
+            InputKind::Keyboard => "keyboard",
+            InputKind::Gamepad => "gamepad",
+            InputKind::Eye => "eye",
+            InputKind::StickBot => "stick-bot",
+            InputKind::GazeBot => "gaze-bot",
+        }
+    }
+
+    /// True for the simulated pilots.
+    pub fn is_bot(self) -> bool {
+        matches!(self, InputKind::StickBot | InputKind::GazeBot)
+    }
+}
+
+impl std::str::FromStr for InputKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        InputKind::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| {
+                format!("unknown input `{s}` (keyboard, gamepad, eye, stick-bot, gaze-bot)")
+            })
+    }
+}
+
+/// All settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Settings {
+    /// Pilot name: recordings and best laps are kept per pilot.
+    pub pilot_name: String,
+    /// The input last chosen.
+    pub input: InputKind,
+    /// Flight mode.
+    pub flight_mode: FlightMode,
+    /// Camera at the start of a race.
+    pub camera: CameraKind,
+    /// FPV up-tilt, fields of view, chase distance.
+    pub camera_settings: CameraSettings,
+    /// Laps per race.
+    pub laps: u32,
+    /// Show the ghost of this pilot's best lap.
+    pub show_ghost: bool,
+    /// Gamepad mapping and shaping.
+    pub gamepad: GamepadSettings,
+    /// Keyboard stick feel.
+    pub keyboard: KeyboardSettings,
+    /// Wait for the display's refresh (no tearing; frame rate = refresh rate).
+    pub vsync: bool,
+    /// Cap on frames per second when vsync is off (0 = none).
+    pub max_fps: u32,
+    /// The track file last raced.
+    pub last_track: Option<PathBuf>,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            pilot_name: "pilot".into(),
+            input: InputKind::Keyboard,
+            flight_mode: FlightMode::PositionHold,
+            camera: CameraKind::Fpv,
+            camera_settings: CameraSettings::default(),
+            laps: 1,
+            show_ghost: true,
+            gamepad: GamepadSettings::default(),
+            keyboard: KeyboardSettings::default(),
+            vsync: true,
+            max_fps: 0,
+            last_track: None,
+        }
+    }
+}
+
+/// Reading or writing the settings file failed.
+#[derive(Debug, thiserror::Error)]
+pub enum SettingsError {
+    /// The file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The file is not valid settings.
+    #[error("{path}:{line}:{col}: {message}")]
+    Syntax {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        col: usize,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+impl Settings {
+    /// Parses settings text (RON); `path` is for messages.
+    pub fn from_ron_str(text: &str, path: &Path) -> Result<Self, SettingsError> {
+        ron::from_str(text).map_err(|e| SettingsError::Syntax {
+            path: path.to_owned(),
+            line: e.span.start.line,
+            col: e.span.start.col,
+            message: e.code.to_string(),
+        })
+    }
+
+    /// Loads the settings: defaults when the file does not exist; defaults and the error when
+    /// it cannot be read or parsed. Never fails.
+    pub fn load_or_default(path: &Path) -> (Self, Option<SettingsError>) {
+        match std::fs::read_to_string(path) {
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => (Self::default(), None),
+            Err(source) => (
+                Self::default(),
+                Some(SettingsError::Io {
+                    path: path.to_owned(),
+                    source,
+                }),
+            ),
+            Ok(text) => match Self::from_ron_str(&text, path) {
+                Ok(s) => (s, None),
+                Err(e) => (Self::default(), Some(e)),
+            },
+        }
+    }
+
+    /// Writes the settings (creating the folder). A file there that does not parse is first
+    /// renamed to `*.broken`, so a hand edit is never silently lost.
+    pub fn save(&self, path: &Path) -> Result<(), SettingsError> {
+        let io = |source| SettingsError::Io {
+            path: path.to_owned(),
+            source,
+        };
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir).map_err(io)?;
+        }
+        if let Ok(old) = std::fs::read_to_string(path)
+            && Self::from_ron_str(&old, path).is_err()
+        {
+            std::fs::rename(path, path.with_extension("ron.broken")).map_err(io)?;
+        }
+        let text = ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())
+            .expect("settings always serialise");
+        std::fs::write(path, text).map_err(io)
+    }
+}

@@ -1,0 +1,256 @@
+//! The game: sessions at any frame rate, recordings, settings, track reload, and the real
+//! window path under Xvfb.
+
+use gazerace::airframe::Airframe;
+use gazerace::control::Sticks;
+use gazerace::game::records::{self, AttemptEnd, AttemptRecord, DataDir};
+use gazerace::game::session::{Driver, Session, Stage};
+use gazerace::pilot::{StickBot, StickBotParams};
+use gazerace::run::RunConfig;
+use gazerace::settings::{InputKind, Settings};
+use gazerace::track::Track;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::SystemTime;
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gazerace-game-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn gazerace_track(a: &Airframe) -> Track {
+    Track::load(Path::new("tracks/gazerace.ron"), a.span_m()).unwrap()
+}
+
+/// Flies a stick-bot lap through a session advanced in frames of `dt_s`.
+fn session_lap(dt_s: f64) -> (Session, usize) {
+    let a = Airframe::default_iris();
+    let t = gazerace_track(&a);
+    let bot = StickBot::new(&t, &a, StickBotParams::default(), 3);
+    let mut s = Session::new(
+        &t,
+        &a,
+        RunConfig::default(),
+        Driver::Pilot(Box::new(bot)),
+        "bot",
+        true,
+    );
+    let mut frames = 0;
+    while !matches!(s.stage(), Stage::Finished | Stage::Crashed(_)) && frames < 200_000 {
+        s.advance(dt_s, Sticks::CENTER);
+        frames += 1;
+    }
+    (s, frames)
+}
+
+#[test]
+fn the_frame_rate_changes_when_steps_run_never_what_they_compute() {
+    let (slow, slow_frames) = session_lap(1.0 / 30.0);
+    let (fast, fast_frames) = session_lap(1.0 / 240.0);
+    assert_eq!(slow.stage(), &Stage::Finished);
+    assert!(
+        fast_frames > 7 * slow_frames,
+        "{fast_frames} vs {slow_frames}"
+    );
+    let (a, b) = (slow.outcome(), fast.outcome());
+    assert!(a.all_laps_completed(1));
+    assert_eq!(a.trajectory_hash, b.trajectory_hash);
+    assert_eq!(a.laps, b.laps);
+    // A frame that took far too long advances at most a quarter second of sim time.
+    let (mut s, _) = session_lap(1.0 / 60.0);
+    let t0 = s.run().sim().time_s();
+    s.advance(10.0, Sticks::CENTER);
+    assert_eq!(s.run().sim().time_s(), t0, "a finished attempt stays put");
+}
+
+#[test]
+fn a_human_session_counts_down_then_takes_off_on_the_arm_toggle() {
+    let a = Airframe::default_iris();
+    let t = gazerace_track(&a);
+    let mut s = Session::new(&t, &a, RunConfig::default(), Driver::Human, "me", true);
+    s.toggle_arm(); // ignored during the countdown
+    s.advance(1.0, Sticks::CENTER);
+    assert!(matches!(s.stage(), Stage::Countdown { .. }));
+    assert_eq!(s.run().sim().step_index(), 0, "no sim during the countdown");
+    for _ in 0..3 {
+        s.advance(1.0, Sticks::CENTER);
+    }
+    assert_eq!(s.stage(), &Stage::Racing);
+    assert!(!s.run().race().started());
+    s.toggle_arm();
+    for _ in 0..120 {
+        s.advance(1.0 / 60.0, Sticks::CENTER);
+    }
+    assert!(s.run().race().started(), "take-off starts the lap timer");
+    let st = s.interpolated_state();
+    assert!(st.position.z > 0.3, "{st:?}");
+}
+
+#[test]
+fn attempts_are_recorded_and_read_back_as_best_laps_with_a_ghost() {
+    let dir = tmp("records");
+    let data = DataDir::at(&dir);
+    let (s, _) = session_lap(1.0 / 60.0);
+    let outcome = s.outcome();
+    let t = SystemTime::UNIX_EPOCH + std::time::Duration::from_secs(1_797_000_000);
+    let a = records::save_attempt(
+        &data,
+        Path::new("tracks/gazerace.ron"),
+        &outcome,
+        "Ana",
+        "stick-bot",
+        t,
+        AttemptEnd::Finished,
+    )
+    .unwrap();
+    let b = records::save_attempt(
+        &data,
+        Path::new("tracks/gazerace.ron"),
+        &outcome,
+        "Ana",
+        "stick-bot",
+        t,
+        AttemptEnd::Finished,
+    )
+    .unwrap();
+    assert_ne!(a, b, "same second, two folders");
+    assert!(
+        a.starts_with(dir.join("recordings/gazerace")),
+        "{}",
+        a.display()
+    );
+    assert!(
+        a.file_name()
+            .unwrap()
+            .to_string_lossy()
+            .contains("ana_stick-bot")
+    );
+    for f in ["trajectory.csv", "replay.json", "metrics.json"] {
+        assert!(a.join(f).is_file(), "{f}");
+    }
+    let rec: AttemptRecord =
+        serde_json::from_str(&std::fs::read_to_string(a.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(rec.laps[0].gates_passed, 7);
+    let best = records::best_laps(&data, "GazeRace", "Ana", 5);
+    assert_eq!(best.len(), 2);
+    assert!((best[0].time_s - outcome.laps[0].time_s).abs() < 1e-9);
+    assert!(
+        records::best_laps(&data, "GazeRace", "Bo", 5).is_empty(),
+        "per pilot"
+    );
+    let ghost = records::lap_positions(&best[0]);
+    assert!(ghost.len() > 100, "{}", ghost.len());
+    // A corrupt metrics file is skipped, not fatal.
+    std::fs::write(b.join("metrics.json"), "{ not json").unwrap();
+    assert_eq!(records::best_laps(&data, "GazeRace", "Ana", 5).len(), 1);
+}
+
+#[test]
+fn settings_round_trip_and_a_broken_file_gives_defaults_and_a_message() {
+    let dir = tmp("settings");
+    let path = dir.join("settings.ron");
+    let (s, err) = Settings::load_or_default(&path);
+    assert!(err.is_none(), "a missing file is not an error");
+    assert_eq!(s, Settings::default());
+    let mut s = Settings {
+        pilot_name: "Ana".into(),
+        input: InputKind::Gamepad,
+        laps: 3,
+        ..Settings::default()
+    };
+    s.gamepad.axes = gazerace::input::AxisMap::mode1();
+    s.gamepad.axes.roll.invert = true;
+    s.gamepad.axes.pitch.shaping.expo = 0.55;
+    s.save(&path).unwrap();
+    let (back, err) = Settings::load_or_default(&path);
+    assert!(err.is_none(), "{err:?}");
+    assert_eq!(back, s);
+
+    std::fs::write(&path, "(\n  pilot_name: \"Ana\",\n  laps: \"three\",\n)").unwrap();
+    let (loaded, err) = Settings::load_or_default(&path);
+    assert_eq!(loaded, Settings::default());
+    let msg = err.expect("a message").to_string();
+    assert!(msg.starts_with(&format!("{}:3:", path.display())), "{msg}");
+    // Saving keeps the broken file aside rather than losing the edit.
+    loaded.save(&path).unwrap();
+    assert!(path.with_extension("ron.broken").is_file());
+    assert_eq!(Settings::load_or_default(&path).0, Settings::default());
+}
+
+fn xvfb() -> Option<PathBuf> {
+    let found = std::env::var_os("PATH").and_then(|p| {
+        std::env::split_paths(&p)
+            .map(|d| d.join("xvfb-run"))
+            .find(|f| f.is_file())
+    });
+    if found.is_none() {
+        if std::env::var_os("CI").is_some() {
+            panic!("CI is set but xvfb-run is missing (apt-get install xvfb xauth)");
+        }
+        eprintln!("skipping: xvfb-run is not installed");
+    }
+    found
+}
+
+#[test]
+fn a_scripted_lap_flies_through_the_real_window_and_leaves_a_recording_and_a_screenshot() {
+    let Some(xvfb) = xvfb() else { return };
+    let dir = tmp("play");
+    let shot = dir.join("shot.png");
+    let out = Command::new(xvfb)
+        .args(["-a", "-s", "-screen 0 1280x720x24"])
+        .arg(env!("CARGO_BIN_EXE_gazerace"))
+        .args([
+            "play",
+            "--track",
+            "tracks/gazerace.ron",
+            "--input",
+            "stick-bot",
+            "--exit-after-laps",
+            "1",
+        ])
+        .args(["--time-scale", "4", "--screenshot"])
+        .arg(&shot)
+        .arg("--data-dir")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success(),
+        "exit {:?}\n{stderr}",
+        out.status.code()
+    );
+
+    // The recording: one attempt, every gate passed.
+    let attempts = records::attempts(&DataDir::at(&dir), "GazeRace");
+    assert_eq!(attempts.len(), 1, "{stderr}");
+    let (folder, rec) = &attempts[0];
+    assert_eq!(rec.end, AttemptEnd::Finished);
+    assert_eq!(rec.input, "stick-bot");
+    assert!(rec.laps[0].completed && !rec.laps[0].crashed);
+    assert_eq!(rec.laps[0].gates_passed, 7);
+    assert_eq!(rec.laps[0].gates_missed, 0);
+    assert!(folder.join("replay.json").is_file() && folder.join("trajectory.csv").is_file());
+
+    // The screenshot: a real frame with the scene and the HUD.
+    let img = image::open(&shot).unwrap().to_rgb8();
+    assert_eq!(img.dimensions(), (1280, 720));
+    let count = |x0: u32, y0: u32, x1: u32, y1: u32, f: &dyn Fn([u32; 3]) -> bool| {
+        (y0..y1)
+            .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+            .filter(|&(x, y)| f(img.get_pixel(x, y).0.map(u32::from)))
+            .count()
+    };
+    let sky = count(400, 0, 1100, 60, &|[r, _, b]| b > 150 && b > r + 30);
+    let ground = count(0, 620, 1280, 720, &|[r, g, b]| g > r && g > b && g > 60);
+    assert!(sky > 10_000, "sky pixels: {sky}");
+    assert!(ground > 50_000, "ground pixels: {ground}");
+    // HUD: the dark panel at the top left, with light text on it.
+    let dark = count(20, 20, 300, 200, &|[r, g, b]| r < 60 && g < 60 && b < 70);
+    let text = count(20, 20, 300, 200, &|[r, g, b]| r > 200 && g > 200 && b > 200);
+    assert!(dark > 20_000, "HUD panel pixels: {dark}");
+    assert!(text > 500, "HUD text pixels: {text}");
+}
