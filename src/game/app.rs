@@ -128,8 +128,6 @@ pub(super) struct RaceView {
     /// Where the attempt was recorded, once it was.
     pub saved: Option<PathBuf>,
     pub best: Vec<BestLap>,
-    /// A new version of the track waits for this attempt to end.
-    pub reload_pending: bool,
 }
 
 struct Gfx {
@@ -167,6 +165,8 @@ pub(super) struct App {
     seed: u64,
     screenshot_done: bool,
     opened: Instant,
+    /// The track file changed during an attempt: reload when it ends.
+    reload_pending: bool,
 }
 
 impl App {
@@ -209,6 +209,7 @@ impl App {
             })
             .unwrap_or(0);
         let seed = opts.seed;
+        let watcher = tracks.get(selected).map(|t| TrackWatcher::new(&t.path));
         Self {
             opts,
             data,
@@ -221,7 +222,7 @@ impl App {
             gfx: None,
             keyboard: KeyboardSticks::default(),
             gamepads: Gamepads::open(),
-            watcher: None,
+            watcher,
             last_frame: Instant::now(),
             fps: 0.0,
             toasts: Vec::new(),
@@ -230,6 +231,7 @@ impl App {
             seed,
             screenshot_done: false,
             opened: Instant::now(),
+            reload_pending: false,
         }
     }
 
@@ -418,52 +420,95 @@ impl App {
             started: SystemTime::now(),
             saved: None,
             best,
-            reload_pending: false,
         }));
     }
 
-    /// Records the attempt on screen (once) and returns where.
+    /// Records the attempt on screen (once), as it stands: for a finished or crashed one.
     fn record(&mut self, end: AttemptEnd) {
-        let Some(race) = self.race.as_mut() else {
+        let Some(race) = self.race.as_ref() else {
             return;
         };
-        if race.saved.is_some()
-            || race.replay_of.is_some()
-            || race.session.run().sim().step_index() == 0
-        {
+        if race.saved.is_some() {
             return;
         }
         let outcome = race.session.outcome();
-        match records::save_attempt(
-            &self.data,
-            &race.track_path,
-            &outcome,
-            &self.settings.pilot_name,
-            race.input.name(),
+        let (path, input, started, replay) = (
+            race.track_path.clone(),
+            race.input,
             race.started,
+            race.replay_of.is_some(),
+        );
+        let saved = self.save_outcome(&path, input, started, replay, end, &outcome);
+        if let Some(r) = self.race.as_mut() {
+            r.saved = saved;
+        }
+    }
+
+    /// Writes an attempt's folder; replays and attempts that never stepped are not recorded.
+    fn save_outcome(
+        &mut self,
+        track_path: &Path,
+        input: InputKind,
+        started: SystemTime,
+        is_replay: bool,
+        end: AttemptEnd,
+        outcome: &crate::run::RunOutcome,
+    ) -> Option<PathBuf> {
+        if is_replay || outcome.steps == 0 {
+            return None;
+        }
+        let saved = records::save_attempt(
+            &self.data,
+            track_path,
+            outcome,
+            &self.settings.pilot_name,
+            input.name(),
+            started,
             end,
-        ) {
+        );
+        match saved {
             Ok(dir) => {
                 eprintln!("gazerace: attempt recorded in {}", dir.display());
-                race.saved = Some(dir);
+                Some(dir)
             }
             Err(e) => {
                 let msg = format!("could not record the attempt: {e}");
                 eprintln!("{msg}");
                 self.banner = Some(msg);
+                None
             }
         }
     }
 
-    /// Leaves the attempt on screen: records it if it was not, then shows the menu.
+    /// Leaves the attempt on screen, recording it if it was not (an unfinished lap is kept as
+    /// not completed), then shows the menu.
     pub fn leave_race(&mut self) {
-        let end = match self.race.as_ref().map(|r| r.session.stage().clone()) {
-            Some(Stage::Finished) => AttemptEnd::Finished,
-            Some(Stage::Crashed(_)) => AttemptEnd::Crashed,
-            _ => AttemptEnd::Abandoned,
-        };
-        self.record(end);
-        self.race = None;
+        if let Some(race) = self.race.take()
+            && race.saved.is_none()
+        {
+            let RaceView {
+                session,
+                track_path,
+                input,
+                started,
+                replay_of,
+                ..
+            } = *race;
+            let end = match session.stage() {
+                Stage::Finished => AttemptEnd::Finished,
+                Stage::Crashed(_) => AttemptEnd::Crashed,
+                _ => AttemptEnd::Abandoned,
+            };
+            let outcome = session.finish();
+            self.save_outcome(
+                &track_path,
+                input,
+                started,
+                replay_of.is_some(),
+                end,
+                &outcome,
+            );
+        }
         self.apply_pending_reload();
         self.save_settings();
     }
@@ -487,14 +532,12 @@ impl App {
         }
     }
 
+    /// Installs a track version that changed on disk while an attempt was flying.
     fn apply_pending_reload(&mut self) {
-        if let Some(race) = &self.race
-            && race.reload_pending
-        {
+        if !std::mem::take(&mut self.reload_pending) {
             return;
         }
-        let path = self.watcher.as_ref().map(|w| w.path().to_owned());
-        if let Some(p) = path {
+        if let Some(p) = self.watcher.as_ref().map(|w| w.path().to_owned()) {
             self.reload_track(&p);
         }
     }
@@ -544,9 +587,7 @@ impl App {
                     matches!(r.session.stage(), Stage::Racing) && r.replay_of.is_none()
                 });
                 if racing {
-                    if let Some(r) = self.race.as_mut() {
-                        r.reload_pending = true;
-                    }
+                    self.reload_pending = true;
                     self.toast("the track file changed: it reloads when this attempt ends");
                 } else {
                     self.install_track(&path, track);

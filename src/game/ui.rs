@@ -69,12 +69,9 @@ pub fn solid_text(s: Solid) -> String {
 /// Draws the frame's UI.
 pub fn draw(ui: &mut egui::Ui, app: &mut App, out: &mut UiOut) {
     let ctx = ui.ctx().clone();
-    if app.race.is_some() {
+    if let Some(r) = app.race.as_ref() {
+        let (paused, stage) = (r.paused, r.session.stage().clone());
         hud(&ctx, app);
-        let (paused, stage) = {
-            let r = app.race.as_ref().expect("checked");
-            (r.paused, r.session.stage().clone())
-        };
         match stage {
             Stage::Finished | Stage::Crashed(_) => results(&ctx, app, out),
             _ if paused => pause(&ctx, out),
