@@ -34,6 +34,7 @@ pub mod airframe;
 pub mod bench;
 pub mod control;
 pub mod game;
+pub mod gaze;
 pub mod input;
 pub mod pilot;
 pub mod race;

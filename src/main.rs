@@ -39,6 +39,71 @@ enum Cmd {
     Bench(BenchArgs),
     /// Render one frame off-screen (no display or GPU needed) and write it as PNG.
     Render(RenderArgs),
+    /// Run the gaze pipeline on a camera or image files: the live action and per-stage times.
+    Gaze(GazeArgs),
+    /// Calibrate a user's eye actions in the terminal (the paper's Algorithm 1).
+    Calibrate(CalibrateArgs),
+}
+
+#[derive(Args)]
+struct GazeSourceArgs {
+    /// Camera index (see --list-cameras).
+    #[arg(long, conflicts_with = "input")]
+    camera: Option<u32>,
+    /// An image, or a folder of images (played at --fps), instead of a camera.
+    #[arg(long)]
+    input: Option<PathBuf>,
+    /// Frame rate of file input, frames/s.
+    #[arg(long, default_value_t = 30.0)]
+    fps: f64,
+    /// Camera resolution, WIDTHxHEIGHT.
+    #[arg(long, default_value = "640x480", value_parser = parse_size)]
+    resolution: UVec2,
+    /// Inference engine: auto | ort | tract.
+    #[arg(long, default_value = "auto")]
+    engine: gazerace::gaze::EngineChoice,
+}
+
+#[derive(Args)]
+struct GazeArgs {
+    #[command(flatten)]
+    source: GazeSourceArgs,
+    /// A calibration profile: with it, actions are read.
+    #[arg(long)]
+    profile: Option<PathBuf>,
+    /// Write the last frame with landmarks, iris and ratio gauges drawn on it.
+    #[arg(long)]
+    overlay: Option<PathBuf>,
+    /// Write every frame's landmarks summary, features, action and times as JSON.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Stop after this many frames (default: all files, or until Ctrl-C for a camera).
+    #[arg(long)]
+    frames: Option<usize>,
+    /// List the cameras and exit.
+    #[arg(long)]
+    list_cameras: bool,
+}
+
+#[derive(Args)]
+struct CalibrateArgs {
+    #[command(flatten)]
+    source: GazeSourceArgs,
+    /// Whose profile this is.
+    #[arg(long)]
+    user: String,
+    /// Where profiles are kept (default: the per-user data folder, `profiles/`).
+    #[arg(long)]
+    profiles: Option<PathBuf>,
+    /// Redo only this action in the user's existing profile.
+    #[arg(long)]
+    redo: Option<String>,
+    /// Seconds to get into each action before capture.
+    #[arg(long, default_value_t = 2.0)]
+    settle: f64,
+    /// Frames captured per action.
+    #[arg(long, default_value_t = 30)]
+    frames_per_action: usize,
 }
 
 #[derive(Args, Default)]
@@ -156,7 +221,7 @@ struct BenchArgs {
     #[arg(long, default_value = "tracks/gazerace.ron")]
     track: PathBuf,
     /// gaze-bot | stick-bot | replay:FILE (repeat for several pilots).
-    #[arg(long, required_unless_present = "render")]
+    #[arg(long, required_unless_present_any = ["render", "gaze"])]
     pilot: Vec<String>,
     /// Laps per run.
     #[arg(long, default_value_t = 1)]
@@ -203,6 +268,13 @@ struct BenchArgs {
     /// MSAA samples for rendering, 1 or 4 (default: 4 where the adapter allows).
     #[arg(long)]
     msaa: Option<u32>,
+    /// Measure the gaze pipeline (per stage median and p95 ms, frames/s) on every engine
+    /// available, on --gaze-input (default: the test face, tracked over 200 frames).
+    #[arg(long)]
+    gaze: bool,
+    /// Images for --gaze.
+    #[arg(long)]
+    gaze_input: Option<PathBuf>,
 }
 
 fn main() -> ExitCode {
@@ -219,6 +291,8 @@ fn main() -> ExitCode {
         } => track_check(&file, airframe.as_deref()),
         Cmd::Bench(args) => bench(args),
         Cmd::Render(args) => render(args),
+        Cmd::Gaze(args) => gaze(args),
+        Cmd::Calibrate(args) => calibrate(args),
     };
     match result {
         Ok(code) => code,
@@ -422,6 +496,15 @@ fn bench(args: BenchArgs) -> Result<ExitCode, String> {
         }
         all.extend(runs);
     }
+    let mut gaze_rows = Vec::new();
+    if args.gaze {
+        let input = args
+            .gaze_input
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("tests/data/astronaut.png"));
+        gaze_rows = gazerace::bench::gaze_bench(&input, 200).map_err(|e| e.to_string())?;
+        println!("{}", gazerace::bench::gaze_table(&gaze_rows));
+    }
     let mut render_rows = Vec::new();
     if args.render {
         let mut sizes = vec![UVec2::new(640, 480), UVec2::new(1280, 720)];
@@ -440,6 +523,7 @@ fn bench(args: BenchArgs) -> Result<ExitCode, String> {
             "threads": threads,
             "runs": all,
             "render": render_rows,
+            "gaze": gaze_rows,
         });
         let text = serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?;
         std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -559,5 +643,261 @@ fn render(args: RenderArgs) -> Result<ExitCode, String> {
         moment.t_s,
         shooter.describe()
     );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn open_source(a: &GazeSourceArgs) -> Result<Box<dyn gazerace::gaze::source::FrameSource>, String> {
+    use gazerace::gaze::source::{CameraRequest, CameraSource, FileSource};
+    match (&a.input, a.camera) {
+        (Some(path), _) => Ok(Box::new(
+            FileSource::open(path, a.fps, 1).map_err(|e| e.to_string())?,
+        )),
+        (None, camera) => {
+            let req = CameraRequest {
+                index: camera.unwrap_or(0),
+                width: a.resolution.x,
+                height: a.resolution.y,
+                ..CameraRequest::default()
+            };
+            Ok(Box::new(
+                CameraSource::open(req).map_err(|e| e.to_string())?,
+            ))
+        }
+    }
+}
+
+fn open_tracker(
+    choice: gazerace::gaze::EngineChoice,
+) -> Result<gazerace::gaze::FaceTracker, String> {
+    let (engine, note) = gazerace::gaze::open_engine(choice, &gazerace::gaze::ModelSet::builtin())
+        .map_err(|e| e.to_string())?;
+    if let Some(n) = note {
+        eprintln!("{n}");
+    }
+    eprintln!("engine: {}", engine.describe());
+    Ok(gazerace::gaze::FaceTracker::new(engine))
+}
+
+fn gaze(a: GazeArgs) -> Result<ExitCode, String> {
+    use gazerace::gaze::{Classifier, FilterConfig, Profile, overlay, pipeline::GazePipeline};
+    if a.list_cameras {
+        let cams = gazerace::gaze::source::list_cameras().map_err(|e| e.to_string())?;
+        if cams.is_empty() {
+            println!("no cameras found");
+        }
+        for (i, name) in cams {
+            println!("{i}: {name}");
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    let classifier = match &a.profile {
+        Some(p) => Some(Classifier::new(
+            Profile::load(p).map_err(|e| e.to_string())?,
+        )),
+        None => None,
+    };
+    let mut source = open_source(&a.source)?;
+    eprintln!("source: {}", source.describe());
+    let mut pipe = GazePipeline::new(
+        open_tracker(a.source.engine)?,
+        classifier,
+        FilterConfig::default(),
+    );
+    let mut records = Vec::new();
+    let mut last = None;
+    let mut n = 0;
+    while a.frames.is_none_or(|max| n < max) {
+        let Some(item) = source.next_frame() else {
+            break;
+        };
+        let tf = match item {
+            Ok(f) => f,
+            Err(e) => {
+                eprintln!("{e}: holding");
+                continue;
+            }
+        };
+        let s = pipe.process(&tf.frame, tf.t_s).map_err(|e| e.to_string())?;
+        n += 1;
+        let action = match s.action {
+            Some(fa) => match fa.action {
+                Some(act) => format!("{:9}", act.name()),
+                None => "no face  ".into(),
+            },
+            None => "-        ".into(),
+        };
+        let feat = match &s.features {
+            Some(f) => format!(
+                "R_h {:.3} R_v {:.3} h {:+.3} v {:+.3} open {:.3} brow {:.3} yaw {:+.0}° pitch {:+.0}°",
+                f.r_horizontal,
+                f.r_vertical,
+                f.horizontal,
+                f.vertical,
+                f.openness,
+                f.brow,
+                f.head_yaw.to_degrees(),
+                f.head_pitch.to_degrees()
+            ),
+            None => "no face".into(),
+        };
+        let t = &s.times;
+        let opt = |v: Option<f64>| v.map(|x| format!("{x:.2}")).unwrap_or_else(|| "-".into());
+        println!(
+            "t {:7.3} s  {action} {feat}  | detect {} landmarks {} iris {} classify {:.2} total {:.2} ms",
+            s.t_s,
+            opt(t.detect_ms),
+            opt(t.landmarks_ms),
+            opt(t.iris_ms),
+            s.classify_ms,
+            t.total_ms
+        );
+        if a.json.is_some() {
+            records.push(serde_json::json!({
+                "t_s": s.t_s,
+                "face": s.face.as_ref().map(|f| serde_json::json!({
+                    "presence": f.presence,
+                    "right_iris_px": f.right_eye.iris_center.to_array(),
+                    "left_iris_px": f.left_eye.iris_center.to_array(),
+                    "landmarks_px": f.landmarks.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(),
+                })),
+                "features": s.features,
+                "action": s.action.and_then(|x| x.action).map(|x| x.name()),
+                "times_ms": s.times,
+                "classify_ms": s.classify_ms,
+            }));
+        }
+        last = Some((tf.frame, s));
+    }
+    if let Some(path) = &a.json {
+        let text = serde_json::to_string_pretty(&records).map_err(|e| e.to_string())?;
+        std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    if let (Some(path), Some((mut frame, s))) = (&a.overlay, last) {
+        overlay::draw(&mut frame, s.face.as_ref(), s.features.as_ref());
+        let img =
+            image::RgbImage::from_raw(frame.width, frame.height, frame.data).ok_or("bad frame")?;
+        img.save(path)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        eprintln!("overlay written to {}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn calibrate(a: CalibrateArgs) -> Result<ExitCode, String> {
+    use gazerace::control::GazeAction;
+    use gazerace::gaze::{Calibration, CalibrationStep, Features, Profile};
+    let dir = a.profiles.clone().unwrap_or_else(|| {
+        let data = gazerace::game::records::DataDir::for_user();
+        data.recordings
+            .parent()
+            .map(|p| p.join("profiles"))
+            .unwrap_or_else(|| PathBuf::from("profiles"))
+    });
+    let path = Profile::path_for(&dir, &a.user);
+    let redo = match &a.redo {
+        Some(name) => Some(
+            GazeAction::ALL
+                .into_iter()
+                .find(|x| x.name() == name)
+                .ok_or_else(|| format!("unknown action `{name}`"))?,
+        ),
+        None => None,
+    };
+    let existing = match redo {
+        Some(_) => Some(Profile::load(&path).map_err(|e| e.to_string())?),
+        None => None,
+    };
+    let mut source = open_source(&a.source)?;
+    eprintln!("source: {}", source.describe());
+    let mut tracker = open_tracker(a.source.engine)?;
+    let mut cal = match redo {
+        Some(x) => Calibration::new(&[x], a.settle, a.frames_per_action),
+        None => {
+            let mut order = vec![GazeAction::Center];
+            order.extend(
+                GazeAction::ALL
+                    .into_iter()
+                    .filter(|x| *x != GazeAction::Center),
+            );
+            Calibration::new(&order, a.settle, a.frames_per_action)
+        }
+    };
+    let hint = |x: GazeAction| match x {
+        GazeAction::Center => "look at the middle of the screen, relaxed",
+        GazeAction::Up => "look up (eyes only, keep the head still)",
+        GazeAction::Down => "look down",
+        GazeAction::Left => "look a little to your left",
+        GazeAction::Right => "look a little to your right",
+        GazeAction::FarLeft => "look far to your left",
+        GazeAction::FarRight => "look far to your right",
+        GazeAction::Wide => "open your eyes wide",
+        GazeAction::Squint => "squint",
+        GazeAction::Raise => "raise your eyebrows",
+    };
+    let mut shown = None;
+    let mut no_face = 0usize;
+    loop {
+        let Some(item) = source.next_frame() else {
+            return Err("the input ended before the calibration was complete".into());
+        };
+        let tf = item.map_err(|e| e.to_string())?;
+        let (face, _) = tracker.process(&tf.frame).map_err(|e| e.to_string())?;
+        let f = face.as_ref().map(Features::of);
+        if f.is_none() {
+            no_face += 1;
+            if no_face % 30 == 1 {
+                eprintln!(
+                    "  no face in view: sit about 50 cm from the camera, face lit from the front"
+                );
+            }
+        }
+        match cal.feed(tf.t_s, f.as_ref()) {
+            CalibrationStep::Settle { action, .. } | CalibrationStep::Capture { action, .. }
+                if shown != Some(action) =>
+            {
+                shown = Some(action);
+                println!(
+                    "{:>9}: {} ({:.1} s to settle, then hold)",
+                    action.name(),
+                    hint(action),
+                    a.settle
+                );
+            }
+            CalibrationStep::Done => break,
+            _ => {}
+        }
+    }
+    let fresh = cal.profile(&a.user).expect("done");
+    let profile = match existing {
+        Some(mut p) => {
+            for s in fresh.actions {
+                p.redo(s);
+            }
+            p
+        }
+        None => fresh,
+    };
+    println!(
+        "\naction means ({}):",
+        Features::CLASSIFIER_NAMES.join(", ")
+    );
+    for s in &profile.actions {
+        println!("  {:9} {:?} ± {:?}", s.action.name(), s.mean, s.sd);
+    }
+    let conf = profile.confusable();
+    if conf.is_empty() {
+        println!("every pair of actions separates well");
+    }
+    for c in &conf {
+        println!(
+            "  {} and {} are hard to tell apart ({:.1} sd): redo one with --redo {}",
+            c.pair.0.name(),
+            c.pair.1.name(),
+            c.separation,
+            c.pair.1.name()
+        );
+    }
+    profile.save(&path).map_err(|e| e.to_string())?;
+    println!("profile saved: {}", path.display());
     Ok(ExitCode::SUCCESS)
 }

@@ -207,3 +207,6 @@ pub fn table(pilot: &str, runs: &[BenchRun]) -> String {
 
 mod render;
 pub use render::{RenderBenchRow, render_table, render_throughput, write_frames};
+
+mod gaze;
+pub use gaze::{GazeBenchRow, gaze_bench, gaze_table};

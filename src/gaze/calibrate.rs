@@ -1,0 +1,332 @@
+//! Per-user calibration (the paper's Algorithm 1): for each of the ten actions, a settle time,
+//! then N frames of features; the profile keeps each action's mean and spread, reports which
+//! actions are hard to tell apart, can redo one action, and is saved as one file per user.
+
+use super::GazeError;
+use super::features::Features;
+use crate::control::GazeAction;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Version of the profile file format.
+pub const PROFILE_VERSION: u32 = 1;
+
+/// Statistics of one action's features.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ActionStats {
+    /// The action.
+    pub action: GazeAction,
+    /// Mean of each classifier feature ([`Features::CLASSIFIER_NAMES`]).
+    pub mean: [f32; 4],
+    /// Standard deviation of each.
+    pub sd: [f32; 4],
+    /// Frames it was computed from.
+    pub frames: usize,
+}
+
+impl ActionStats {
+    /// Statistics of a set of feature frames (at least one).
+    pub fn of(action: GazeAction, frames: &[Features]) -> Self {
+        let n = frames.len().max(1) as f32;
+        let mut mean = [0.0f32; 4];
+        for f in frames {
+            for (m, v) in mean.iter_mut().zip(f.vector()) {
+                *m += v / n;
+            }
+        }
+        let mut sd = [0.0f32; 4];
+        for f in frames {
+            for ((s, v), m) in sd.iter_mut().zip(f.vector()).zip(mean) {
+                *s += (v - m) * (v - m) / n;
+            }
+        }
+        Self {
+            action,
+            mean,
+            sd: sd.map(f32::sqrt),
+            frames: frames.len(),
+        }
+    }
+}
+
+/// A user's calibration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Profile {
+    /// Format version.
+    pub version: u32,
+    /// Who it belongs to.
+    pub user: String,
+    /// Names of the feature components, for readers of the file.
+    pub features: Vec<String>,
+    /// One entry per calibrated action.
+    pub actions: Vec<ActionStats>,
+    /// Head yaw, pitch, roll while looking at the centre, rad: the pose gaze is read in.
+    pub neutral_head: [f32; 3],
+    /// Face size while calibrating (outer eye corners), px.
+    pub face_scale_px: f32,
+}
+
+/// A pair of actions that the profile cannot tell apart well.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Confusable {
+    /// The two actions.
+    pub pair: (GazeAction, GazeAction),
+    /// Their separation: the distance between means in pooled standard deviations.
+    pub separation: f32,
+}
+
+/// The smallest spread assumed per feature: about half a pixel of landmark noise on a
+/// 30 px wide eye (horizontal, vertical, openness), and on the eye-to-eye distance (brow).
+pub const NOISE_FLOOR: [f32; 4] = [0.015, 0.01, 0.02, 0.01];
+
+/// Pairs separated by less than this many pooled standard deviations are reported.
+pub const MIN_SEPARATION: f32 = 3.0;
+
+impl Profile {
+    /// The statistics of `action`, if calibrated.
+    pub fn stats(&self, action: GazeAction) -> Option<&ActionStats> {
+        self.actions.iter().find(|s| s.action == action)
+    }
+
+    /// Per-feature floor on the spread used when comparing (so that a very steady calibration
+    /// does not make every later frame look far away): 1/8 of the range of the action means,
+    /// and never below the landmarks' own frame-to-frame noise ([`NOISE_FLOOR`]).
+    pub fn sd_floor(&self) -> [f32; 4] {
+        let mut floor = NOISE_FLOOR;
+        for (k, f) in floor.iter_mut().enumerate() {
+            let (lo, hi) = self
+                .actions
+                .iter()
+                .fold((f32::MAX, f32::MIN), |(lo, hi), s| {
+                    (lo.min(s.mean[k]), hi.max(s.mean[k]))
+                });
+            *f = f.max((hi - lo) / 8.0);
+        }
+        floor
+    }
+
+    /// How far `v` is from `action`'s calibration, in (floored) standard deviations.
+    pub fn distance(&self, s: &ActionStats, v: [f32; 4]) -> f32 {
+        let floor = self.sd_floor();
+        (0..4)
+            .map(|k| {
+                let d = (v[k] - s.mean[k]) / s.sd[k].max(floor[k]);
+                d * d
+            })
+            .sum::<f32>()
+            .sqrt()
+    }
+
+    /// The pairs of actions closer than [`MIN_SEPARATION`], worst first.
+    pub fn confusable(&self) -> Vec<Confusable> {
+        let floor = self.sd_floor();
+        let mut out = Vec::new();
+        for (i, a) in self.actions.iter().enumerate() {
+            for b in &self.actions[i + 1..] {
+                let sep = (0..4)
+                    .map(|k| {
+                        let pooled = ((a.sd[k].powi(2) + b.sd[k].powi(2)) / 2.0)
+                            .sqrt()
+                            .max(floor[k]);
+                        ((a.mean[k] - b.mean[k]) / pooled).powi(2)
+                    })
+                    .sum::<f32>()
+                    .sqrt();
+                if sep < MIN_SEPARATION {
+                    out.push(Confusable {
+                        pair: (a.action, b.action),
+                        separation: sep,
+                    });
+                }
+            }
+        }
+        out.sort_by(|x, y| x.separation.total_cmp(&y.separation));
+        out
+    }
+
+    /// Replaces (or adds) one action's statistics: redoing one action.
+    pub fn redo(&mut self, stats: ActionStats) {
+        self.actions.retain(|s| s.action != stats.action);
+        self.actions.push(stats);
+    }
+
+    /// The default file of `user` in `dir`: `dir/<user>.profile.json`.
+    pub fn path_for(dir: &Path, user: &str) -> PathBuf {
+        dir.join(format!("{}.profile.json", crate::game::records::slug(user)))
+    }
+
+    /// Writes the profile as JSON.
+    pub fn save(&self, path: &Path) -> Result<(), GazeError> {
+        let io = |source| GazeError::Io {
+            path: path.to_owned(),
+            source,
+        };
+        if let Some(d) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(d).map_err(io)?;
+        }
+        std::fs::write(
+            path,
+            serde_json::to_string_pretty(self).expect("profiles serialise"),
+        )
+        .map_err(io)
+    }
+
+    /// Reads a profile; a file that is not a valid, complete profile is an error that says why.
+    pub fn load(path: &Path) -> Result<Self, GazeError> {
+        let text = std::fs::read_to_string(path).map_err(|source| GazeError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        let bad = |message: String| GazeError::Profile {
+            path: path.to_owned(),
+            message,
+        };
+        let p: Profile = serde_json::from_str(&text)
+            .map_err(|e| bad(format!("line {}, column {}: {e}", e.line(), e.column())))?;
+        if p.version != PROFILE_VERSION {
+            return Err(bad(format!(
+                "version {} (this program reads {PROFILE_VERSION})",
+                p.version
+            )));
+        }
+        if p.stats(GazeAction::Center).is_none() {
+            return Err(bad("no `center` action: calibrate again".into()));
+        }
+        if p.actions
+            .iter()
+            .any(|s| s.mean.iter().chain(&s.sd).any(|v| !v.is_finite()))
+        {
+            return Err(bad("a statistic is not a number".into()));
+        }
+        Ok(p)
+    }
+}
+
+/// Where a calibration is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CalibrationStep {
+    /// Get ready for `action`: `left_s` seconds before capture starts.
+    Settle {
+        /// The action to hold.
+        action: GazeAction,
+        /// Seconds left.
+        left_s: f64,
+    },
+    /// Capturing `action`: `got` of `of` frames.
+    Capture {
+        /// The action held.
+        action: GazeAction,
+        /// Frames captured.
+        got: usize,
+        /// Frames wanted.
+        of: usize,
+    },
+    /// Every action is captured.
+    Done,
+}
+
+/// The calibration procedure, fed one frame's features (or none, when no face) at a time.
+#[derive(Debug, Clone)]
+pub struct Calibration {
+    order: Vec<GazeAction>,
+    current: usize,
+    settle_s: f64,
+    frames: usize,
+    phase_start_s: Option<f64>,
+    captured: Vec<Features>,
+    results: Vec<ActionStats>,
+    center_frames: Vec<Features>,
+}
+
+impl Calibration {
+    /// Calibrates `actions` in order: `settle_s` seconds to get into each, then `frames` frames.
+    pub fn new(actions: &[GazeAction], settle_s: f64, frames: usize) -> Self {
+        Self {
+            order: actions.to_vec(),
+            current: 0,
+            settle_s,
+            frames: frames.max(2),
+            phase_start_s: None,
+            captured: Vec::new(),
+            results: Vec::new(),
+            center_frames: Vec::new(),
+        }
+    }
+
+    /// All ten actions, centre first (it is the reference pose), 1.5 s to settle, 30 frames each.
+    pub fn standard() -> Self {
+        let mut order = vec![GazeAction::Center];
+        order.extend(
+            GazeAction::ALL
+                .into_iter()
+                .filter(|a| *a != GazeAction::Center),
+        );
+        Self::new(&order, 1.5, 30)
+    }
+
+    /// Where the procedure is now.
+    pub fn step(&self, t_s: f64) -> CalibrationStep {
+        let Some(&action) = self.order.get(self.current) else {
+            return CalibrationStep::Done;
+        };
+        let start = self.phase_start_s.unwrap_or(t_s);
+        let left_s = self.settle_s - (t_s - start);
+        if left_s > 0.0 {
+            CalibrationStep::Settle { action, left_s }
+        } else {
+            CalibrationStep::Capture {
+                action,
+                got: self.captured.len(),
+                of: self.frames,
+            }
+        }
+    }
+
+    /// Feeds one frame at time `t_s`. Frames with no face are skipped (capture waits).
+    pub fn feed(&mut self, t_s: f64, features: Option<&Features>) -> CalibrationStep {
+        if self.current >= self.order.len() {
+            return CalibrationStep::Done;
+        }
+        let start = *self.phase_start_s.get_or_insert(t_s);
+        if t_s - start >= self.settle_s
+            && let Some(f) = features
+        {
+            self.captured.push(*f);
+            if self.captured.len() >= self.frames {
+                let action = self.order[self.current];
+                if action == GazeAction::Center {
+                    self.center_frames = self.captured.clone();
+                }
+                self.results.push(ActionStats::of(action, &self.captured));
+                self.captured.clear();
+                self.current += 1;
+                self.phase_start_s = None;
+            }
+        }
+        self.step(t_s)
+    }
+
+    /// The profile, once done.
+    pub fn profile(&self, user: &str) -> Option<Profile> {
+        if self.current < self.order.len() {
+            return None;
+        }
+        let n = self.center_frames.len().max(1) as f32;
+        let mean = |f: &dyn Fn(&Features) -> f32| self.center_frames.iter().map(f).sum::<f32>() / n;
+        Some(Profile {
+            version: PROFILE_VERSION,
+            user: user.to_owned(),
+            features: Features::CLASSIFIER_NAMES
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
+            actions: self.results.clone(),
+            neutral_head: [
+                mean(&|f| f.head_yaw),
+                mean(&|f| f.head_pitch),
+                mean(&|f| f.head_roll),
+            ],
+            face_scale_px: mean(&|f| f.face_scale_px),
+        })
+    }
+}

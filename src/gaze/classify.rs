@@ -1,0 +1,236 @@
+//! From one frame's features to an action, then from a stream of those to the action the
+//! drone gets. The frame classifier picks the nearest calibrated action and falls back to
+//! `center` when nothing is close or two actions are about as close. The filter adds the
+//! temporal rules: an action must persist for a dwell time (the latency it adds is that dwell),
+//! `raise` must be held deliberately, a blink is not a squint, and a turned head or a lost face
+//! reads as no action.
+
+use super::calibrate::Profile;
+use super::features::Features;
+use crate::control::GazeAction;
+use serde::{Deserialize, Serialize};
+
+/// One frame's reading.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Reading {
+    /// The nearest action (or `center` when rejected).
+    pub action: GazeAction,
+    /// Distance to it, in standard deviations.
+    pub distance: f32,
+    /// 0..1: how clearly this frame is that action (1 = at its calibrated mean, far from others).
+    pub confidence: f32,
+    /// Why the frame was read as `center` although another action was nearest, if so.
+    pub rejected: Option<Rejection>,
+}
+
+/// Why a frame was not read as its nearest action.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Rejection {
+    /// Nothing calibrated is close.
+    TooFar,
+    /// The two nearest actions are about as close.
+    Ambiguous,
+    /// The head is turned or tilted away from the calibrated pose.
+    HeadMoved,
+}
+
+/// The per-frame classifier.
+#[derive(Debug, Clone)]
+pub struct Classifier {
+    profile: Profile,
+    /// Nearest action farther than this (standard deviations) → `center`.
+    pub reject_distance: f32,
+    /// Second-nearest closer than this × the nearest → `center`.
+    pub ambiguity_ratio: f32,
+    /// Head yaw or pitch further than this from the calibrated pose → no gaze reading, rad.
+    pub max_head_turn_rad: f32,
+}
+
+impl Classifier {
+    /// A classifier for a calibrated profile.
+    pub fn new(profile: Profile) -> Self {
+        Self {
+            profile,
+            reject_distance: 6.0,
+            ambiguity_ratio: 1.15,
+            max_head_turn_rad: 15f32.to_radians(),
+        }
+    }
+
+    /// The profile.
+    pub fn profile(&self) -> &Profile {
+        &self.profile
+    }
+
+    /// Reads one frame.
+    pub fn read(&self, f: &Features) -> Reading {
+        let v = f.vector();
+        let [yaw0, pitch0, _] = self.profile.neutral_head;
+        let center = |rejected, distance| Reading {
+            action: GazeAction::Center,
+            distance,
+            confidence: 0.0,
+            rejected: Some(rejected),
+        };
+        if (f.head_yaw - yaw0).abs() > self.max_head_turn_rad
+            || (f.head_pitch - pitch0).abs() > self.max_head_turn_rad
+        {
+            return center(Rejection::HeadMoved, f32::INFINITY);
+        }
+        let mut d: Vec<(GazeAction, f32)> = self
+            .profile
+            .actions
+            .iter()
+            .map(|s| (s.action, self.profile.distance(s, v)))
+            .collect();
+        d.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let Some(&(best, dist)) = d.first() else {
+            return center(Rejection::TooFar, f32::INFINITY);
+        };
+        let second = d.get(1).map(|x| x.1).unwrap_or(f32::INFINITY);
+        if dist > self.reject_distance {
+            return center(Rejection::TooFar, dist);
+        }
+        if best != GazeAction::Center && second < dist * self.ambiguity_ratio {
+            return center(Rejection::Ambiguous, dist);
+        }
+        let closeness = (1.0 - dist / self.reject_distance).clamp(0.0, 1.0);
+        let margin = ((second - dist) / second.max(1e-6)).clamp(0.0, 1.0);
+        Reading {
+            action: best,
+            distance: dist,
+            confidence: closeness * margin.sqrt(),
+            rejected: None,
+        }
+    }
+
+    /// Openness below which the eye counts as closed: a third of the way from closed to the
+    /// calibrated squint, or a third of `center`'s openness when no squint is calibrated.
+    pub fn closed_openness(&self) -> f32 {
+        let open = |a| self.profile.stats(a).map(|s| s.mean[2]);
+        match (open(GazeAction::Squint), open(GazeAction::Center)) {
+            (Some(s), _) => s * 0.4,
+            (None, Some(c)) => c * 0.33,
+            _ => 0.05,
+        }
+    }
+}
+
+/// Timing of the filter.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct FilterConfig {
+    /// A new action must be read this long before it is output, s (the latency it adds).
+    pub dwell_s: f64,
+    /// `raise` must be read this long, s: the drone never lands by accident.
+    pub raise_hold_s: f64,
+    /// Eyes closed for less than this are a blink and change nothing, s.
+    pub blink_max_s: f64,
+}
+
+impl Default for FilterConfig {
+    fn default() -> Self {
+        Self {
+            dwell_s: 0.15,
+            raise_hold_s: 0.7,
+            blink_max_s: 0.4,
+        }
+    }
+}
+
+/// The filtered output at one moment.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FilteredAction {
+    /// The action to fly, or `None` when there is no face (the caller holds, then lands).
+    pub action: Option<GazeAction>,
+    /// The frame's own reading (for display).
+    pub raw: Option<Reading>,
+    /// True while the eye is closed (blink or longer).
+    pub eyes_closed: bool,
+}
+
+/// Temporal filter over frame readings.
+#[derive(Debug, Clone)]
+pub struct ActionFilter {
+    cfg: FilterConfig,
+    output: GazeAction,
+    candidate: Option<(GazeAction, f64)>,
+    closed_since: Option<f64>,
+}
+
+impl ActionFilter {
+    /// A filter starting at `center`.
+    pub fn new(cfg: FilterConfig) -> Self {
+        Self {
+            cfg,
+            output: GazeAction::Center,
+            candidate: None,
+            closed_since: None,
+        }
+    }
+
+    /// Feeds the frame captured at `t_s`: its features (`None` = no face) read by `classifier`.
+    pub fn update(
+        &mut self,
+        t_s: f64,
+        features: Option<&Features>,
+        classifier: &Classifier,
+    ) -> FilteredAction {
+        let Some(f) = features else {
+            self.output = GazeAction::Center;
+            self.candidate = None;
+            self.closed_since = None;
+            return FilteredAction {
+                action: None,
+                raw: None,
+                eyes_closed: false,
+            };
+        };
+        // Closed eyes: a blink keeps the current action; a longer closure holds (center).
+        if f.openness < classifier.closed_openness() {
+            let since = *self.closed_since.get_or_insert(t_s);
+            self.candidate = None;
+            if t_s - since > self.cfg.blink_max_s {
+                self.output = GazeAction::Center;
+            }
+            return FilteredAction {
+                action: Some(self.output),
+                raw: None,
+                eyes_closed: true,
+            };
+        }
+        self.closed_since = None;
+        let reading = classifier.read(f);
+        let a = reading.action;
+        if a == self.output {
+            self.candidate = None;
+        } else {
+            let since = match self.candidate {
+                Some((c, since)) if c == a => since,
+                _ => {
+                    self.candidate = Some((a, t_s));
+                    t_s
+                }
+            };
+            let need = if a == GazeAction::Raise {
+                self.cfg.raise_hold_s
+            } else {
+                self.cfg.dwell_s
+            };
+            if t_s - since >= need {
+                self.output = a;
+                self.candidate = None;
+            }
+        }
+        FilteredAction {
+            action: Some(self.output),
+            raw: Some(reading),
+            eyes_closed: false,
+        }
+    }
+
+    /// The action output now.
+    pub fn current(&self) -> GazeAction {
+        self.output
+    }
+}

@@ -1,0 +1,181 @@
+//! Images and rotated square crops: how a region of a camera frame becomes a model input, and
+//! how model coordinates map back to frame pixels.
+
+use glam::Vec2;
+
+/// An 8-bit RGB frame, rows top to bottom.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct RgbFrame {
+    /// Width, px.
+    pub width: u32,
+    /// Height, px.
+    pub height: u32,
+    /// `width × height × 3` bytes.
+    pub data: Vec<u8>,
+}
+
+impl RgbFrame {
+    /// A frame from an `image` RGB buffer.
+    pub fn from_image(img: &image::RgbImage) -> Self {
+        Self {
+            width: img.width(),
+            height: img.height(),
+            data: img.as_raw().clone(),
+        }
+    }
+
+    /// Bilinear sample at a point in pixel coordinates (pixel centres at +0.5), clamped to the
+    /// edge. Returns RGB in 0..1.
+    fn sample(&self, p: Vec2) -> [f32; 3] {
+        let (w, h) = (self.width as i32, self.height as i32);
+        let x = p.x - 0.5;
+        let y = p.y - 0.5;
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        let px = |xi: i32, yi: i32| {
+            let xi = xi.clamp(0, w - 1) as usize;
+            let yi = yi.clamp(0, h - 1) as usize;
+            let i = (yi * self.width as usize + xi) * 3;
+            [
+                self.data[i] as f32,
+                self.data[i + 1] as f32,
+                self.data[i + 2] as f32,
+            ]
+        };
+        let (x0, y0) = (x0 as i32, y0 as i32);
+        let (a, b, c, d) = (
+            px(x0, y0),
+            px(x0 + 1, y0),
+            px(x0, y0 + 1),
+            px(x0 + 1, y0 + 1),
+        );
+        let mut out = [0.0; 3];
+        for k in 0..3 {
+            let top = a[k] + (b[k] - a[k]) * fx;
+            let bottom = c[k] + (d[k] - c[k]) * fx;
+            out[k] = (top + (bottom - top) * fy) / 255.0;
+        }
+        out
+    }
+}
+
+/// A rotated square region of a frame, in pixels: the crop a model sees.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Roi {
+    /// Centre, px.
+    pub center: Vec2,
+    /// Side, px.
+    pub side: f32,
+    /// Rotation, rad: the crop's x axis is (cos, sin) in the frame (y down).
+    pub rotation: f32,
+}
+
+impl Roi {
+    /// The frame point of a crop point given as 0..1 across and down the crop.
+    pub fn to_frame(&self, normalized: Vec2) -> Vec2 {
+        let (s, c) = self.rotation.sin_cos();
+        let local = (normalized - Vec2::splat(0.5)) * self.side;
+        self.center + Vec2::new(c * local.x - s * local.y, s * local.x + c * local.y)
+    }
+
+    /// Samples the crop into `out` as `n × n × 3` floats (NHWC), mapped from 0..1 to
+    /// `lo..hi`; `mirror` flips it left-right (the iris model sees every eye as a left eye).
+    /// Outside the frame the edge pixels repeat.
+    pub fn sample(
+        &self,
+        frame: &RgbFrame,
+        n: usize,
+        lo: f32,
+        hi: f32,
+        mirror: bool,
+        out: &mut Vec<f32>,
+    ) {
+        out.clear();
+        out.reserve(n * n * 3);
+        for v in 0..n {
+            for u in 0..n {
+                let uu = if mirror { n - 1 - u } else { u };
+                let p = self.to_frame(Vec2::new(
+                    (uu as f32 + 0.5) / n as f32,
+                    (v as f32 + 0.5) / n as f32,
+                ));
+                let rgb = frame.sample(p);
+                out.extend(rgb.iter().map(|c| lo + c * (hi - lo)));
+            }
+        }
+    }
+}
+
+/// A rectangle's angle so that the line from `a` to `b` becomes horizontal (MediaPipe's rule
+/// for rotated crops: target angle 0), rad.
+pub fn rotation_from(a: Vec2, b: Vec2) -> f32 {
+    let r = -(-(b.y - a.y)).atan2(b.x - a.x);
+    // Wrap to −π..π.
+    (r + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU) - std::f32::consts::PI
+}
+
+/// The square ROI around an axis-aligned box (centre, size px), scaled and turned by
+/// `rotation` (MediaPipe's RectTransformation with square_long).
+pub fn square_roi(center: Vec2, size: Vec2, rotation: f32, scale: f32) -> Roi {
+    Roi {
+        center,
+        side: size.x.max(size.y) * scale,
+        rotation,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn crops_map_back_to_where_they_came_from() {
+        let roi = Roi {
+            center: Vec2::new(100.0, 50.0),
+            side: 40.0,
+            rotation: 0.3,
+        };
+        assert!((roi.to_frame(Vec2::splat(0.5)) - roi.center).length() < 1e-5);
+        let right = roi.to_frame(Vec2::new(1.0, 0.5)) - roi.center;
+        assert!((right.length() - 20.0).abs() < 1e-4);
+        assert!(
+            (right.y.atan2(right.x) - 0.3).abs() < 1e-5,
+            "x axis turned by the rotation"
+        );
+        // A level eye line gives no rotation; one dropping to the right a positive one.
+        assert!(rotation_from(Vec2::new(0.0, 0.0), Vec2::new(10.0, 0.0)).abs() < 1e-6);
+        let r = rotation_from(Vec2::new(0.0, 0.0), Vec2::new(10.0, 10.0));
+        assert!((r - std::f32::consts::FRAC_PI_4).abs() < 1e-5, "{r}");
+    }
+
+    #[test]
+    fn sampling_reads_the_frame_and_mirrors_on_request() {
+        // A 4×1 frame: black, dark, light, white.
+        let frame = RgbFrame {
+            width: 4,
+            height: 1,
+            data: [0u8, 85, 170, 255]
+                .iter()
+                .flat_map(|&v| [v, v, v])
+                .collect(),
+        };
+        let roi = Roi {
+            center: Vec2::new(2.0, 0.5),
+            side: 4.0,
+            rotation: 0.0,
+        };
+        let mut out = Vec::new();
+        roi.sample(&frame, 4, 0.0, 1.0, false, &mut out);
+        let firsts: Vec<f32> = out.chunks(3).take(4).map(|p| p[0]).collect();
+        assert!(
+            (firsts[0] - 0.0).abs() < 1e-6 && (firsts[3] - 1.0).abs() < 1e-6,
+            "{firsts:?}"
+        );
+        roi.sample(&frame, 4, -1.0, 1.0, true, &mut out);
+        assert!(
+            (out[0] - 1.0).abs() < 1e-6,
+            "mirrored and mapped to −1..1: {}",
+            out[0]
+        );
+    }
+}

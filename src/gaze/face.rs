@@ -1,0 +1,279 @@
+//! The landmark pipeline of MediaPipe Iris: detect the face (only when it is not tracked),
+//! crop it square and rotated, run the 468-point face mesh, crop each eye, run the iris model
+//! (the subject's left eye mirrored), and map every point back to frame pixels. The next
+//! frame's face crop comes from this frame's landmarks.
+
+use super::GazeError;
+use super::crop::{RgbFrame, Roi, rotation_from, square_roi};
+use super::detect::{Detection, anchors, decode};
+use super::engine::{Engine, Model};
+use glam::Vec2;
+use std::time::Instant;
+
+/// Face-mesh indices of the subject's right eye corners (outer, inner), as MediaPipe Iris
+/// crops it (not mirrored).
+pub const RIGHT_EYE_CORNERS: [usize; 2] = [33, 133];
+/// Face-mesh indices of the subject's left eye corners (inner, outer); this eye is mirrored.
+pub const LEFT_EYE_CORNERS: [usize; 2] = [362, 263];
+/// Face crop: the box (detection or landmarks) scaled by this, square.
+const FACE_SCALE: f32 = 1.5;
+/// Eye crop: the corners' box scaled by this, square.
+const EYE_SCALE: f32 = 2.3;
+/// Below this face-flag score the face is lost.
+pub const MIN_PRESENCE: f32 = 0.5;
+
+/// One eye's landmarks, px.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Eye {
+    /// Iris centre.
+    pub iris_center: Vec2,
+    /// Iris contour: 4 points around the centre.
+    pub iris_contour: [Vec2; 4],
+    /// The iris model's 71 eye-region points (eyelids, then brow), px.
+    pub region: Vec<Vec2>,
+    /// The crop the iris model saw.
+    pub roi: Roi,
+}
+
+/// A face found in a frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Face {
+    /// Face-flag confidence, 0..1.
+    pub presence: f32,
+    /// The 468 face-mesh landmarks, px (z in px too, relative depth).
+    pub landmarks: Vec<glam::Vec3>,
+    /// The subject's right eye (the paper's eye; on the image's left in an unmirrored frame).
+    pub right_eye: Eye,
+    /// The subject's left eye.
+    pub left_eye: Eye,
+    /// The face crop used.
+    pub roi: Roi,
+    /// The detection, when the detector ran this frame.
+    pub detection: Option<Detection>,
+}
+
+impl Face {
+    /// Landmark `i` in the image plane, px.
+    pub fn point(&self, i: usize) -> Vec2 {
+        self.landmarks[i].truncate()
+    }
+}
+
+/// Wall time of each stage for one frame, ms (`None` for a stage that did not run).
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct StageTimes {
+    /// Face detection.
+    pub detect_ms: Option<f64>,
+    /// Face mesh (crop and model).
+    pub landmarks_ms: Option<f64>,
+    /// Both irises (crops and models).
+    pub iris_ms: Option<f64>,
+    /// The whole frame.
+    pub total_ms: f64,
+}
+
+/// Tracks one face across frames.
+pub struct FaceTracker {
+    engine: Box<dyn Engine>,
+    anchors: Vec<Vec2>,
+    input: Vec<f32>,
+    outputs: Vec<Vec<f32>>,
+    tracked: Option<Roi>,
+}
+
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+impl FaceTracker {
+    /// A tracker running its models on `engine`.
+    pub fn new(engine: Box<dyn Engine>) -> Self {
+        Self {
+            engine,
+            anchors: anchors(),
+            input: Vec::new(),
+            outputs: Vec::new(),
+            tracked: None,
+        }
+    }
+
+    /// The engine in use, one line.
+    pub fn engine(&self) -> String {
+        self.engine.describe()
+    }
+
+    /// Forgets the tracked face: the next frame runs the detector.
+    pub fn reset(&mut self) {
+        self.tracked = None;
+    }
+
+    /// True when the next frame will reuse this frame's landmarks instead of detecting.
+    pub fn is_tracking(&self) -> bool {
+        self.tracked.is_some()
+    }
+
+    /// Runs the detector on a frame: faces, best first, px.
+    pub fn detect(&mut self, frame: &RgbFrame) -> Result<Vec<Detection>, GazeError> {
+        // The detector sees the frame letterboxed into a square (MediaPipe's FIT).
+        let side = frame.width.max(frame.height) as f32;
+        let center = Vec2::new(frame.width as f32, frame.height as f32) / 2.0;
+        let roi = Roi {
+            center,
+            side,
+            rotation: 0.0,
+        };
+        roi.sample(frame, 128, -1.0, 1.0, false, &mut self.input);
+        self.engine
+            .run(Model::FaceDetector, &self.input, &mut self.outputs)?;
+        let [regressors, scores] = &self.outputs[..] else {
+            return Err(GazeError::Model {
+                model: Model::FaceDetector.file_name(),
+                message: format!("expected 2 outputs, got {}", self.outputs.len()),
+            });
+        };
+        let origin = center - Vec2::splat(side / 2.0);
+        Ok(decode(&self.anchors, regressors, scores)
+            .into_iter()
+            .map(|d| d.to_frame(origin, side))
+            .collect())
+    }
+
+    /// Finds the face in `frame`: from the last frame's landmarks when tracking, else from the
+    /// detector. `Ok(None)` is "no face" (the tracker then detects on the next frame).
+    pub fn process(&mut self, frame: &RgbFrame) -> Result<(Option<Face>, StageTimes), GazeError> {
+        let start = Instant::now();
+        let mut times = StageTimes::default();
+        let mut face = None;
+        // At most two tries: the tracked crop, then a fresh detection if the face was lost.
+        for attempt in 0..2 {
+            let (roi, detection) = match self.tracked.take() {
+                Some(roi) if attempt == 0 => (roi, None),
+                _ => {
+                    let t = Instant::now();
+                    let found = self.detect(frame)?;
+                    times.detect_ms = Some(ms(t));
+                    let Some(d) = found.first().copied() else {
+                        break;
+                    };
+                    let rotation = rotation_from(d.keypoints[0], d.keypoints[1]);
+                    (square_roi(d.center, d.size, rotation, FACE_SCALE), Some(d))
+                }
+            };
+            let t = Instant::now();
+            let mesh = self.mesh(frame, &roi)?;
+            times.landmarks_ms = Some(ms(t));
+            let Some((presence, landmarks)) = mesh else {
+                if detection.is_some() {
+                    break; // a fresh detection that the mesh rejects: no face
+                }
+                continue;
+            };
+            let t = Instant::now();
+            let right_eye = self.eye(frame, &landmarks, RIGHT_EYE_CORNERS, false)?;
+            let left_eye = self.eye(frame, &landmarks, LEFT_EYE_CORNERS, true)?;
+            times.iris_ms = Some(ms(t));
+            self.tracked = next_roi(frame, &landmarks);
+            face = Some(Face {
+                presence,
+                landmarks,
+                right_eye,
+                left_eye,
+                roi,
+                detection,
+            });
+            break;
+        }
+        times.total_ms = ms(start);
+        Ok((face, times))
+    }
+
+    /// The face mesh in `roi`, or `None` when the face flag says there is no face.
+    fn mesh(
+        &mut self,
+        frame: &RgbFrame,
+        roi: &Roi,
+    ) -> Result<Option<(f32, Vec<glam::Vec3>)>, GazeError> {
+        roi.sample(frame, 192, 0.0, 1.0, false, &mut self.input);
+        self.engine
+            .run(Model::FaceLandmarks, &self.input, &mut self.outputs)?;
+        let [points, flag] = &self.outputs[..] else {
+            return Err(GazeError::Model {
+                model: Model::FaceLandmarks.file_name(),
+                message: format!("expected 2 outputs, got {}", self.outputs.len()),
+            });
+        };
+        let presence = 1.0 / (1.0 + (-flag.first().copied().unwrap_or(-100.0)).exp());
+        if presence < MIN_PRESENCE || points.len() < 468 * 3 {
+            return Ok(None);
+        }
+        let landmarks = points
+            .chunks_exact(3)
+            .take(468)
+            .map(|p| {
+                let xy = roi.to_frame(Vec2::new(p[0], p[1]) / 192.0);
+                xy.extend(p[2] / 192.0 * roi.side)
+            })
+            .collect();
+        Ok(Some((presence, landmarks)))
+    }
+
+    fn eye(
+        &mut self,
+        frame: &RgbFrame,
+        lm: &[glam::Vec3],
+        corners: [usize; 2],
+        mirror: bool,
+    ) -> Result<Eye, GazeError> {
+        let (a, b) = (lm[corners[0]].truncate(), lm[corners[1]].truncate());
+        let roi = square_roi((a + b) / 2.0, (b - a).abs(), rotation_from(a, b), EYE_SCALE);
+        roi.sample(frame, 64, 0.0, 1.0, mirror, &mut self.input);
+        self.engine
+            .run(Model::Iris, &self.input, &mut self.outputs)?;
+        let [region, iris] = &self.outputs[..] else {
+            return Err(GazeError::Model {
+                model: Model::Iris.file_name(),
+                message: format!("expected 2 outputs, got {}", self.outputs.len()),
+            });
+        };
+        let map = |p: &[f32]| {
+            let u = if mirror { 64.0 - p[0] } else { p[0] };
+            roi.to_frame(Vec2::new(u, p[1]) / 64.0)
+        };
+        let iris: Vec<Vec2> = iris.chunks_exact(3).map(map).collect();
+        if iris.len() < 5 {
+            return Err(GazeError::Model {
+                model: Model::Iris.file_name(),
+                message: "iris output too short".into(),
+            });
+        }
+        Ok(Eye {
+            iris_center: iris[0],
+            iris_contour: [iris[1], iris[2], iris[3], iris[4]],
+            region: region.chunks_exact(3).map(map).collect(),
+            roi,
+        })
+    }
+}
+
+/// The face crop for the next frame, from this frame's landmarks (their box, turned by the eye
+/// line 33 → 263, scaled 1.5); `None` when the face has drifted out of the frame.
+fn next_roi(frame: &RgbFrame, lm: &[glam::Vec3]) -> Option<Roi> {
+    let (mut lo, mut hi) = (Vec2::splat(f32::MAX), Vec2::splat(f32::MIN));
+    for p in lm {
+        lo = lo.min(p.truncate());
+        hi = hi.max(p.truncate());
+    }
+    let center = (lo + hi) / 2.0;
+    let inside = center.x >= 0.0
+        && center.y >= 0.0
+        && center.x < frame.width as f32
+        && center.y < frame.height as f32;
+    inside.then(|| {
+        square_roi(
+            center,
+            hi - lo,
+            rotation_from(lm[33].truncate(), lm[263].truncate()),
+            FACE_SCALE,
+        )
+    })
+}

@@ -1,0 +1,97 @@
+//! From landmarks to the numbers the actions are told apart by: the paper's eq. (1) ratio R for
+//! the subject's right eye, horizontally (iris against the eye corners) and vertically (against
+//! the lids), the eye's openness, the brow's height, and the head pose (so that turning the
+//! head is flagged rather than read as gaze). All are ratios of distances in the face's own
+//! frame: independent of face size and of head roll.
+
+use super::face::Face;
+use glam::Vec2;
+use serde::{Deserialize, Serialize};
+
+/// Face-mesh indices used (subject's right eye unless noted).
+pub mod idx {
+    /// Outer eye corner.
+    pub const OUTER: usize = 33;
+    /// Inner eye corner.
+    pub const INNER: usize = 133;
+    /// Upper lid, middle.
+    pub const UPPER_LID: usize = 159;
+    /// Lower lid, middle.
+    pub const LOWER_LID: usize = 145;
+    /// Brow, above the middle of the eye.
+    pub const BROW: usize = 105;
+    /// The other eye's outer corner.
+    pub const OTHER_OUTER: usize = 263;
+    /// Forehead top.
+    pub const FOREHEAD: usize = 10;
+    /// Chin.
+    pub const CHIN: usize = 152;
+}
+
+/// The features of one frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Features {
+    /// Eq. (1) with the corners as edge points: |outer → iris| / |outer → inner|.
+    pub r_horizontal: f32,
+    /// Eq. (1) with the lids as edge points: |upper lid → iris| / |upper lid → lower lid|.
+    pub r_vertical: f32,
+    /// Iris position along the corner line, 0 at the outer corner, 1 at the inner (signed
+    /// projection: eq. (1) without its ambiguity off the line).
+    pub horizontal: f32,
+    /// Iris height above the corner line, in eye widths (+ = up).
+    pub vertical: f32,
+    /// Lid gap over eye width.
+    pub openness: f32,
+    /// Brow height above the corner line, in eye-corner distances (33 → 263).
+    pub brow: f32,
+    /// Head yaw, rad (+ = turned to the subject's left), from the landmarks' depth.
+    pub head_yaw: f32,
+    /// Head pitch, rad (+ = chin up).
+    pub head_pitch: f32,
+    /// Head roll, rad (eye line against the image's horizontal).
+    pub head_roll: f32,
+    /// Distance between the outer eye corners, px: the face's size in the image.
+    pub face_scale_px: f32,
+}
+
+impl Features {
+    /// The features the classifier uses, in [`Features::CLASSIFIER_NAMES`] order.
+    pub fn vector(&self) -> [f32; 4] {
+        [self.horizontal, self.vertical, self.openness, self.brow]
+    }
+
+    /// Names of [`Features::vector`]'s components.
+    pub const CLASSIFIER_NAMES: [&'static str; 4] = ["horizontal", "vertical", "openness", "brow"];
+
+    /// Computes the features of a face.
+    pub fn of(face: &Face) -> Self {
+        let p = |i: usize| face.point(i);
+        let (outer, inner) = (p(idx::OUTER), p(idx::INNER));
+        let iris = face.right_eye.iris_center;
+        let along = inner - outer;
+        let width = along.length().max(1e-6);
+        let axis = along / width;
+        // "Up" in the face: the corner line turned a quarter (image y points down).
+        let up = Vec2::new(axis.y, -axis.x);
+        let mid = (outer + inner) / 2.0;
+        let (upper, lower) = (p(idx::UPPER_LID), p(idx::LOWER_LID));
+        let lids = (lower - upper).length().max(1e-6);
+        let other = p(idx::OTHER_OUTER);
+        let iod = (other - outer).length().max(1e-6);
+        let eye_line = other - outer;
+        let z = |i: usize| face.landmarks[i].z;
+        let vertical_span = (p(idx::CHIN) - p(idx::FOREHEAD)).length().max(1e-6);
+        Self {
+            r_horizontal: (iris - outer).length() / width,
+            r_vertical: (iris - upper).length() / lids,
+            horizontal: (iris - outer).dot(axis) / width,
+            vertical: (iris - mid).dot(up) / width,
+            openness: (lower - upper).dot(-up).max(0.0) / width,
+            brow: (p(idx::BROW) - mid).dot(up) / iod,
+            head_yaw: (z(idx::OTHER_OUTER) - z(idx::OUTER)).atan2(iod),
+            head_pitch: (z(idx::CHIN) - z(idx::FOREHEAD)).atan2(vertical_span),
+            head_roll: eye_line.y.atan2(eye_line.x),
+            face_scale_px: iod,
+        }
+    }
+}

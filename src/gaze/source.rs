@@ -1,0 +1,256 @@
+//! Where frames come from: a webcam (nokhwa, on its own thread, frames timestamped at capture)
+//! or files (one image, or a folder of images played at a fixed rate).
+
+use super::GazeError;
+use super::crop::RgbFrame;
+use std::path::{Path, PathBuf};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+/// A frame and its capture time (s since the source opened).
+#[derive(Debug, Clone)]
+pub struct TimedFrame {
+    /// The image.
+    pub frame: RgbFrame,
+    /// Capture time, s since the source opened.
+    pub t_s: f64,
+}
+
+/// Frames, one at a time. `None` ends the stream.
+pub trait FrameSource: Send {
+    /// What this source is, for messages.
+    fn describe(&self) -> String;
+    /// The next frame (waiting for a camera), an error, or `None` at the end.
+    fn next_frame(&mut self) -> Option<Result<TimedFrame, GazeError>>;
+}
+
+/// Reads an image file as RGB.
+pub fn load_image(path: &Path) -> Result<RgbFrame, GazeError> {
+    let img = image::open(path).map_err(|e| GazeError::Image {
+        path: path.to_owned(),
+        message: e.to_string(),
+    })?;
+    Ok(RgbFrame::from_image(&img.to_rgb8()))
+}
+
+/// Images from files, stamped at a fixed frame rate: one file, or every PNG/JPEG in a folder
+/// (sorted by name).
+pub struct FileSource {
+    files: Vec<PathBuf>,
+    next: usize,
+    fps: f64,
+    repeat: usize,
+    label: String,
+}
+
+impl FileSource {
+    /// The image or folder at `path`, played at `fps`, each file `repeat` times (to make a
+    /// still image a stream).
+    pub fn open(path: &Path, fps: f64, repeat: usize) -> Result<Self, GazeError> {
+        let io = |source| GazeError::Io {
+            path: path.to_owned(),
+            source,
+        };
+        let files = if path.is_dir() {
+            let mut v: Vec<PathBuf> = std::fs::read_dir(path)
+                .map_err(io)?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| {
+                    p.extension().and_then(|x| x.to_str()).is_some_and(|x| {
+                        matches!(x.to_ascii_lowercase().as_str(), "png" | "jpg" | "jpeg")
+                    })
+                })
+                .collect();
+            v.sort();
+            v
+        } else {
+            std::fs::metadata(path).map_err(io)?;
+            vec![path.to_owned()]
+        };
+        if files.is_empty() {
+            return Err(GazeError::Image {
+                path: path.to_owned(),
+                message: "no PNG or JPEG images here".into(),
+            });
+        }
+        Ok(Self {
+            label: format!(
+                "{} ({} image{})",
+                path.display(),
+                files.len(),
+                if files.len() == 1 { "" } else { "s" }
+            ),
+            files,
+            next: 0,
+            fps: fps.max(1e-3),
+            repeat: repeat.max(1),
+        })
+    }
+}
+
+impl FrameSource for FileSource {
+    fn describe(&self) -> String {
+        self.label.clone()
+    }
+
+    fn next_frame(&mut self) -> Option<Result<TimedFrame, GazeError>> {
+        let k = self.next;
+        let file = self.files.get(k / self.repeat)?;
+        self.next += 1;
+        Some(load_image(file).map(|frame| TimedFrame {
+            frame,
+            t_s: k as f64 / self.fps,
+        }))
+    }
+}
+
+/// Camera settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CameraRequest {
+    /// Device index (`gazerace gaze --list-cameras` shows them).
+    pub index: u32,
+    /// Wanted resolution, px (the closest the camera offers is used).
+    pub width: u32,
+    /// Wanted height, px.
+    pub height: u32,
+    /// Wanted frames per second.
+    pub fps: u32,
+}
+
+impl Default for CameraRequest {
+    fn default() -> Self {
+        Self {
+            index: 0,
+            width: 640,
+            height: 480,
+            fps: 30,
+        }
+    }
+}
+
+/// The cameras the system reports, as (index, name).
+pub fn list_cameras() -> Result<Vec<(u32, String)>, GazeError> {
+    let cams = nokhwa::query(nokhwa::utils::ApiBackend::Auto)
+        .map_err(|e| GazeError::Camera(e.to_string()))?;
+    Ok(cams
+        .into_iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let idx = c.index().as_index().unwrap_or(i as u32);
+            (idx, c.human_name())
+        })
+        .collect())
+}
+
+/// A webcam read on its own thread. Frames are decoded (MJPEG or YUYV) to RGB there and
+/// stamped when they arrive; the newest frame wins when the reader falls behind.
+pub struct CameraSource {
+    rx: mpsc::Receiver<Result<TimedFrame, GazeError>>,
+    label: String,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+}
+
+impl CameraSource {
+    /// Opens a camera. Typed errors: no camera at that index, permission, or a format problem.
+    pub fn open(req: CameraRequest) -> Result<Self, GazeError> {
+        use nokhwa::pixel_format::RgbFormat;
+        use nokhwa::utils::{
+            CameraFormat, CameraIndex, FrameFormat, RequestedFormat, RequestedFormatType,
+            Resolution,
+        };
+        let cameras = list_cameras()?;
+        if cameras.is_empty() {
+            return Err(GazeError::NoCamera);
+        }
+        let (tx, rx) = mpsc::sync_channel(2);
+        let (ready_tx, ready_rx) = mpsc::channel();
+        let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let stop_thread = stop.clone();
+        std::thread::Builder::new()
+            .name("camera".into())
+            .spawn(move || {
+                let want = CameraFormat::new(
+                    Resolution::new(req.width, req.height),
+                    FrameFormat::MJPEG,
+                    req.fps,
+                );
+                let format = RequestedFormat::new::<RgbFormat>(RequestedFormatType::Closest(want));
+                let opened =
+                    nokhwa::Camera::new(CameraIndex::Index(req.index), format).and_then(|mut c| {
+                        c.open_stream()?;
+                        Ok(c)
+                    });
+                let mut cam = match opened {
+                    Ok(c) => {
+                        let _ = ready_tx.send(Ok(format!(
+                            "camera {} ({}, {})",
+                            req.index,
+                            c.info().human_name(),
+                            c.camera_format()
+                        )));
+                        c
+                    }
+                    Err(e) => {
+                        let _ = ready_tx.send(Err(GazeError::Camera(e.to_string())));
+                        return;
+                    }
+                };
+                let start = Instant::now();
+                while !stop_thread.load(std::sync::atomic::Ordering::Relaxed) {
+                    let item = cam
+                        .frame()
+                        .and_then(|buf| {
+                            let t_s = start.elapsed().as_secs_f64();
+                            let img = buf.decode_image::<RgbFormat>()?;
+                            Ok(TimedFrame {
+                                frame: RgbFrame {
+                                    width: img.width(),
+                                    height: img.height(),
+                                    data: img.into_raw(),
+                                },
+                                t_s,
+                            })
+                        })
+                        .map_err(|e| GazeError::Camera(format!("camera {}: {e}", req.index)));
+                    let failed = item.is_err();
+                    match tx.try_send(item) {
+                        Ok(()) | Err(mpsc::TrySendError::Full(_)) => {}
+                        Err(mpsc::TrySendError::Disconnected(_)) => break,
+                    }
+                    if failed {
+                        std::thread::sleep(Duration::from_millis(200));
+                    }
+                }
+                let _ = cam.stop_stream();
+            })
+            .map_err(|e| GazeError::Camera(e.to_string()))?;
+        let label = ready_rx
+            .recv_timeout(Duration::from_secs(10))
+            .map_err(|_| {
+                GazeError::Camera(format!("camera {} did not start within 10 s", req.index))
+            })??;
+        Ok(Self { rx, label, stop })
+    }
+}
+
+impl Drop for CameraSource {
+    fn drop(&mut self) {
+        self.stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
+impl FrameSource for CameraSource {
+    fn describe(&self) -> String {
+        self.label.clone()
+    }
+
+    fn next_frame(&mut self) -> Option<Result<TimedFrame, GazeError>> {
+        match self.rx.recv_timeout(Duration::from_secs(2)) {
+            Ok(item) => Some(item),
+            Err(mpsc::RecvTimeoutError::Timeout) => Some(Err(GazeError::Camera(
+                "no frame for 2 s: camera disconnected?".into(),
+            ))),
+            Err(mpsc::RecvTimeoutError::Disconnected) => None,
+        }
+    }
+}

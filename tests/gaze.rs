@@ -1,0 +1,465 @@
+//! The gaze pipeline on a real face (NASA's astronaut photo, from scikit-image): landmarks
+//! against MediaPipe's own output, both engines, faces that are not there, broken files,
+//! iris moved within the eye, and the classifier's filters on synthetic streams.
+
+use gazerace::control::GazeAction;
+use gazerace::gaze::calibrate::{ActionStats, PROFILE_VERSION};
+use gazerace::gaze::classify::Rejection;
+use gazerace::gaze::engine::{OrtEngine, TractEngine, find_onnxruntime};
+use gazerace::gaze::source::load_image;
+use gazerace::gaze::{
+    ActionFilter, Calibration, Classifier, Engine, FaceTracker, Features, FilterConfig, GazeError,
+    Model, ModelSet, Profile, RgbFrame,
+};
+use glam::Vec2;
+use std::path::Path;
+
+const IMAGE: &str = "tests/data/astronaut.png";
+
+struct Reference {
+    landmarks: Vec<Vec2>,
+    right_iris: Vec2,
+    left_iris: Vec2,
+    score: f32,
+}
+
+fn reference() -> Reference {
+    let v: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string("tests/data/astronaut_reference.json").unwrap(),
+    )
+    .unwrap();
+    let pt = |p: &serde_json::Value| {
+        Vec2::new(p[0].as_f64().unwrap() as f32, p[1].as_f64().unwrap() as f32)
+    };
+    Reference {
+        landmarks: v["landmarks_px"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(pt)
+            .collect(),
+        right_iris: pt(&v["right_iris_center_px"]),
+        left_iris: pt(&v["left_iris_center_px"]),
+        score: v["detector_score"].as_f64().unwrap() as f32,
+    }
+}
+
+/// The engines to test: tract always; ONNX Runtime when installed (required under CI).
+fn engines() -> Vec<Box<dyn Engine>> {
+    let models = ModelSet::builtin();
+    let mut v: Vec<Box<dyn Engine>> = vec![Box::new(TractEngine::new(&models).unwrap())];
+    match OrtEngine::new(&models) {
+        Ok(e) => v.push(Box::new(e)),
+        Err(e) if std::env::var_os("CI").is_some() => {
+            panic!("CI is set but ONNX Runtime is unavailable: {e}")
+        }
+        Err(e) => eprintln!("ONNX Runtime not tested: {e}"),
+    }
+    v
+}
+
+#[test]
+fn astronaut_landmarks_and_irises_match_mediapipe_on_both_engines() {
+    let frame = load_image(Path::new(IMAGE)).unwrap();
+    let r = reference();
+    for engine in engines() {
+        let name = engine.describe();
+        let mut tracker = FaceTracker::new(engine);
+        let dets = tracker.detect(&frame).unwrap();
+        assert_eq!(dets.len(), 1, "{name}: one face");
+        assert!(
+            (dets[0].score - r.score).abs() < 0.02,
+            "{name}: detector score {} vs {}",
+            dets[0].score,
+            r.score
+        );
+        let (face, times) = tracker.process(&frame).unwrap();
+        let face = face.unwrap_or_else(|| panic!("{name}: no face"));
+        assert!(times.detect_ms.is_some(), "the first frame detects");
+        let errors: Vec<f32> = face
+            .landmarks
+            .iter()
+            .zip(&r.landmarks)
+            .map(|(a, b)| (a.truncate() - *b).length())
+            .collect();
+        let mean = errors.iter().sum::<f32>() / errors.len() as f32;
+        let right = (face.right_eye.iris_center - r.right_iris).length();
+        let left = (face.left_eye.iris_center - r.left_iris).length();
+        eprintln!(
+            "{name}: mean landmark error {mean:.3} px (max {:.3}), iris errors {right:.3} / {left:.3} px",
+            errors.iter().cloned().fold(0.0, f32::max)
+        );
+        assert!(mean <= 1.5, "{name}: mean landmark error {mean} px");
+        assert!(
+            right <= 1.0,
+            "{name}: right iris {} vs {}",
+            face.right_eye.iris_center,
+            r.right_iris
+        );
+        assert!(
+            left <= 1.0,
+            "{name}: left iris {} vs {}",
+            face.left_eye.iris_center,
+            r.left_iris
+        );
+        // The next frame is tracked from these landmarks, not detected, and lands in the same place.
+        assert!(tracker.is_tracking());
+        let (again, times) = tracker.process(&frame).unwrap();
+        assert!(
+            times.detect_ms.is_none(),
+            "{name}: tracked frame ran the detector"
+        );
+        let again = again.unwrap();
+        assert!((again.right_eye.iris_center - r.right_iris).length() <= 1.0);
+    }
+}
+
+#[test]
+fn the_engines_agree_within_1e_4() {
+    let models = ModelSet::builtin();
+    let Ok(mut ort) = OrtEngine::new(&models) else {
+        assert!(std::env::var_os("CI").is_none(), "CI needs ONNX Runtime");
+        eprintln!("skipping: no ONNX Runtime");
+        return;
+    };
+    let mut tract = TractEngine::new(&models).unwrap();
+    let frame = load_image(Path::new(IMAGE)).unwrap();
+    for model in Model::ALL {
+        let n = model.input_size();
+        let roi = gazerace::gaze::Roi {
+            center: Vec2::new(225.0, 130.0),
+            side: if model == Model::Iris { 50.0 } else { 260.0 },
+            rotation: 0.05,
+        };
+        let mut input = Vec::new();
+        roi.sample(&frame, n, 0.0, 1.0, false, &mut input);
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        ort.run(model, &input, &mut a).unwrap();
+        tract.run(model, &input, &mut b).unwrap();
+        assert_eq!(a.len(), b.len());
+        for (x, y) in a.iter().zip(&b) {
+            assert_eq!(x.len(), y.len());
+            // Landmark outputs are in crop pixels (0..192); compare relative to their scale.
+            let scale = x.iter().fold(1.0f32, |m, v| m.max(v.abs()));
+            let worst = x
+                .iter()
+                .zip(y)
+                .map(|(p, q)| (p - q).abs())
+                .fold(0.0, f32::max);
+            assert!(
+                worst / scale <= 1e-4,
+                "{model:?}: max difference {worst} (scale {scale})"
+            );
+        }
+    }
+}
+
+#[test]
+fn frames_without_a_face_give_no_face_never_an_action() {
+    let models = ModelSet::builtin();
+    let mut tracker = FaceTracker::new(Box::new(TractEngine::new(&models).unwrap()));
+    let grey = RgbFrame {
+        width: 640,
+        height: 480,
+        data: vec![128; 640 * 480 * 3],
+    };
+    let mut state = 12345u32;
+    let noise = RgbFrame {
+        width: 320,
+        height: 240,
+        data: (0..320 * 240 * 3)
+            .map(|_| {
+                state = state.wrapping_mul(1_103_515_245).wrapping_add(12345);
+                (state >> 16) as u8
+            })
+            .collect(),
+    };
+    for f in [&grey, &noise] {
+        let (face, _) = tracker.process(f).unwrap();
+        assert!(face.is_none());
+    }
+    // A face that leaves the frame: tracked, then gone, then detected again.
+    let astro = load_image(Path::new(IMAGE)).unwrap();
+    assert!(tracker.process(&astro).unwrap().0.is_some());
+    assert!(
+        tracker.process(&grey).unwrap().0.is_none(),
+        "lost face is not read from the stale crop"
+    );
+    assert!(!tracker.is_tracking());
+    assert!(tracker.process(&astro).unwrap().0.is_some());
+    // With a profile, no face is no action.
+    let mut filter = ActionFilter::new(FilterConfig::default());
+    let c = Classifier::new(synthetic_profile());
+    assert_eq!(filter.update(0.0, None, &c).action, None);
+}
+
+#[test]
+fn a_corrupt_model_file_is_a_clear_error() {
+    let dir = std::env::temp_dir().join(format!("gazerace-models-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for m in Model::ALL {
+        std::fs::write(dir.join(m.file_name()), b"this is not an onnx file").unwrap();
+    }
+    let models = ModelSet::from_dir(&dir).unwrap();
+    let err = TractEngine::new(&models)
+        .err()
+        .expect("garbage does not load");
+    assert!(
+        matches!(
+            err,
+            GazeError::Model {
+                model: "face_detection_short_range.onnx",
+                ..
+            }
+        ),
+        "{err}"
+    );
+    assert!(err.to_string().contains("face_detection_short_range.onnx"));
+    let missing = ModelSet::from_dir(&dir.join("nowhere")).err().unwrap();
+    assert!(missing.to_string().contains("nowhere"), "{missing}");
+    let _ = find_onnxruntime(); // never panics, whatever the machine has
+}
+
+/// The astronaut with the subject's right iris moved by `d` px (a local warp inside the eye).
+fn move_iris(src: &RgbFrame, center: Vec2, radius: f32, d: Vec2) -> RgbFrame {
+    let mut out = src.clone();
+    let (w, h) = (src.width as i32, src.height as i32);
+    let r0 = radius * 0.9;
+    let r1 = radius * 2.2;
+    for y in (center.y - r1) as i32..=(center.y + r1) as i32 {
+        for x in (center.x - r1) as i32..=(center.x + r1) as i32 {
+            if x < 0 || y < 0 || x >= w || y >= h {
+                continue;
+            }
+            let p = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+            let r = (p - center - d).length();
+            let t = ((r1 - r) / (r1 - r0)).clamp(0.0, 1.0);
+            let weight = t * t * (3.0 - 2.0 * t);
+            let s = p - d * weight;
+            let (sx, sy) = ((s.x - 0.5).round() as i32, (s.y - 0.5).round() as i32);
+            if sx >= 0 && sy >= 0 && sx < w && sy < h {
+                let (i, j) = (((y * w + x) * 3) as usize, ((sy * w + sx) * 3) as usize);
+                out.data[i..i + 3].copy_from_slice(&src.data[j..j + 3]);
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn irises_moved_within_the_eye_are_classified_after_a_calibration() {
+    let models = ModelSet::builtin();
+    let mut tracker = FaceTracker::new(Box::new(TractEngine::new(&models).unwrap()));
+    let astro = load_image(Path::new(IMAGE)).unwrap();
+    let (face, _) = tracker.process(&astro).unwrap();
+    let face = face.unwrap();
+    let c = face.right_eye.iris_center;
+    let radius = (face.right_eye.iris_contour[0] - c).length();
+    let axis = (face.point(133) - face.point(33)).normalize();
+    let up = Vec2::new(axis.y, -axis.x);
+    // The subject's right eye: towards the inner corner is the subject looking to their left.
+    let moves = [
+        (GazeAction::Center, Vec2::ZERO),
+        (GazeAction::Left, axis * 2.6),
+        (GazeAction::Right, -axis * 2.6),
+        (GazeAction::Up, up * 1.6),
+        (GazeAction::Down, -up * 1.6),
+    ];
+    let mut features = |d: Vec2| {
+        tracker.reset();
+        let (f, _) = tracker.process(&move_iris(&astro, c, radius, d)).unwrap();
+        Features::of(&f.expect("face"))
+    };
+    let actions: Vec<GazeAction> = moves.iter().map(|m| m.0).collect();
+    let mut cal = Calibration::new(&actions, 0.0, 4);
+    let mut t = 0.0;
+    for (_, d) in moves {
+        for k in 0..4 {
+            // Calibration frames: the move with a little jitter.
+            let jitter = Vec2::new(0.15 * (k as f32 - 1.5), 0.1 * ((k % 2) as f32 - 0.5));
+            let f = features(d + jitter);
+            cal.feed(t, Some(&f));
+            t += 0.1;
+        }
+    }
+    let profile = cal.profile("astronaut").expect("calibrated");
+    let classifier = Classifier::new(profile);
+    for (action, d) in moves {
+        for scale in [0.85f32, 1.15] {
+            let f = features(d * scale);
+            let r = classifier.read(&f);
+            assert_eq!(
+                r.action, action,
+                "moved {:?} × {scale}: read {:?} ({:?})",
+                d, r.action, r.rejected
+            );
+        }
+    }
+}
+
+fn feature(h: f32, v: f32, open: f32, brow: f32) -> Features {
+    Features {
+        r_horizontal: h,
+        r_vertical: 0.5,
+        horizontal: h,
+        vertical: v,
+        openness: open,
+        brow,
+        head_yaw: 0.0,
+        head_pitch: 0.0,
+        head_roll: 0.0,
+        face_scale_px: 100.0,
+    }
+}
+
+fn synthetic_profile() -> Profile {
+    let s = |a, h, v, o, b| ActionStats {
+        action: a,
+        mean: [h, v, o, b],
+        sd: [0.02, 0.01, 0.02, 0.01],
+        frames: 30,
+    };
+    Profile {
+        version: PROFILE_VERSION,
+        user: "synthetic".into(),
+        features: Features::CLASSIFIER_NAMES
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+        actions: vec![
+            s(GazeAction::Center, 0.5, 0.0, 0.30, 0.50),
+            s(GazeAction::Left, 0.62, 0.0, 0.30, 0.50),
+            s(GazeAction::Right, 0.38, 0.0, 0.30, 0.50),
+            s(GazeAction::FarLeft, 0.75, 0.0, 0.30, 0.50),
+            s(GazeAction::FarRight, 0.25, 0.0, 0.30, 0.50),
+            s(GazeAction::Up, 0.5, 0.06, 0.34, 0.52),
+            s(GazeAction::Down, 0.5, -0.06, 0.24, 0.49),
+            s(GazeAction::Wide, 0.5, 0.01, 0.45, 0.53),
+            s(GazeAction::Squint, 0.5, -0.01, 0.16, 0.48),
+            s(GazeAction::Raise, 0.5, 0.0, 0.36, 0.62),
+        ],
+        neutral_head: [0.0, 0.0, 0.0],
+        face_scale_px: 100.0,
+    }
+}
+
+#[test]
+fn the_filter_needs_a_dwell_ignores_blinks_and_head_turns_and_wants_a_held_raise() {
+    let c = Classifier::new(synthetic_profile());
+    let mut f = ActionFilter::new(FilterConfig::default());
+    let dt = 1.0 / 30.0;
+    let mut t = 0.0;
+    let mut noise = 7u32;
+    let mut jitter = || {
+        noise = noise.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+        ((noise >> 8) as f32 / (1u32 << 24) as f32 - 0.5) * 0.02
+    };
+    let run = |f: &mut ActionFilter, t: &mut f64, x: Features, secs: f64| {
+        let mut out = Vec::new();
+        let n = (secs / dt).round() as usize;
+        for _ in 0..n {
+            out.push(f.update(*t, Some(&x), &c).action.unwrap());
+            *t += dt;
+        }
+        out
+    };
+    // Looking left with noise: switches only after the dwell.
+    let mut left = feature(0.62 + jitter(), 0.0, 0.30, 0.50);
+    let out = run(&mut f, &mut t, left, 0.5);
+    let first = out
+        .iter()
+        .position(|a| *a == GazeAction::Left)
+        .expect("left is read");
+    assert!(first as f64 * dt >= 0.15 - 1e-9, "after {first} frames");
+    assert!(out[first..].iter().all(|a| *a == GazeAction::Left));
+    // A blink (eyes shut 0.2 s) changes nothing; it is not a squint.
+    let out = run(&mut f, &mut t, feature(0.5, 0.0, 0.02, 0.5), 0.2);
+    assert!(out.iter().all(|a| *a == GazeAction::Left), "{out:?}");
+    left.openness = 0.30;
+    assert!(
+        run(&mut f, &mut t, left, 0.2)
+            .iter()
+            .all(|a| *a == GazeAction::Left)
+    );
+    // Eyes closed for long: hold.
+    let out = run(&mut f, &mut t, feature(0.5, 0.0, 0.02, 0.5), 1.0);
+    assert_eq!(*out.last().unwrap(), GazeAction::Center);
+    // A real squint is read as squint.
+    let out = run(&mut f, &mut t, feature(0.5, -0.01, 0.16, 0.48), 0.5);
+    assert_eq!(*out.last().unwrap(), GazeAction::Squint);
+    // Head turned: no gaze reading, the drone holds.
+    let mut turned = feature(0.75, 0.0, 0.30, 0.50);
+    turned.head_yaw = 0.5;
+    assert_eq!(c.read(&turned).rejected, Some(Rejection::HeadMoved));
+    assert_eq!(
+        *run(&mut f, &mut t, turned, 0.5).last().unwrap(),
+        GazeAction::Center
+    );
+    // A brief brow raise does nothing; a held one is raise.
+    let raise = feature(0.5, 0.0, 0.36, 0.62);
+    assert!(
+        run(&mut f, &mut t, raise, 0.4)
+            .iter()
+            .all(|a| *a != GazeAction::Raise)
+    );
+    assert!(
+        run(&mut f, &mut t, feature(0.5, 0.0, 0.30, 0.50), 0.3)
+            .iter()
+            .all(|a| *a != GazeAction::Raise)
+    );
+    let out = run(&mut f, &mut t, raise, 1.0);
+    let k = out
+        .iter()
+        .position(|a| *a == GazeAction::Raise)
+        .expect("held raise");
+    assert!(k as f64 * dt >= 0.7 - 1e-9);
+    // Far from everything: center.
+    assert_eq!(
+        c.read(&feature(0.5, 0.5, 0.9, 0.9)).rejected,
+        Some(Rejection::TooFar)
+    );
+}
+
+#[test]
+fn profiles_round_trip_and_a_corrupt_one_says_where() {
+    let dir = std::env::temp_dir().join(format!("gazerace-profile-{}", std::process::id()));
+    let p = synthetic_profile();
+    let path = Profile::path_for(&dir, "Ana María");
+    p.save(&path).unwrap();
+    assert_eq!(Profile::load(&path).unwrap(), p);
+    let text = std::fs::read_to_string(&path).unwrap();
+    std::fs::write(&path, &text[..text.len() / 2]).unwrap();
+    let e = Profile::load(&path).unwrap_err().to_string();
+    assert!(
+        e.contains("line") && e.contains(&path.display().to_string()),
+        "{e}"
+    );
+    let mut no_center = p.clone();
+    no_center.actions.retain(|s| s.action != GazeAction::Center);
+    no_center.save(&path).unwrap();
+    assert!(
+        Profile::load(&path)
+            .unwrap_err()
+            .to_string()
+            .contains("center")
+    );
+    // Confusable pairs are reported; redoing an action replaces it.
+    let mut close = p.clone();
+    close.redo(ActionStats {
+        action: GazeAction::Left,
+        mean: [0.51, 0.0, 0.30, 0.50],
+        sd: [0.02, 0.01, 0.02, 0.01],
+        frames: 30,
+    });
+    assert_eq!(close.actions.len(), 10);
+    let worst = &close.confusable()[0];
+    assert!(matches!(
+        worst.pair,
+        (GazeAction::Center, GazeAction::Left) | (GazeAction::Left, GazeAction::Center)
+    ));
+    assert!(
+        p.confusable()
+            .iter()
+            .all(|c| c.pair.0 != GazeAction::Left || c.pair.1 != GazeAction::Center)
+    );
+}
