@@ -53,7 +53,7 @@ struct GazeSourceArgs {
     /// An image, or a folder of images (played at --fps), instead of a camera.
     #[arg(long)]
     input: Option<PathBuf>,
-    /// Frame rate of file input, frames/s.
+    /// Frame rate of file input, or the rate asked of the camera, frames/s.
     #[arg(long, default_value_t = 30.0)]
     fps: f64,
     /// Camera resolution, WIDTHxHEIGHT.
@@ -83,6 +83,9 @@ struct GazeArgs {
     /// List the cameras and exit.
     #[arg(long)]
     list_cameras: bool,
+    /// Run the iris model on both eyes (the actions need only the right one).
+    #[arg(long)]
+    both_eyes: bool,
 }
 
 #[derive(Args)]
@@ -106,7 +109,7 @@ struct CalibrateArgs {
     frames_per_action: usize,
 }
 
-#[derive(Args, Default)]
+#[derive(Parser)]
 struct PlayArgs {
     /// A track to race (it is added to the menu's list of `tracks/*.ron`).
     #[arg(long)]
@@ -149,6 +152,22 @@ struct PlayArgs {
     /// Seed of the first attempt.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Eye input from files instead of the webcam: an image, a folder of images, or a sample
+    /// stream recorded with `gazerace gaze --json` (.json).
+    #[arg(long)]
+    gaze_input: Option<PathBuf>,
+    /// Webcam index for eye input.
+    #[arg(long, default_value_t = 0)]
+    camera_index: u32,
+    /// Calibration profile for eye input (default: the pilot's, in the data folder).
+    #[arg(long)]
+    profile: Option<PathBuf>,
+    /// Inference engine for eye input: auto | ort | tract.
+    #[arg(long, default_value = "auto")]
+    engine: gazerace::gaze::EngineChoice,
+    /// Open the eye calibration screen first.
+    #[arg(long)]
+    calibrate: bool,
 }
 
 #[derive(Args)]
@@ -280,11 +299,10 @@ struct BenchArgs {
 fn main() -> ExitCode {
     give_mesa_a_runtime_dir();
     let cli = Cli::parse();
-    let result = match cli.command.unwrap_or(Cmd::Play(PlayArgs {
-        time_scale: 1.0,
-        seed: 1,
-        ..PlayArgs::default()
-    })) {
+    let result = match cli
+        .command
+        .unwrap_or_else(|| Cmd::Play(PlayArgs::parse_from(["play"])))
+    {
         Cmd::Play(args) => play(args),
         Cmd::Track {
             command: TrackCmd::Check { file, airframe },
@@ -555,6 +573,11 @@ fn play(a: PlayArgs) -> Result<ExitCode, String> {
         pilot_name: a.pilot,
         max_fps: a.max_fps,
         seed: a.seed,
+        gaze_input: a.gaze_input,
+        camera_index: a.camera_index,
+        profile: a.profile,
+        engine: a.engine,
+        calibrate: a.calibrate,
         ..Default::default()
     };
     gazerace::game::play(opts).map_err(|e| e.to_string())?;
@@ -657,7 +680,7 @@ fn open_source(a: &GazeSourceArgs) -> Result<Box<dyn gazerace::gaze::source::Fra
                 index: camera.unwrap_or(0),
                 width: a.resolution.x,
                 height: a.resolution.y,
-                ..CameraRequest::default()
+                fps: a.fps.round().clamp(1.0, 240.0) as u32,
             };
             Ok(Box::new(
                 CameraSource::open(req).map_err(|e| e.to_string())?,
@@ -668,6 +691,7 @@ fn open_source(a: &GazeSourceArgs) -> Result<Box<dyn gazerace::gaze::source::Fra
 
 fn open_tracker(
     choice: gazerace::gaze::EngineChoice,
+    both_eyes: bool,
 ) -> Result<gazerace::gaze::FaceTracker, String> {
     let (engine, note) = gazerace::gaze::open_engine(choice, &gazerace::gaze::ModelSet::builtin())
         .map_err(|e| e.to_string())?;
@@ -675,7 +699,7 @@ fn open_tracker(
         eprintln!("{n}");
     }
     eprintln!("engine: {}", engine.describe());
-    Ok(gazerace::gaze::FaceTracker::new(engine))
+    Ok(gazerace::gaze::FaceTracker::new(engine).with_both_eyes(both_eyes))
 }
 
 fn gaze(a: GazeArgs) -> Result<ExitCode, String> {
@@ -699,7 +723,7 @@ fn gaze(a: GazeArgs) -> Result<ExitCode, String> {
     let mut source = open_source(&a.source)?;
     eprintln!("source: {}", source.describe());
     let mut pipe = GazePipeline::new(
-        open_tracker(a.source.engine)?,
+        open_tracker(a.source.engine, a.both_eyes)?,
         classifier,
         FilterConfig::default(),
     );
@@ -757,7 +781,7 @@ fn gaze(a: GazeArgs) -> Result<ExitCode, String> {
                 "face": s.face.as_ref().map(|f| serde_json::json!({
                     "presence": f.presence,
                     "right_iris_px": f.right_eye.iris_center.to_array(),
-                    "left_iris_px": f.left_eye.iris_center.to_array(),
+                    "left_iris_px": f.left_eye.as_ref().map(|e| e.iris_center.to_array()),
                     "landmarks_px": f.landmarks.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(),
                 })),
                 "features": s.features,
@@ -809,7 +833,7 @@ fn calibrate(a: CalibrateArgs) -> Result<ExitCode, String> {
     };
     let mut source = open_source(&a.source)?;
     eprintln!("source: {}", source.describe());
-    let mut tracker = open_tracker(a.source.engine)?;
+    let mut tracker = open_tracker(a.source.engine, false)?;
     let mut cal = match redo {
         Some(x) => Calibration::new(&[x], a.settle, a.frames_per_action),
         None => {

@@ -103,6 +103,7 @@ fn attempts_are_recorded_and_read_back_as_best_laps_with_a_ghost() {
         "stick-bot",
         t,
         AttemptEnd::Finished,
+        None,
     )
     .unwrap();
     let b = records::save_attempt(
@@ -113,6 +114,7 @@ fn attempts_are_recorded_and_read_back_as_best_laps_with_a_ghost() {
         "stick-bot",
         t,
         AttemptEnd::Finished,
+        None,
     )
     .unwrap();
     assert_ne!(a, b, "same second, two folders");
@@ -253,4 +255,158 @@ fn a_scripted_lap_flies_through_the_real_window_and_leaves_a_recording_and_a_scr
     let text = count(20, 20, 300, 200, &|[r, g, b]| r > 200 && g > 200 && b > 200);
     assert!(dark > 20_000, "HUD panel pixels: {dark}");
     assert!(text > 500, "HUD text pixels: {text}");
+}
+
+/// A synthetic calibration profile and a recorded sample stream: centre, a held brow raise
+/// (take off), wide eyes (forward), centre, then the face lost for 5 s.
+fn eye_fixture(dir: &Path) -> (PathBuf, PathBuf) {
+    use gazerace::control::GazeAction;
+    use gazerace::gaze::calibrate::{ActionStats, PROFILE_VERSION};
+    use gazerace::gaze::{Features, Profile};
+    let s = |a, h, v, o, b| ActionStats {
+        action: a,
+        mean: [h, v, o, b],
+        sd: [0.02, 0.01, 0.02, 0.01],
+        frames: 30,
+    };
+    let profile = Profile {
+        version: PROFILE_VERSION,
+        user: "pilot".into(),
+        features: Features::CLASSIFIER_NAMES
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+        actions: vec![
+            s(GazeAction::Center, 0.5, 0.0, 0.30, 0.50),
+            s(GazeAction::Left, 0.62, 0.0, 0.30, 0.50),
+            s(GazeAction::Right, 0.38, 0.0, 0.30, 0.50),
+            s(GazeAction::Up, 0.5, 0.06, 0.34, 0.52),
+            s(GazeAction::Down, 0.5, -0.06, 0.24, 0.49),
+            s(GazeAction::Wide, 0.5, 0.01, 0.45, 0.53),
+            s(GazeAction::Squint, 0.5, -0.01, 0.16, 0.48),
+            s(GazeAction::Raise, 0.5, 0.0, 0.36, 0.62),
+        ],
+        neutral_head: [0.0; 3],
+        face_scale_px: 120.0,
+    };
+    let profile_path = dir.join("profile.json");
+    profile.save(&profile_path).unwrap();
+    let f = |h: f32, v: f32, o: f32, b: f32| Features {
+        r_horizontal: h,
+        r_vertical: 0.5,
+        horizontal: h,
+        vertical: v,
+        openness: o,
+        brow: b,
+        head_yaw: 0.0,
+        head_pitch: 0.0,
+        head_roll: 0.0,
+        face_scale_px: 120.0,
+    };
+    let mut samples = Vec::new();
+    let mut t = 0.0f64;
+    while t < 17.0 {
+        let features = match t {
+            t if t < 4.0 => Some(f(0.5, 0.0, 0.30, 0.50)),
+            t if t < 5.2 => Some(f(0.5, 0.0, 0.36, 0.62)),
+            t if t < 7.5 => Some(f(0.5, 0.0, 0.30, 0.50)),
+            t if t < 10.0 => Some(f(0.5, 0.01, 0.45, 0.53)),
+            t if t < 11.0 => Some(f(0.5, 0.0, 0.30, 0.50)),
+            _ => None,
+        };
+        samples.push(serde_json::json!({ "t_s": t, "features": features }));
+        t += 1.0 / 30.0;
+    }
+    let stream = dir.join("stream.json");
+    std::fs::write(&stream, serde_json::to_string(&samples).unwrap()).unwrap();
+    (profile_path, stream)
+}
+
+#[test]
+fn the_eyes_fly_the_game_take_off_forward_then_a_lost_face_holds_and_lands() {
+    let Some(xvfb) = xvfb() else { return };
+    let dir = tmp("eye");
+    let (profile, stream) = eye_fixture(&dir);
+    let out = Command::new(xvfb)
+        .args(["-a", "-s", "-screen 0 1280x720x24"])
+        .arg(env!("CARGO_BIN_EXE_gazerace"))
+        .args([
+            "play",
+            "--track",
+            "tracks/gazerace.ron",
+            "--input",
+            "eye",
+            "--exit-after-seconds",
+            "20",
+        ])
+        .arg("--gaze-input")
+        .arg(&stream)
+        .arg("--profile")
+        .arg(&profile)
+        .arg("--data-dir")
+        .arg(&dir)
+        .arg("--screenshot")
+        .arg(dir.join("eye.png"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success(),
+        "exit {:?}\n{stderr}",
+        out.status.code()
+    );
+    let attempts = records::attempts(&DataDir::at(&dir), "GazeRace");
+    assert_eq!(attempts.len(), 1, "{stderr}");
+    let (folder, rec) = &attempts[0];
+    assert_eq!(rec.input, "eye");
+    assert!(
+        rec.events
+            .iter()
+            .any(|e| matches!(e, gazerace::race::RaceEvent::Started { .. })),
+        "took off: {:?}",
+        rec.events
+    );
+    let lat = rec.latency_ms.as_ref().expect("latency figures recorded");
+    assert!(lat["n"].as_u64().unwrap() > 100, "{lat}");
+    assert!(lat["p50"].as_f64().unwrap().is_finite() && lat["p95"].as_f64().unwrap().is_finite());
+
+    // The trajectory: the actions are recorded, wide moved the drone forward, and after the
+    // face was lost it held, then landed and disarmed.
+    let csv = std::fs::read_to_string(folder.join("trajectory.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    let col = |name: &str| {
+        csv.lines()
+            .next()
+            .unwrap()
+            .split(',')
+            .position(|c| c == name)
+            .unwrap()
+    };
+    let (x, z, action, phase) = (col("x_m"), col("z_m"), col("action"), col("phase"));
+    assert!(rows.iter().any(|r| r[action] == "raise"), "raise recorded");
+    assert!(rows.iter().any(|r| r[action] == "wide"), "wide recorded");
+    let max_x = rows
+        .iter()
+        .map(|r| r[x].parse::<f64>().unwrap())
+        .fold(f64::MIN, f64::max);
+    assert!(max_x > 2.0, "flew forward: max x {max_x}");
+    let first_landing = rows
+        .iter()
+        .position(|r| r[phase] == "Landing")
+        .expect("landed");
+    let last_wide = rows.iter().rposition(|r| r[action] == "wide").unwrap();
+    assert!(first_landing > last_wide);
+    // Between the last eye action and the landing the commands are hold (face lost).
+    let lost = &rows[last_wide + 1..first_landing];
+    assert!(
+        lost.iter().filter(|r| r[action].is_empty()).count() > 30,
+        "a held stretch before landing"
+    );
+    let last = rows.last().unwrap();
+    assert_eq!(last[phase], "Disarmed", "landed and disarmed");
+    assert!(last[z].parse::<f64>().unwrap() < 0.3);
 }

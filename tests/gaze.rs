@@ -64,7 +64,7 @@ fn astronaut_landmarks_and_irises_match_mediapipe_on_both_engines() {
     let r = reference();
     for engine in engines() {
         let name = engine.describe();
-        let mut tracker = FaceTracker::new(engine);
+        let mut tracker = FaceTracker::new(engine).with_both_eyes(true);
         let dets = tracker.detect(&frame).unwrap();
         assert_eq!(dets.len(), 1, "{name}: one face");
         assert!(
@@ -84,7 +84,8 @@ fn astronaut_landmarks_and_irises_match_mediapipe_on_both_engines() {
             .collect();
         let mean = errors.iter().sum::<f32>() / errors.len() as f32;
         let right = (face.right_eye.iris_center - r.right_iris).length();
-        let left = (face.left_eye.iris_center - r.left_iris).length();
+        let left_eye = face.left_eye.as_ref().expect("both eyes were asked for");
+        let left = (left_eye.iris_center - r.left_iris).length();
         eprintln!(
             "{name}: mean landmark error {mean:.3} px (max {:.3}), iris errors {right:.3} / {left:.3} px",
             errors.iter().cloned().fold(0.0, f32::max)
@@ -99,7 +100,7 @@ fn astronaut_landmarks_and_irises_match_mediapipe_on_both_engines() {
         assert!(
             left <= 1.0,
             "{name}: left iris {} vs {}",
-            face.left_eye.iris_center,
+            left_eye.iris_center,
             r.left_iris
         );
         // The next frame is tracked from these landmarks, not detected, and lands in the same place.

@@ -17,9 +17,9 @@ pub struct GazeBenchRow {
     pub detect_ms: (f64, f64),
     /// Median / p95 of the face mesh, ms.
     pub landmarks_ms: (f64, f64),
-    /// Median / p95 of both irises, ms.
+    /// Median / p95 of the right eye's iris, ms.
     pub iris_ms: (f64, f64),
-    /// Median / p95 of a tracked frame (landmarks + irises + features), ms.
+    /// Median / p95 of a tracked frame (face mesh + right iris + features), ms.
     pub frame_ms: (f64, f64),
     /// Tracked frames per second (1000 / median).
     pub frames_per_s: f64,
@@ -95,7 +95,7 @@ pub fn gaze_bench(input: &Path, frames: usize) -> Result<Vec<GazeBenchRow>, Gaze
 /// The table `bench --gaze` prints.
 pub fn gaze_table(rows: &[GazeBenchRow]) -> String {
     let mut s = String::from(
-        "gaze pipeline, one core: median / p95, ms\n| engine | frames | detect | face mesh | both irises | tracked frame | frames/s |\n|---|---|---|---|---|---|---|\n",
+        "gaze pipeline, one core: median / p95, ms\n| engine | frames | detect | face mesh | right iris | tracked frame | frames/s |\n|---|---|---|---|---|---|---|\n",
     );
     let f = |(a, b): (f64, f64)| format!("{a:.2} / {b:.2}");
     for r in rows {

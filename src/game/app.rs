@@ -2,12 +2,18 @@
 //! A frame is a short story: read input → advance the attempt → draw the scene → draw the UI
 //! → present (→ screenshot).
 
+use super::eye::{
+    EyeControl, EyeLink, EyeMessage, FailsafeConfig, GazeSourceSpec, Latency, Thumbnail,
+};
 use super::records::{self, AttemptEnd, BestLap, DataDir};
 use super::session::{Driver, Session, Stage};
 use super::ui::{self, MenuState, UiOut};
 use super::watch::TrackWatcher;
 use crate::airframe::Airframe;
-use crate::control::{FlightMode, Sticks};
+use crate::control::ActionMagnitudes;
+use crate::control::{Command, FlightMode, GazeAction, Sticks};
+use crate::gaze::source::{CameraRequest, list_cameras};
+use crate::gaze::{Calibration, CalibrationStep, Features, GazeError, Profile};
 use crate::input::{GamepadEvent, Gamepads, KeyboardSticks, UiAction};
 use crate::pilot::{GazeBot, GazeBotParams, ReplayPilot, StickBot, StickBotParams};
 use crate::race::{RaceEvent, Replay};
@@ -60,6 +66,17 @@ pub struct PlayOptions {
     pub max_fps: Option<u32>,
     /// Seed of the first attempt (then +1 per attempt).
     pub seed: u64,
+    /// Eye input from files instead of the camera: images, a folder, or a recorded sample
+    /// stream (`.json`).
+    pub gaze_input: Option<PathBuf>,
+    /// Camera index for eye input.
+    pub camera_index: u32,
+    /// The calibration profile for eye input (default: the pilot's, in the data folder).
+    pub profile: Option<PathBuf>,
+    /// Inference engine for eye input.
+    pub engine: crate::gaze::EngineChoice,
+    /// Open the eye calibration screen at start.
+    pub calibrate: bool,
 }
 
 impl Default for PlayOptions {
@@ -79,6 +96,11 @@ impl Default for PlayOptions {
             pilot_name: None,
             max_fps: None,
             seed: 1,
+            gaze_input: None,
+            camera_index: 0,
+            profile: None,
+            engine: crate::gaze::EngineChoice::Auto,
+            calibrate: false,
         }
     }
 }
@@ -167,6 +189,48 @@ pub(super) struct App {
     opened: Instant,
     /// The track file changed during an attempt: reload when it ends.
     reload_pending: bool,
+    /// Eye input: the gaze link, its state and the calibration screen.
+    pub eye: EyeSide,
+}
+
+/// Everything about eye input the app keeps.
+pub(super) struct EyeSide {
+    /// The gaze thread, once started.
+    pub link: Option<EyeLink>,
+    /// Why it could not start, if so.
+    pub error: Option<String>,
+    /// The pilot's profile, when calibrated.
+    pub profile: Option<Profile>,
+    /// Failsafes and mapping.
+    pub control: EyeControl,
+    /// Capture → command latencies of this attempt.
+    pub latency: Latency,
+    /// The newest message's capture instant, until its command is applied in the sim.
+    pub pending: Option<Instant>,
+    /// The newest message (for the HUD and the calibration screen).
+    pub last: Option<EyeMessage>,
+    /// The newest camera picture, and whether it changed since it was uploaded.
+    pub thumbnail: Option<(Thumbnail, bool)>,
+    /// The calibration screen, when open.
+    pub calibration: Option<CalibrationView>,
+    /// The gamepad's arm button was pressed this frame (safety pilot).
+    pub pad_arm: bool,
+    /// Cameras found at start.
+    pub cameras: Vec<(u32, String)>,
+}
+
+/// The in-game calibration.
+pub(super) struct CalibrationView {
+    /// The procedure.
+    pub cal: Calibration,
+    /// Time origin, s (wall, app clock).
+    pub started_s: f64,
+    /// The result, once done (shown with its quality report until saved).
+    pub result: Option<Profile>,
+    /// Showing the live recognised action with the new profile.
+    pub test_mode: bool,
+    /// The latest features seen.
+    pub features: Option<Features>,
 }
 
 impl App {
@@ -210,6 +274,35 @@ impl App {
             .unwrap_or(0);
         let seed = opts.seed;
         let watcher = tracks.get(selected).map(|t| TrackWatcher::new(&t.path));
+        let profile_path = opts
+            .profile
+            .clone()
+            .unwrap_or_else(|| profile_path(&data, &settings.pilot_name));
+        let profile = match Profile::load(&profile_path) {
+            Ok(p) => Some(p),
+            Err(GazeError::Io { .. }) => None,
+            Err(e) => {
+                eprintln!("gazerace: {e}");
+                None
+            }
+        };
+        let eye = EyeSide {
+            link: None,
+            error: None,
+            profile,
+            control: EyeControl::new(FailsafeConfig::default(), ActionMagnitudes::default()),
+            latency: Latency::default(),
+            pending: None,
+            last: None,
+            thumbnail: None,
+            calibration: None,
+            pad_arm: false,
+            cameras: if opts.gaze_input.is_some() {
+                Vec::new()
+            } else {
+                list_cameras().unwrap_or_default()
+            },
+        };
         Self {
             opts,
             data,
@@ -232,11 +325,21 @@ impl App {
             screenshot_done: false,
             opened: Instant::now(),
             reload_pending: false,
+            eye,
         }
     }
 
+    /// Wall seconds since the game opened (the clock of the eye failsafes and calibration).
+    pub fn opened_s(&self) -> f64 {
+        self.opened.elapsed().as_secs_f64()
+    }
+
     pub fn toast(&mut self, msg: impl Into<String>) {
-        self.toasts.push((msg.into(), Instant::now()));
+        let msg = msg.into();
+        if self.opts.exit_after_laps.is_some() || self.opts.exit_after_s.is_some() {
+            eprintln!("gazerace: {msg}"); // scripted runs have nobody watching the screen
+        }
+        self.toasts.push((msg, Instant::now()));
         if self.toasts.len() > 5 {
             self.toasts.remove(0);
         }
@@ -326,7 +429,9 @@ impl App {
             egui_state,
             egui_renderer,
         });
-        if let Some(input) = self.opts.input {
+        if self.opts.calibrate {
+            self.open_calibration(None);
+        } else if let Some(input) = self.opts.input {
             self.settings.input = input;
             self.start_race(input, None);
         }
@@ -383,10 +488,21 @@ impl App {
                 self.seed,
             ))),
             (None, InputKind::Eye) => {
-                self.toast(
-                    "eye control needs the gaze pipeline and a calibration: not in this build yet",
-                );
-                return;
+                let Some(profile) = self.eye.profile.clone() else {
+                    self.toast("calibrate first: eye control needs your profile");
+                    return;
+                };
+                if !self.ensure_eye_link() {
+                    return;
+                }
+                if let Some(l) = &self.eye.link {
+                    l.set_profile(Some(profile));
+                }
+                self.eye.control =
+                    EyeControl::new(FailsafeConfig::default(), ActionMagnitudes::default());
+                self.eye.latency = Latency::default();
+                self.eye.pending = None;
+                Driver::Human
             }
             (None, InputKind::Keyboard | InputKind::Gamepad) => Driver::Human,
         };
@@ -423,6 +539,125 @@ impl App {
         }));
     }
 
+    /// Starts the gaze thread if it is not running; false (with a message) when it cannot.
+    pub fn ensure_eye_link(&mut self) -> bool {
+        if self.eye.link.is_some() {
+            return true;
+        }
+        let spec = match &self.opts.gaze_input {
+            Some(p) => GazeSourceSpec::from_path(p.clone()),
+            None => GazeSourceSpec::Camera(CameraRequest {
+                index: self.opts.camera_index,
+                ..CameraRequest::default()
+            }),
+        };
+        match EyeLink::start(spec, self.eye.profile.clone(), self.opts.engine) {
+            Ok(l) => {
+                eprintln!("gazerace: eye input from {} on {}", l.source, l.engine);
+                self.eye.link = Some(l);
+                self.eye.error = None;
+                true
+            }
+            Err(e) => {
+                let msg = format!("eye input unavailable: {e}");
+                self.toast(msg.clone());
+                self.eye.error = Some(msg);
+                false
+            }
+        }
+    }
+
+    /// Opens the calibration screen (`redo`: just that action, into the existing profile).
+    pub fn open_calibration(&mut self, redo: Option<GazeAction>) {
+        if !self.ensure_eye_link() {
+            return;
+        }
+        if let Some(l) = &self.eye.link {
+            l.set_profile(None);
+        }
+        let cal = match redo {
+            Some(a) => Calibration::new(&[a], 2.0, 30),
+            None => {
+                let mut order = vec![GazeAction::Center];
+                order.extend(
+                    GazeAction::ALL
+                        .into_iter()
+                        .filter(|a| *a != GazeAction::Center),
+                );
+                Calibration::new(&order, 2.0, 30)
+            }
+        };
+        self.eye.calibration = Some(CalibrationView {
+            cal,
+            started_s: self.opened.elapsed().as_secs_f64(),
+            result: None,
+            test_mode: false,
+            features: None,
+        });
+    }
+
+    /// Saves a finished calibration as the pilot's profile (merging a redone action).
+    pub fn save_calibration(&mut self) {
+        let Some(fresh) = self.eye.calibration.as_ref().and_then(|v| v.result.clone()) else {
+            return;
+        };
+        let profile = match (&self.eye.profile, fresh.actions.len()) {
+            (Some(old), n) if n < GazeAction::ALL.len() => {
+                let mut p = old.clone();
+                for s in fresh.actions {
+                    p.redo(s);
+                }
+                p
+            }
+            _ => fresh,
+        };
+        let path = self
+            .opts
+            .profile
+            .clone()
+            .unwrap_or_else(|| profile_path(&self.data, &self.settings.pilot_name));
+        match profile.save(&path) {
+            Ok(()) => self.toast(format!("profile saved: {}", path.display())),
+            Err(e) => self.banner = Some(e.to_string()),
+        }
+        if let Some(l) = &self.eye.link {
+            l.set_profile(Some(profile.clone()));
+        }
+        self.eye.profile = Some(profile);
+        if let Some(view) = self.eye.calibration.as_mut() {
+            view.test_mode = true;
+        }
+    }
+
+    fn on_eye_messages(&mut self) {
+        let Some(link) = &self.eye.link else { return };
+        let now = self.opened.elapsed().as_secs_f64();
+        for m in link.drain() {
+            if let Some(e) = &m.error {
+                if self.eye.last.as_ref().and_then(|l| l.error.as_ref()) != Some(e) {
+                    self.toast(e.clone());
+                }
+            } else {
+                self.eye.control.message(now, m.action);
+                self.eye.pending = Some(m.captured);
+            }
+            if let Some(view) = self.eye.calibration.as_mut()
+                && view.result.is_none()
+                && m.error.is_none()
+            {
+                view.features = m.features;
+                if view.cal.feed(now - view.started_s, m.features.as_ref()) == CalibrationStep::Done
+                {
+                    view.result = view.cal.profile(&self.settings.pilot_name);
+                }
+            }
+            if let Some(t) = &m.thumbnail {
+                self.eye.thumbnail = Some((t.clone(), true));
+            }
+            self.eye.last = Some(m);
+        }
+    }
+
     /// Records the attempt on screen (once), as it stands: for a finished or crashed one.
     fn record(&mut self, end: AttemptEnd) {
         let Some(race) = self.race.as_ref() else {
@@ -457,6 +692,8 @@ impl App {
         if is_replay || outcome.steps == 0 {
             return None;
         }
+        let latency = (input == InputKind::Eye && !self.eye.latency.is_empty())
+            .then(|| self.eye.latency.to_json());
         let saved = records::save_attempt(
             &self.data,
             track_path,
@@ -465,6 +702,7 @@ impl App {
             input.name(),
             started,
             end,
+            latency,
         );
         match saved {
             Ok(dir) => {
@@ -602,7 +840,11 @@ impl App {
                 if let Some(r) = self.race.as_mut()
                     && !r.paused
                 {
-                    r.session.toggle_arm();
+                    if r.input == InputKind::Eye {
+                        self.eye.pad_arm = true; // the safety pilot's button, through the failsafe
+                    } else {
+                        r.session.toggle_arm();
+                    }
                 }
             }
             UiAction::Pause => match self.race.as_mut() {
@@ -662,24 +904,52 @@ impl App {
             }
         }
         self.poll_track_file();
+        self.on_eye_messages();
         let keyboard = self.keyboard.update(dt_s as f32, &self.settings.keyboard);
+        let pad_arm = std::mem::take(&mut self.eye.pad_arm);
         let Some(race) = self.race.as_mut() else {
             return;
         };
         if race.paused {
             return;
         }
-        let sticks = match race.input {
-            InputKind::Keyboard => keyboard,
+        let cmd = match race.input {
+            InputKind::Keyboard => Command {
+                sticks: keyboard,
+                ..Command::HOLD
+            },
             // A pad that disappears centres the sticks: position hold.
-            InputKind::Gamepad => self
-                .gamepads
-                .sticks(&self.settings.gamepad)
-                .unwrap_or(Sticks::CENTER),
-            _ => Sticks::CENTER,
+            InputKind::Gamepad => Command {
+                sticks: self
+                    .gamepads
+                    .sticks(&self.settings.gamepad)
+                    .unwrap_or(Sticks::CENTER),
+                ..Command::HOLD
+            },
+            // The eye flies, with its failsafes; a gamepad can take over as safety pilot.
+            InputKind::Eye => {
+                let now = self.opened.elapsed().as_secs_f64();
+                let pad = self.gamepads.sticks(&self.settings.gamepad);
+                self.eye
+                    .control
+                    .command(now, race.session.phase(), pad, pad_arm)
+            }
+            _ => Command::HOLD,
         };
         let before = race.session.stage().clone();
-        let events = race.session.advance(dt_s * self.opts.time_scale, sticks);
+        let steps = race.session.steps();
+        let events = race
+            .session
+            .advance_command(dt_s * self.opts.time_scale, cmd);
+        if race.input == InputKind::Eye
+            && race.session.steps() > steps
+            && let Some(captured) = self.eye.pending.take()
+        {
+            // The newest eye frame's command has now been applied in the sim.
+            self.eye
+                .latency
+                .push(captured.elapsed().as_secs_f64() * 1e3);
+        }
         let after = race.session.stage().clone();
         let track = race.session.run().track().clone();
         for e in &events {
@@ -953,6 +1223,15 @@ impl App {
         {
             r.paused = false;
         }
+        if let Some(redo) = out.calibrate {
+            self.open_calibration(redo);
+        }
+        if out.save_calibration {
+            self.save_calibration();
+        }
+        if out.close_calibration {
+            self.eye.calibration = None;
+        }
         if out.quit {
             self.leave_race();
             self.exit = Some(Ok(()));
@@ -965,6 +1244,16 @@ impl App {
             }
         }
     }
+}
+
+/// The pilot's default profile file: `<data>/profiles/<pilot>.profile.json`.
+pub(super) fn profile_path(data: &DataDir, pilot: &str) -> PathBuf {
+    let root = data
+        .recordings
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_default();
+    Profile::path_for(&root.join("profiles"), pilot)
 }
 
 fn present_mode(s: &Settings) -> wgpu::PresentMode {

@@ -197,6 +197,7 @@ pub fn save_attempt(
     input: &str,
     started: SystemTime,
     end: AttemptEnd,
+    latency_ms: Option<serde_json::Value>,
 ) -> Result<PathBuf, RecordingError> {
     let track = outcome
         .replay
@@ -237,7 +238,7 @@ pub fn save_attempt(
         lap_start_s: lap_starts(outcome),
         events: outcome.events.clone(),
         trajectory_hash: outcome.trajectory_hash.clone(),
-        latency_ms: None,
+        latency_ms,
     };
     let path = dir.join("metrics.json");
     let text = serde_json::to_string_pretty(&record).expect("records always serialise");

@@ -110,6 +110,22 @@ impl Session {
     /// many fixed sim steps as fit. `sticks` is the human's input for these steps (ignored for
     /// a pilot driver). Returns the race events that happened.
     pub fn advance(&mut self, dt_s: f64, sticks: Sticks) -> Vec<RaceEvent> {
+        self.advance_command(
+            dt_s,
+            Command {
+                sticks,
+                ..Command::HOLD
+            },
+        )
+    }
+
+    /// Like [`Session::advance`] with a whole command for a human driver: its sticks and eye
+    /// action hold for every step; its arm toggle (like [`Session::toggle_arm`]) fires on the
+    /// first step only. Returns the race events that happened.
+    pub fn advance_command(&mut self, dt_s: f64, cmd: Command) -> Vec<RaceEvent> {
+        if cmd.toggle_arm {
+            self.toggle_arm();
+        }
         match &mut self.stage {
             Stage::Countdown { left_s } => {
                 *left_s -= dt_s.max(0.0);
@@ -127,9 +143,8 @@ impl Session {
             self.accumulator_s -= step_s;
             let cmd = match &mut self.driver {
                 Driver::Human => Command {
-                    sticks,
                     toggle_arm: std::mem::take(&mut self.pending_toggle),
-                    action: None,
+                    ..cmd
                 },
                 Driver::Pilot(p) => p.command(&self.run.observation()),
             };
@@ -200,6 +215,10 @@ impl Session {
     /// Blade angles, rad.
     pub fn rotor_angles_rad(&self) -> [f32; 4] {
         self.spin.angles_rad()
+    }
+    /// Sim steps run so far.
+    pub fn steps(&self) -> u64 {
+        self.run.sim().step_index()
     }
     /// The command of the last step.
     pub fn last_command(&self) -> Command {

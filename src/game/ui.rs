@@ -4,7 +4,8 @@
 use super::app::App;
 use super::records;
 use super::session::Stage;
-use crate::control::{FlightMode, FlightPhase};
+use crate::control::{FlightMode, FlightPhase, GazeAction};
+use crate::gaze::CalibrationStep;
 use crate::input::{AxisMap, KEY_HELP};
 use crate::race::LapMetrics;
 use crate::render::{CameraKind, GateLook};
@@ -16,10 +17,41 @@ use glam::Vec3;
 use std::path::PathBuf;
 
 /// UI state kept between frames.
-#[derive(Debug, Default)]
+#[derive(Default)]
 pub struct MenuState {
     show_controls: bool,
     show_gamepad: bool,
+    camera_texture: Option<egui::TextureHandle>,
+    redo: Option<GazeAction>,
+}
+
+impl std::fmt::Debug for MenuState {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MenuState").finish_non_exhaustive()
+    }
+}
+
+/// Uploads a new camera picture, if there is one, and returns the texture to show.
+fn camera_texture(ctx: &egui::Context, app: &mut App) -> Option<(egui::TextureId, Vec2)> {
+    if let Some((t, fresh)) = app.eye.thumbnail.as_mut()
+        && *fresh
+    {
+        *fresh = false;
+        let image = egui::ColorImage::from_rgba_unmultiplied(
+            [t.width as usize, t.height as usize],
+            &t.rgba,
+        );
+        match app.menu.camera_texture.as_mut() {
+            Some(h) => h.set(image, egui::TextureOptions::LINEAR),
+            None => {
+                app.menu.camera_texture =
+                    Some(ctx.load_texture("camera", image, egui::TextureOptions::LINEAR))
+            }
+        }
+    }
+    let h = app.menu.camera_texture.as_ref()?;
+    let size = h.size_vec2();
+    Some((h.id(), size))
 }
 
 /// What the pilot asked for this frame.
@@ -33,6 +65,10 @@ pub struct UiOut {
     pub resume: bool,
     pub quit: bool,
     pub settings_changed: bool,
+    /// Open the calibration screen (`Some(action)`: redo that action only).
+    pub calibrate: Option<Option<GazeAction>>,
+    pub save_calibration: bool,
+    pub close_calibration: bool,
 }
 
 // Nearly opaque: egui blends in linear light on the sRGB surface, so a lighter alpha washes out.
@@ -69,9 +105,19 @@ pub fn solid_text(s: Solid) -> String {
 /// Draws the frame's UI.
 pub fn draw(ui: &mut egui::Ui, app: &mut App, out: &mut UiOut) {
     let ctx = ui.ctx().clone();
-    if let Some(r) = app.race.as_ref() {
-        let (paused, stage) = (r.paused, r.session.stage().clone());
+    let texture = camera_texture(&ctx, app);
+    if app.eye.calibration.is_some() && app.race.is_none() {
+        calibration(&ctx, app, out, texture);
+    } else if let Some(r) = app.race.as_ref() {
+        let (paused, stage, eye) = (
+            r.paused,
+            r.session.stage().clone(),
+            r.input == InputKind::Eye,
+        );
         hud(&ctx, app);
+        if eye {
+            eye_hud(&ctx, app, texture);
+        }
         match stage {
             Stage::Finished | Stage::Crashed(_) => results(&ctx, app, out),
             _ if paused => pause(&ctx, out),
@@ -123,102 +169,165 @@ fn menu(ctx: &egui::Context, app: &mut App, out: &mut UiOut) {
             ui.heading(RichText::new("GazeRace").size(30.0).strong());
             ui.label("Race seven gates with your eyes — or a gamepad, or the keyboard.");
             ui.separator();
-            egui::Grid::new("menu").num_columns(2).spacing([16.0, 8.0]).show(ui, |ui| {
-                ui.label("Track");
-                let current = app
-                    .tracks
-                    .get(app.selected)
-                    .map(|t| track_label(&t.path, t.loaded.as_ref().ok()))
-                    .unwrap_or_else(|| "no tracks found".into());
-                egui::ComboBox::from_id_salt("track").selected_text(current).width(260.0).show_ui(ui, |ui| {
-                    for (i, t) in app.tracks.iter().enumerate() {
-                        let label = track_label(&t.path, t.loaded.as_ref().ok());
-                        if ui.selectable_label(i == app.selected, label).clicked() {
-                            out.select_track = Some(i);
-                        }
-                    }
-                });
-                ui.end_row();
-                if let Some(Err(e)) = app.tracks.get(app.selected).map(|t| &t.loaded) {
-                    ui.label("");
-                    ui.label(RichText::new(e).color(Color32::LIGHT_RED).monospace());
-                    ui.end_row();
-                }
-
-                ui.label("Input");
-                ui.vertical(|ui| {
-                    let pad = app.gamepads.active_name();
-                    for kind in InputKind::ALL {
-                        let (enabled, note) = match kind {
-                            InputKind::Keyboard => (true, "Mode 2 on W/A/S/D and the arrows".to_string()),
-                            InputKind::Gamepad => match &pad {
-                                Some(n) => (true, n.clone()),
-                                None => (
-                                    true,
-                                    app.gamepads.unavailable.clone().unwrap_or_else(|| "no gamepad connected: plug one in".into()),
-                                ),
-                            },
-                            InputKind::Eye => (false, "needs a webcam and a calibration: the gaze pipeline is not in this build yet".into()),
-                            InputKind::StickBot => (true, "watch the simulated gamepad pilot".into()),
-                            InputKind::GazeBot => (true, "watch the simulated eye-control pilot".into()),
-                        };
-                        ui.horizontal(|ui| {
-                            let r = ui.add_enabled(enabled, egui::RadioButton::new(app.settings.input == kind, kind.name()));
-                            if r.clicked() {
-                                app.settings.input = kind;
-                                out.settings_changed = true;
+            egui::Grid::new("menu")
+                .num_columns(2)
+                .spacing([16.0, 8.0])
+                .show(ui, |ui| {
+                    ui.label("Track");
+                    let current = app
+                        .tracks
+                        .get(app.selected)
+                        .map(|t| track_label(&t.path, t.loaded.as_ref().ok()))
+                        .unwrap_or_else(|| "no tracks found".into());
+                    egui::ComboBox::from_id_salt("track")
+                        .selected_text(current)
+                        .width(260.0)
+                        .show_ui(ui, |ui| {
+                            for (i, t) in app.tracks.iter().enumerate() {
+                                let label = track_label(&t.path, t.loaded.as_ref().ok());
+                                if ui.selectable_label(i == app.selected, label).clicked() {
+                                    out.select_track = Some(i);
+                                }
                             }
-                            ui.label(RichText::new(note).weak());
                         });
+                    ui.end_row();
+                    if let Some(Err(e)) = app.tracks.get(app.selected).map(|t| &t.loaded) {
+                        ui.label("");
+                        ui.label(RichText::new(e).color(Color32::LIGHT_RED).monospace());
+                        ui.end_row();
                     }
+
+                    ui.label("Input");
+                    ui.vertical(|ui| {
+                        let pad = app.gamepads.active_name();
+                        for kind in InputKind::ALL {
+                            let (enabled, note) = match kind {
+                                InputKind::Keyboard => {
+                                    (true, "Mode 2 on W/A/S/D and the arrows".to_string())
+                                }
+                                InputKind::Gamepad => match &pad {
+                                    Some(n) => (true, n.clone()),
+                                    None => (
+                                        true,
+                                        app.gamepads.unavailable.clone().unwrap_or_else(|| {
+                                            "no gamepad connected: plug one in".into()
+                                        }),
+                                    ),
+                                },
+                                InputKind::Eye => {
+                                    let source = match (&app.eye.error, app.eye.cameras.first()) {
+                                        (Some(e), _) => e.clone(),
+                                        (None, Some((i, n))) => format!("camera {i}: {n}"),
+                                        (None, None) if app.eye.link.is_some() => {
+                                            "eye input running".into()
+                                        }
+                                        (None, None) => {
+                                            "no camera found (or give --gaze-input)".into()
+                                        }
+                                    };
+                                    let cal = if app.eye.profile.is_some() {
+                                        "calibrated"
+                                    } else {
+                                        "not calibrated yet"
+                                    };
+                                    (true, format!("{source}; {cal}"))
+                                }
+                                InputKind::StickBot => {
+                                    (true, "watch the simulated gamepad pilot".into())
+                                }
+                                InputKind::GazeBot => {
+                                    (true, "watch the simulated eye-control pilot".into())
+                                }
+                            };
+                            ui.horizontal(|ui| {
+                                let r = ui.add_enabled(
+                                    enabled,
+                                    egui::RadioButton::new(app.settings.input == kind, kind.name()),
+                                );
+                                if r.clicked() {
+                                    app.settings.input = kind;
+                                    out.settings_changed = true;
+                                }
+                                ui.label(RichText::new(note).weak());
+                            });
+                        }
+                    });
+                    ui.end_row();
+
+                    ui.label("Flight mode");
+                    ui.horizontal(|ui| {
+                        let m = &mut app.settings.flight_mode;
+                        out.settings_changed |= ui
+                            .radio_value(m, FlightMode::PositionHold, "position hold (the paper's)")
+                            .changed();
+                        out.settings_changed |=
+                            ui.radio_value(m, FlightMode::Angle, "angle").changed();
+                    });
+                    ui.end_row();
+
+                    ui.label("Camera");
+                    ui.horizontal(|ui| {
+                        for c in [CameraKind::Fpv, CameraKind::Chase, CameraKind::Top] {
+                            out.settings_changed |= ui
+                                .radio_value(&mut app.settings.camera, c, c.label())
+                                .changed();
+                        }
+                    });
+                    ui.end_row();
+
+                    ui.label("FPV camera");
+                    ui.horizontal(|ui| {
+                        let cs = &mut app.settings.camera_settings;
+                        out.settings_changed |= ui
+                            .add(
+                                egui::Slider::new(&mut cs.fpv_uptilt_deg, 0.0..=50.0)
+                                    .text("up-tilt °"),
+                            )
+                            .changed();
+                        out.settings_changed |= ui
+                            .add(egui::Slider::new(&mut cs.fpv_fov_deg, 60.0..=150.0).text("FOV °"))
+                            .changed();
+                    });
+                    ui.end_row();
+
+                    ui.label("Laps");
+                    out.settings_changed |= ui
+                        .add(egui::Slider::new(&mut app.settings.laps, 1..=10))
+                        .changed();
+                    ui.end_row();
+
+                    ui.label("Pilot");
+                    out.settings_changed |= ui
+                        .text_edit_singleline(&mut app.settings.pilot_name)
+                        .lost_focus();
+                    ui.end_row();
+
+                    ui.label("Display");
+                    ui.horizontal(|ui| {
+                        out.settings_changed |=
+                            ui.checkbox(&mut app.settings.vsync, "vsync").changed();
+                        out.settings_changed |= ui
+                            .checkbox(&mut app.settings.show_ghost, "ghost of my best lap")
+                            .changed();
+                        ui.label(RichText::new(format!("{:.0} frames/s", app.fps)).weak());
+                    });
+                    ui.end_row();
                 });
-                ui.end_row();
-
-                ui.label("Flight mode");
-                ui.horizontal(|ui| {
-                    let m = &mut app.settings.flight_mode;
-                    out.settings_changed |= ui.radio_value(m, FlightMode::PositionHold, "position hold (the paper's)").changed();
-                    out.settings_changed |= ui.radio_value(m, FlightMode::Angle, "angle").changed();
-                });
-                ui.end_row();
-
-                ui.label("Camera");
-                ui.horizontal(|ui| {
-                    for c in [CameraKind::Fpv, CameraKind::Chase, CameraKind::Top] {
-                        out.settings_changed |= ui.radio_value(&mut app.settings.camera, c, c.label()).changed();
-                    }
-                });
-                ui.end_row();
-
-                ui.label("FPV camera");
-                ui.horizontal(|ui| {
-                    let cs = &mut app.settings.camera_settings;
-                    out.settings_changed |= ui.add(egui::Slider::new(&mut cs.fpv_uptilt_deg, 0.0..=50.0).text("up-tilt °")).changed();
-                    out.settings_changed |= ui.add(egui::Slider::new(&mut cs.fpv_fov_deg, 60.0..=150.0).text("FOV °")).changed();
-                });
-                ui.end_row();
-
-                ui.label("Laps");
-                out.settings_changed |= ui.add(egui::Slider::new(&mut app.settings.laps, 1..=10)).changed();
-                ui.end_row();
-
-                ui.label("Pilot");
-                out.settings_changed |= ui.text_edit_singleline(&mut app.settings.pilot_name).lost_focus();
-                ui.end_row();
-
-                ui.label("Display");
-                ui.horizontal(|ui| {
-                    out.settings_changed |= ui.checkbox(&mut app.settings.vsync, "vsync").changed();
-                    out.settings_changed |= ui.checkbox(&mut app.settings.show_ghost, "ghost of my best lap").changed();
-                    ui.label(RichText::new(format!("{:.0} frames/s", app.fps)).weak());
-                });
-                ui.end_row();
-            });
             ui.separator();
             ui.horizontal(|ui| {
-                let can = app.track().is_some() && app.settings.input != InputKind::Eye;
-                if ui.add_enabled(can, egui::Button::new(RichText::new("Race").size(20.0).strong())).clicked() {
+                let can = app.track().is_some()
+                    && (app.settings.input != InputKind::Eye || app.eye.profile.is_some());
+                if ui
+                    .add_enabled(
+                        can,
+                        egui::Button::new(RichText::new("Race").size(20.0).strong()),
+                    )
+                    .clicked()
+                {
                     out.start = Some(app.settings.input);
+                }
+                if ui.button("Calibrate eyes").clicked() {
+                    out.calibrate = Some(None);
                 }
                 ui.toggle_value(&mut app.menu.show_controls, "Controls");
                 ui.toggle_value(&mut app.menu.show_gamepad, "Gamepad setup");
@@ -236,7 +345,11 @@ fn menu(ctx: &egui::Context, app: &mut App, out: &mut UiOut) {
                 ui.separator();
                 recordings(ui, app, &track, out);
             }
-            ui.label(RichText::new(format!("recordings: {}", app.data.recordings.display())).weak().small());
+            ui.label(
+                RichText::new(format!("recordings: {}", app.data.recordings.display()))
+                    .weak()
+                    .small(),
+            );
         });
 }
 
@@ -732,4 +845,283 @@ fn trajectory_plot(ui: &mut egui::Ui, track: &Track, trail: &[Vec3], ghost: &[Ve
         4.0,
         Color32::from_rgb(40, 220, 255),
     );
+}
+
+/// What to do for each action during calibration.
+pub fn action_hint(a: GazeAction) -> &'static str {
+    match a {
+        GazeAction::Center => "look at the dot in the middle, relaxed",
+        GazeAction::Up => "look up at the top dot — eyes only, head still",
+        GazeAction::Down => "look down at the bottom dot",
+        GazeAction::Left => "look at the left dot",
+        GazeAction::Right => "look at the right dot",
+        GazeAction::FarLeft => "look at the far-left dot",
+        GazeAction::FarRight => "look at the far-right dot",
+        GazeAction::Wide => "open your eyes wide",
+        GazeAction::Squint => "squint",
+        GazeAction::Raise => "raise your eyebrows",
+    }
+}
+
+/// Where the calibration target sits (-1..1 across and up), for the gaze actions.
+fn target(a: GazeAction) -> Option<Vec2> {
+    Some(match a {
+        GazeAction::Center => Vec2::ZERO,
+        GazeAction::Up => Vec2::new(0.0, -0.8),
+        GazeAction::Down => Vec2::new(0.0, 0.8),
+        GazeAction::Left => Vec2::new(-0.45, 0.0),
+        GazeAction::Right => Vec2::new(0.45, 0.0),
+        GazeAction::FarLeft => Vec2::new(-0.95, 0.0),
+        GazeAction::FarRight => Vec2::new(0.95, 0.0),
+        _ => return None,
+    })
+}
+
+/// Hints about the set-up from the latest features and picture.
+fn setup_hints(app: &App) -> Vec<&'static str> {
+    let mut v = Vec::new();
+    let Some(m) = &app.eye.last else {
+        return vec!["waiting for the camera…"];
+    };
+    match &m.features {
+        None => v.push("no face: sit in front of the camera, face lit from the front"),
+        Some(f) => {
+            if f.face_scale_px < 50.0 {
+                v.push("too far: move closer (about 40–60 cm)");
+            }
+            if f.face_scale_px > 320.0 {
+                v.push("too close: move back a little");
+            }
+            if f.head_yaw.abs() > 15f32.to_radians() || f.head_pitch.abs() > 15f32.to_radians() {
+                v.push("face the camera: your head is turned");
+            }
+        }
+    }
+    if let Some((t, _)) = &app.eye.thumbnail {
+        let n = (t.rgba.len() / 4).max(1) as f64;
+        let mean = t
+            .rgba
+            .chunks_exact(4)
+            .map(|p| (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0)
+            .sum::<f64>()
+            / n;
+        if mean < 45.0 {
+            v.push("too dark: add light in front of you");
+        }
+    }
+    v
+}
+
+fn gauges(ui: &mut egui::Ui, app: &App) {
+    let Some(f) = app.eye.last.as_ref().and_then(|m| m.features) else {
+        return;
+    };
+    let bar = |ui: &mut egui::Ui, name: &str, v: f32, text: String| {
+        ui.horizontal(|ui| {
+            ui.label(RichText::new(format!("{name:>10}")).monospace());
+            ui.add(
+                egui::ProgressBar::new(v.clamp(0.0, 1.0))
+                    .desired_width(180.0)
+                    .text(text),
+            );
+        });
+    };
+    bar(
+        ui,
+        "R (eq. 1)",
+        f.r_horizontal,
+        format!("{:.3}", f.r_horizontal),
+    );
+    bar(
+        ui,
+        "vertical",
+        f.vertical * 4.0 + 0.5,
+        format!("{:+.3}", f.vertical),
+    );
+    bar(
+        ui,
+        "openness",
+        f.openness * 2.0,
+        format!("{:.3}", f.openness),
+    );
+    bar(ui, "brow", f.brow, format!("{:.3}", f.brow));
+}
+
+/// Height kept free for the calibration panel at the bottom of the screen, px.
+const CALIBRATION_PANEL_PX: f32 = 300.0;
+
+fn calibration(
+    ctx: &egui::Context,
+    app: &mut App,
+    out: &mut UiOut,
+    texture: Option<(egui::TextureId, Vec2)>,
+) {
+    let now = app.opened_s();
+    // The target dot, full screen, for the gaze actions.
+    let step = app
+        .eye
+        .calibration
+        .as_ref()
+        .map(|c| c.cal.step(now - c.started_s));
+    let done = app
+        .eye
+        .calibration
+        .as_ref()
+        .is_some_and(|c| c.result.is_some());
+    if let Some(CalibrationStep::Settle { action, .. } | CalibrationStep::Capture { action, .. }) =
+        step
+        && !done
+        && let Some(t) = target(action)
+    {
+        let rect = ctx.content_rect();
+        let painter = ctx.layer_painter(egui::LayerId::new(
+            egui::Order::Background,
+            egui::Id::unique("target"),
+        ));
+        painter.rect_filled(rect, 0.0, Color32::from_rgb(16, 18, 24));
+        // The dots live above the calibration panel at the bottom.
+        let mut area = rect;
+        area.max.y = (rect.max.y - CALIBRATION_PANEL_PX).max(rect.min.y + rect.height() * 0.4);
+        let p = area.center() + Vec2::new(t.x * area.width() * 0.45, t.y * area.height() * 0.42);
+        let capturing = matches!(step, Some(CalibrationStep::Capture { .. }));
+        painter.circle_filled(
+            p,
+            14.0,
+            if capturing {
+                Color32::from_rgb(255, 210, 40)
+            } else {
+                Color32::GRAY
+            },
+        );
+        painter.circle_filled(p, 4.0, Color32::BLACK);
+    }
+    egui::Window::new("Eye calibration")
+        .anchor(Align2::CENTER_BOTTOM, [0.0, -20.0])
+        .collapsible(false)
+        .resizable(false)
+        .frame(panel())
+        .show(ctx, |ui| {
+            ui.horizontal(|ui| {
+                if let Some((id, size)) = texture {
+                    ui.image((id, size * (150.0 / size.y.max(1.0))));
+                }
+                ui.vertical(|ui| {
+                    gauges(ui, app);
+                    for h in setup_hints(app) {
+                        ui.label(RichText::new(h).color(Color32::from_rgb(255, 190, 90)));
+                    }
+                });
+            });
+            ui.separator();
+            let Some(view) = app.eye.calibration.as_ref() else { return };
+            if let Some(p) = &view.result {
+                if view.test_mode {
+                    let live = app.eye.last.as_ref().and_then(|m| m.action).map(|a| a.name()).unwrap_or("no face");
+                    ui.heading(RichText::new(format!("test: {live}")).size(28.0).strong());
+                    ui.label("Try each action: the one recognised shows above. Then race, or redo an action.");
+                } else {
+                    ui.heading("Calibration done");
+                }
+                let conf = p.confusable();
+                if conf.is_empty() {
+                    ui.label(RichText::new("every pair of actions separates well").color(Color32::LIGHT_GREEN));
+                }
+                for c in conf.iter().take(5) {
+                    ui.label(
+                        RichText::new(format!("{} and {} are hard to tell apart ({:.1} sd)", c.pair.0.name(), c.pair.1.name(), c.separation))
+                            .color(Color32::from_rgb(255, 190, 90)),
+                    );
+                }
+                ui.horizontal(|ui| {
+                    if !view.test_mode && ui.button(RichText::new("Save profile").strong()).clicked() {
+                        out.save_calibration = true;
+                    }
+                    egui::ComboBox::from_id_salt("redo")
+                        .selected_text(app.menu.redo.map(|a| a.name()).unwrap_or("pick an action"))
+                        .show_ui(ui, |ui| {
+                            for a in GazeAction::ALL {
+                                ui.selectable_value(&mut app.menu.redo, Some(a), a.name());
+                            }
+                        });
+                    if let Some(a) = app.menu.redo
+                        && ui.button(format!("Redo {}", a.name())).clicked()
+                    {
+                        out.calibrate = Some(Some(a));
+                    }
+                    if ui.button("Done").clicked() {
+                        out.close_calibration = true;
+                    }
+                });
+                return;
+            }
+            match step {
+                Some(CalibrationStep::Settle { action, left_s }) => {
+                    ui.heading(RichText::new(action.name()).size(26.0).strong());
+                    ui.label(action_hint(action));
+                    ui.label(format!("get ready… {:.1} s", left_s.max(0.0)));
+                }
+                Some(CalibrationStep::Capture { action, got, of }) => {
+                    ui.heading(RichText::new(action.name()).size(26.0).strong());
+                    ui.label(format!("{} — hold it", action_hint(action)));
+                    ui.add(egui::ProgressBar::new(got as f32 / of.max(1) as f32).desired_width(360.0).show_percentage());
+                }
+                _ => {}
+            }
+            if ui.button("Cancel").clicked() {
+                out.close_calibration = true;
+            }
+        });
+}
+
+fn eye_hud(ctx: &egui::Context, app: &App, texture: Option<(egui::TextureId, Vec2)>) {
+    use super::eye::EyeState;
+    egui::Area::new(egui::Id::unique("eye-hud"))
+        .anchor(Align2::RIGHT_BOTTOM, [-12.0, -12.0])
+        .show(ctx, |ui| {
+            ui.style_mut().wrap_mode = Some(egui::TextWrapMode::Extend);
+            panel().show(ui, |ui| {
+                if let Some((id, size)) = texture {
+                    ui.image((id, size * 0.75));
+                }
+                let (action, conf) = app
+                    .eye
+                    .last
+                    .as_ref()
+                    .map(|m| {
+                        (
+                            m.action.map(|a| a.name()).unwrap_or("no face"),
+                            m.raw.map(|r| r.1).unwrap_or(0.0),
+                        )
+                    })
+                    .unwrap_or(("—", 0.0));
+                ui.label(
+                    RichText::new(format!("eye: {action}"))
+                        .size(22.0)
+                        .strong()
+                        .color(Color32::WHITE),
+                );
+                ui.add(
+                    egui::ProgressBar::new(conf)
+                        .desired_width(180.0)
+                        .text(format!("confidence {conf:.2}")),
+                );
+                let (state, color) = match app.eye.control.state() {
+                    EyeState::Flying => ("eye control", Color32::LIGHT_GREEN),
+                    EyeState::NoFace => ("no face: holding", Color32::from_rgb(255, 190, 90)),
+                    EyeState::Landing => ("no face: landing", Color32::LIGHT_RED),
+                    EyeState::SafetyPilot => {
+                        ("SAFETY PILOT (gamepad)", Color32::from_rgb(120, 200, 255))
+                    }
+                };
+                ui.label(RichText::new(state).color(color).strong());
+                let l = &app.eye.latency;
+                if let (Some(p50), Some(p95)) = (l.percentile(0.5), l.percentile(0.95)) {
+                    ui.label(
+                        RichText::new(format!("latency p50 {p50:.1} ms · p95 {p95:.1} ms"))
+                            .monospace()
+                            .color(Color32::GRAY),
+                    );
+                }
+            });
+        });
 }

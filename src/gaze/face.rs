@@ -44,8 +44,8 @@ pub struct Face {
     pub landmarks: Vec<glam::Vec3>,
     /// The subject's right eye (the paper's eye; on the image's left in an unmirrored frame).
     pub right_eye: Eye,
-    /// The subject's left eye.
-    pub left_eye: Eye,
+    /// The subject's left eye, when the tracker runs both (the paper needs only the right).
+    pub left_eye: Option<Eye>,
     /// The face crop used.
     pub roi: Roi,
     /// The detection, when the detector ran this frame.
@@ -66,7 +66,7 @@ pub struct StageTimes {
     pub detect_ms: Option<f64>,
     /// Face mesh (crop and model).
     pub landmarks_ms: Option<f64>,
-    /// Both irises (crops and models).
+    /// The iris model(s) (crops and runs).
     pub iris_ms: Option<f64>,
     /// The whole frame.
     pub total_ms: f64,
@@ -79,6 +79,7 @@ pub struct FaceTracker {
     input: Vec<f32>,
     outputs: Vec<Vec<f32>>,
     tracked: Option<Roi>,
+    both_eyes: bool,
 }
 
 fn ms(t: Instant) -> f64 {
@@ -94,7 +95,15 @@ impl FaceTracker {
             input: Vec::new(),
             outputs: Vec::new(),
             tracked: None,
+            both_eyes: false,
         }
+    }
+
+    /// Runs the iris model on both eyes instead of only the subject's right one (twice the
+    /// iris cost; the features use the right eye only).
+    pub fn with_both_eyes(mut self, on: bool) -> Self {
+        self.both_eyes = on;
+        self
     }
 
     /// The engine in use, one line.
@@ -170,7 +179,11 @@ impl FaceTracker {
             };
             let t = Instant::now();
             let right_eye = self.eye(frame, &landmarks, RIGHT_EYE_CORNERS, false)?;
-            let left_eye = self.eye(frame, &landmarks, LEFT_EYE_CORNERS, true)?;
+            let left_eye = if self.both_eyes {
+                Some(self.eye(frame, &landmarks, LEFT_EYE_CORNERS, true)?)
+            } else {
+                None
+            };
             times.iris_ms = Some(ms(t));
             self.tracked = next_roi(frame, &landmarks);
             face = Some(Face {

@@ -56,9 +56,23 @@ pub enum GazeError {
     /// There is no camera.
     #[error("no camera found (is one plugged in, and may this user open /dev/video*?)")]
     NoCamera,
-    /// The camera failed: permission, format, disconnect.
+    /// The camera may not be opened by this user.
+    #[error("camera: permission denied ({0}); add the user to the `video` group")]
+    CameraPermission(String),
+    /// The camera stopped sending frames.
+    #[error("camera disconnected: {0}")]
+    CameraDisconnected(String),
+    /// The camera failed otherwise (format, driver).
     #[error("camera: {0}")]
     Camera(String),
+    /// A recorded sample stream is broken.
+    #[error("{path}: {message}")]
+    Stream {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// An image could not be decoded.
     #[error("{path}: {message}")]
     Image {

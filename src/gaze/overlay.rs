@@ -63,7 +63,7 @@ pub fn draw(frame: &mut RgbFrame, face: Option<&Face>, features: Option<&Feature
     for k in 0..4 {
         line(frame, corners[k], corners[(k + 1) % 4], [90, 160, 255]);
     }
-    for eye in [&face.right_eye, &face.left_eye] {
+    for eye in std::iter::once(&face.right_eye).chain(face.left_eye.as_ref()) {
         for k in 0..4 {
             line(
                 frame,

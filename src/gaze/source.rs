@@ -191,7 +191,13 @@ impl CameraSource {
                         c
                     }
                     Err(e) => {
-                        let _ = ready_tx.send(Err(GazeError::Camera(e.to_string())));
+                        let msg = e.to_string();
+                        let err = if msg.contains("ermission") || msg.contains("EACCES") {
+                            GazeError::CameraPermission(msg)
+                        } else {
+                            GazeError::Camera(msg)
+                        };
+                        let _ = ready_tx.send(Err(err));
                         return;
                     }
                 };
@@ -211,7 +217,9 @@ impl CameraSource {
                                 t_s,
                             })
                         })
-                        .map_err(|e| GazeError::Camera(format!("camera {}: {e}", req.index)));
+                        .map_err(|e| {
+                            GazeError::CameraDisconnected(format!("camera {}: {e}", req.index))
+                        });
                     let failed = item.is_err();
                     match tx.try_send(item) {
                         Ok(()) | Err(mpsc::TrySendError::Full(_)) => {}
@@ -253,4 +261,35 @@ impl FrameSource for CameraSource {
             Err(mpsc::RecvTimeoutError::Disconnected) => None,
         }
     }
+}
+
+/// One sample of a recorded stream: capture time and the features (`None` = no face).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StreamSample {
+    /// Capture time, s.
+    pub t_s: f64,
+    /// The frame's features, or `None` for "no face".
+    pub features: Option<super::features::Features>,
+}
+
+/// Reads a recorded sample stream: the JSON that `gazerace gaze --json` writes (an array of
+/// records with `t_s` and `features`; other fields are ignored). Times must not go back.
+pub fn load_stream(path: &Path) -> Result<Vec<StreamSample>, GazeError> {
+    let text = std::fs::read_to_string(path).map_err(|source| GazeError::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    let bad = |message: String| GazeError::Stream {
+        path: path.to_owned(),
+        message,
+    };
+    let samples: Vec<StreamSample> = serde_json::from_str(&text)
+        .map_err(|e| bad(format!("line {}, column {}: {e}", e.line(), e.column())))?;
+    if let Some(w) = samples
+        .windows(2)
+        .position(|w| w[1].t_s < w[0].t_s || !w[1].t_s.is_finite())
+    {
+        return Err(bad(format!("sample {}: time goes back", w + 1)));
+    }
+    Ok(samples)
 }
