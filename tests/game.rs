@@ -97,24 +97,28 @@ fn attempts_are_recorded_and_read_back_as_best_laps_with_a_ghost() {
     let t = SystemTime::UNIX_EPOCH + std::time::Duration::from_secs(1_797_000_000);
     let a = records::save_attempt(
         &data,
-        Path::new("tracks/gazerace.ron"),
         &outcome,
-        "Ana",
-        "stick-bot",
-        t,
-        AttemptEnd::Finished,
-        None,
+        records::AttemptInfo {
+            track_file: Path::new("tracks/gazerace.ron"),
+            pilot: "Ana",
+            input: "stick-bot",
+            started: t,
+            end: AttemptEnd::Finished,
+            latency_ms: None,
+        },
     )
     .unwrap();
     let b = records::save_attempt(
         &data,
-        Path::new("tracks/gazerace.ron"),
         &outcome,
-        "Ana",
-        "stick-bot",
-        t,
-        AttemptEnd::Finished,
-        None,
+        records::AttemptInfo {
+            track_file: Path::new("tracks/gazerace.ron"),
+            pilot: "Ana",
+            input: "stick-bot",
+            started: t,
+            end: AttemptEnd::Finished,
+            latency_ms: None,
+        },
     )
     .unwrap();
     assert_ne!(a, b, "same second, two folders");

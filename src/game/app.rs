@@ -696,13 +696,15 @@ impl App {
             .then(|| self.eye.latency.to_json());
         let saved = records::save_attempt(
             &self.data,
-            track_path,
             outcome,
-            &self.settings.pilot_name,
-            input.name(),
-            started,
-            end,
-            latency,
+            records::AttemptInfo {
+                track_file: track_path,
+                pilot: &self.settings.pilot_name,
+                input: input.name(),
+                started,
+                end,
+                latency_ms: latency,
+            },
         );
         match saved {
             Ok(dir) => {

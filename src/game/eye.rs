@@ -254,7 +254,7 @@ impl EyeLink {
                         .map(|c| filter.update(t, features.as_ref(), c));
                     let process_ms = captured.elapsed().as_secs_f64() * 1e3;
                     n += 1;
-                    let thumb = (n % THUMB_EVERY == 0).then(|| {
+                    let thumb = n.is_multiple_of(THUMB_EVERY).then(|| {
                         let mut f = frame.frame.clone();
                         overlay::draw(&mut f, face.as_ref(), features.as_ref());
                         thumbnail(&f)
@@ -550,10 +550,7 @@ mod tests {
         assert_eq!(c.state(), EyeState::Landing);
         // The face comes back: the eye flies again.
         c.message(6.1, Some(GazeAction::Center));
-        assert_eq!(
-            c.command(6.1, FlightPhase::Landing, None, false).toggle_arm,
-            false
-        );
+        assert!(!c.command(6.1, FlightPhase::Landing, None, false).toggle_arm);
         assert_eq!(c.state(), EyeState::Flying);
     }
 

@@ -187,18 +187,38 @@ pub fn lap_starts(outcome: &RunOutcome) -> Vec<f64> {
         .collect()
 }
 
+/// Who flew an attempt, how, when, and how it ended: what a recording says besides the run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AttemptInfo<'a> {
+    /// The track file, as given.
+    pub track_file: &'a Path,
+    /// Pilot name.
+    pub pilot: &'a str,
+    /// Input used.
+    pub input: &'a str,
+    /// Wall-clock start.
+    pub started: SystemTime,
+    /// How it ended.
+    pub end: AttemptEnd,
+    /// Input latency figures (eye control), ms.
+    pub latency_ms: Option<serde_json::Value>,
+}
+
 /// Writes one attempt's folder and returns it. Names never collide: a numeric suffix is added
 /// when an attempt of the same second exists.
 pub fn save_attempt(
     data: &DataDir,
-    track_file: &Path,
     outcome: &RunOutcome,
-    pilot: &str,
-    input: &str,
-    started: SystemTime,
-    end: AttemptEnd,
-    latency_ms: Option<serde_json::Value>,
+    info: AttemptInfo,
 ) -> Result<PathBuf, RecordingError> {
+    let AttemptInfo {
+        track_file,
+        pilot,
+        input,
+        started,
+        end,
+        latency_ms,
+    } = info;
     let track = outcome
         .replay
         .as_ref()
