@@ -43,4 +43,5 @@ pub mod rng;
 pub mod run;
 pub mod settings;
 pub mod sim;
+pub mod study;
 pub mod track;

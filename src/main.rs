@@ -43,6 +43,48 @@ enum Cmd {
     Gaze(GazeArgs),
     /// Calibrate a user's eye actions in the terminal (the paper's Algorithm 1).
     Calibrate(CalibrateArgs),
+    /// Studies: simulate one with bots, or report on one.
+    Study {
+        #[command(subcommand)]
+        command: StudyCmd,
+    },
+}
+
+#[derive(Subcommand)]
+enum StudyCmd {
+    /// Run a whole study with bots as participants (gaze bot = eye, stick bot = remote
+    /// controller) into DIR, then write its report into DIR/report.
+    Simulate {
+        /// Participants.
+        #[arg(long, default_value_t = 10)]
+        participants: usize,
+        /// The study folder to create.
+        #[arg(long)]
+        out: PathBuf,
+        /// Flights per interface.
+        #[arg(long, default_value_t = 5)]
+        flights: usize,
+        /// Best flights kept.
+        #[arg(long, default_value_t = 3)]
+        keep: usize,
+        /// The track.
+        #[arg(long, default_value = "tracks/gazerace.ron")]
+        track: PathBuf,
+        /// Seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Tables, figures, CSV and a Markdown summary of a study folder.
+    Report {
+        /// The study folder.
+        dir: PathBuf,
+        /// Where to write (default: DIR/report).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 #[derive(Args)]
@@ -311,6 +353,7 @@ fn main() -> ExitCode {
         Cmd::Render(args) => render(args),
         Cmd::Gaze(args) => gaze(args),
         Cmd::Calibrate(args) => calibrate(args),
+        Cmd::Study { command } => study(command),
     };
     match result {
         Ok(code) => code,
@@ -923,5 +966,50 @@ fn calibrate(a: CalibrateArgs) -> Result<ExitCode, String> {
     }
     profile.save(&path).map_err(|e| e.to_string())?;
     println!("profile saved: {}", path.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn study(cmd: StudyCmd) -> Result<ExitCode, String> {
+    use gazerace::study::{Study, StudyConfig, report, simulate};
+    let (study, out) = match cmd {
+        StudyCmd::Simulate {
+            participants,
+            out,
+            flights,
+            keep,
+            track,
+            seed,
+            threads,
+        } => {
+            let cfg = StudyConfig {
+                name: format!("Simulated GazeRace study ({participants} bot participants)"),
+                track,
+                flights_per_interface: flights.max(1),
+                keep_best: keep.max(1).min(flights.max(1)),
+                ..StudyConfig::default()
+            };
+            let threads = threads.unwrap_or_else(|| {
+                std::thread::available_parallelism()
+                    .map(|n| n.get())
+                    .unwrap_or(1)
+            });
+            let t0 = std::time::Instant::now();
+            let study =
+                simulate(&out, cfg, participants, seed, threads).map_err(|e| e.to_string())?;
+            eprintln!(
+                "simulated {participants} participants in {:.1} s",
+                t0.elapsed().as_secs_f64()
+            );
+            (study, out.join("report"))
+        }
+        StudyCmd::Report { dir, out } => {
+            let study = Study::open(&dir).map_err(|e| e.to_string())?;
+            (study, out.unwrap_or_else(|| dir.join("report")))
+        }
+    };
+    let r = report(&study, &out).map_err(|e| e.to_string())?;
+    let md = std::fs::read_to_string(out.join("summary.md")).unwrap_or_default();
+    println!("{md}");
+    println!("{} files written to {}", r.files.len(), out.display());
     Ok(ExitCode::SUCCESS)
 }
