@@ -210,6 +210,12 @@ struct PlayArgs {
     /// Open the eye calibration screen first.
     #[arg(long)]
     calibrate: bool,
+    /// Run a study in this folder (created if new) for --participant.
+    #[arg(long, requires = "participant")]
+    study: Option<PathBuf>,
+    /// The participant's id in the study, e.g. P03 (new ones are counterbalanced by arrival).
+    #[arg(long, requires = "study")]
+    participant: Option<String>,
 }
 
 #[derive(Args)]
@@ -621,6 +627,7 @@ fn play(a: PlayArgs) -> Result<ExitCode, String> {
         profile: a.profile,
         engine: a.engine,
         calibrate: a.calibrate,
+        study: a.study.zip(a.participant),
         ..Default::default()
     };
     gazerace::game::play(opts).map_err(|e| e.to_string())?;

@@ -414,3 +414,67 @@ fn the_eyes_fly_the_game_take_off_forward_then_a_lost_face_holds_and_lands() {
     assert_eq!(last[phase], "Disarmed", "landed and disarmed");
     assert!(last[z].parse::<f64>().unwrap() < 0.3);
 }
+
+#[test]
+fn the_study_screen_opens_at_a_participants_questionnaires() {
+    use gazerace::study::{Interface, Study, StudyConfig};
+    let Some(xvfb) = xvfb() else { return };
+    let dir = tmp("study");
+    let sdir = dir.join("study");
+    let cfg = StudyConfig {
+        flights_per_interface: 1,
+        keep_best: 1,
+        familiarisation_s: 1.0,
+        ..StudyConfig::default()
+    };
+    let mut study = Study::create(&sdir, cfg).unwrap();
+    study.participant("P01").unwrap(); // remote controller first
+    study
+        .add_familiarisation("P01", Interface::RemoteController, 1.0)
+        .unwrap();
+    let (s, _) = session_lap(1.0 / 60.0);
+    study
+        .add_flight("P01", Interface::RemoteController, &s.outcome())
+        .unwrap();
+    let shot = dir.join("study.png");
+    let out = Command::new(xvfb)
+        .args(["-a", "-s", "-screen 0 1280x720x24"])
+        .arg(env!("CARGO_BIN_EXE_gazerace"))
+        .args([
+            "play",
+            "--participant",
+            "P01",
+            "--exit-after-seconds",
+            "3",
+            "--study",
+        ])
+        .arg(&sdir)
+        .arg("--data-dir")
+        .arg(&dir)
+        .arg("--screenshot")
+        .arg(&shot)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let img = image::open(&shot).unwrap().to_rgb8();
+    let bright = img
+        .pixels()
+        .filter(|p| p.0.iter().all(|&c| c > 150))
+        .count();
+    assert!(
+        bright > 2000,
+        "the questionnaire's text is drawn ({bright} light pixels)"
+    );
+    // Still at the questionnaires, nothing lost.
+    let reopened = Study::open(&sdir).unwrap();
+    let p = &reopened.participants[0];
+    assert_eq!(p.flights.len(), 1);
+    assert_eq!(
+        p.next_step(&reopened.config),
+        gazerace::study::NextStep::Questionnaires(Interface::RemoteController)
+    );
+}

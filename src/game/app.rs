@@ -24,6 +24,8 @@ use crate::render::{
 use crate::run::RunConfig;
 use crate::settings::{InputKind, Settings};
 use crate::sim::SimConfig;
+use crate::study::questionnaire::{TlxAnswers, UeqAnswers};
+use crate::study::{Answers, Interface, Study, StudyConfig};
 use crate::track::Track;
 use glam::{UVec2, Vec3};
 use std::path::{Path, PathBuf};
@@ -77,6 +79,8 @@ pub struct PlayOptions {
     pub engine: crate::gaze::EngineChoice,
     /// Open the eye calibration screen at start.
     pub calibrate: bool,
+    /// Run a study: its folder and the participant's id.
+    pub study: Option<(PathBuf, String)>,
 }
 
 impl Default for PlayOptions {
@@ -101,6 +105,7 @@ impl Default for PlayOptions {
             profile: None,
             engine: crate::gaze::EngineChoice::Auto,
             calibrate: false,
+            study: None,
         }
     }
 }
@@ -150,6 +155,31 @@ pub(super) struct RaceView {
     /// Where the attempt was recorded, once it was.
     pub saved: Option<PathBuf>,
     pub best: Vec<BestLap>,
+    /// In a study: what this attempt is (a counted flight or practice) with which interface.
+    pub study: Option<(StudyAttempt, Interface)>,
+}
+
+/// What a study attempt counts as.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum StudyAttempt {
+    /// Familiarisation: its duration counts towards the practice time.
+    Practice,
+    /// One of the recorded flights.
+    Flight,
+}
+
+/// A study being run in the game for one participant.
+pub(super) struct StudyRun {
+    /// The study folder.
+    pub study: Study,
+    /// The participant flying.
+    pub participant: String,
+    /// The questionnaire being filled in.
+    pub tlx: [u8; 6],
+    /// UEQ answers being filled in.
+    pub ueq: [u8; 26],
+    /// Where the report went, once written.
+    pub report: Option<PathBuf>,
 }
 
 struct Gfx {
@@ -191,6 +221,8 @@ pub(super) struct App {
     reload_pending: bool,
     /// Eye input: the gaze link, its state and the calibration screen.
     pub eye: EyeSide,
+    /// A study run for one participant, when `--study` was given.
+    pub study: Option<StudyRun>,
 }
 
 /// Everything about eye input the app keeps.
@@ -274,6 +306,31 @@ impl App {
             .unwrap_or(0);
         let seed = opts.seed;
         let watcher = tracks.get(selected).map(|t| TrackWatcher::new(&t.path));
+        let study = opts.study.as_ref().and_then(|(dir, id)| {
+            let config = StudyConfig {
+                track: tracks
+                    .get(selected)
+                    .map(|t| t.path.clone())
+                    .unwrap_or_default(),
+                ..StudyConfig::default()
+            };
+            match Study::create(dir, config).and_then(|mut s| {
+                s.participant(id)?;
+                Ok(s)
+            }) {
+                Ok(study) => Some(StudyRun {
+                    study,
+                    participant: id.clone(),
+                    tlx: [10; 6],
+                    ueq: [4; 26],
+                    report: None,
+                }),
+                Err(e) => {
+                    eprintln!("gazerace: study {}: {e}", dir.display());
+                    None
+                }
+            }
+        });
         let profile_path = opts
             .profile
             .clone()
@@ -326,6 +383,7 @@ impl App {
             opened: Instant::now(),
             reload_pending: false,
             eye,
+            study,
         }
     }
 
@@ -536,7 +594,80 @@ impl App {
             started: SystemTime::now(),
             saved: None,
             best,
+            study: None,
         }));
+    }
+
+    /// The input a study interface is flown with: the eyes, or the gamepad (the keyboard when
+    /// no gamepad is connected).
+    pub fn study_input(&self, iface: Interface) -> InputKind {
+        match iface {
+            Interface::Eye => InputKind::Eye,
+            Interface::RemoteController if self.gamepads.active_name().is_some() => {
+                InputKind::Gamepad
+            }
+            Interface::RemoteController => InputKind::Keyboard,
+        }
+    }
+
+    /// Starts a study attempt with `iface`: practice or a counted flight (one lap).
+    pub fn start_study_attempt(&mut self, kind: StudyAttempt, iface: Interface) {
+        let input = self.study_input(iface);
+        let laps = self.settings.laps;
+        self.settings.laps = 1;
+        self.start_race(input, None);
+        self.settings.laps = laps;
+        if let Some(r) = self.race.as_mut() {
+            r.study = Some((kind, iface));
+        }
+    }
+
+    /// Submits the questionnaires about `iface` for the study's participant.
+    pub fn submit_questionnaires(&mut self, iface: Interface) {
+        let Some(run) = self.study.as_mut() else {
+            return;
+        };
+        let answers = Answers {
+            interface: iface,
+            tlx: TlxAnswers(run.tlx),
+            ueq: UeqAnswers(run.ueq),
+        };
+        let id = run.participant.clone();
+        match run.study.add_answers(&id, answers) {
+            Ok(()) => {
+                run.tlx = [10; 6];
+                run.ueq = [4; 26];
+                self.toast("answers saved");
+            }
+            Err(e) => self.banner = Some(e.to_string()),
+        }
+    }
+
+    /// Marks practice with `iface` as done (the experimenter's call).
+    pub fn finish_practice(&mut self, iface: Interface) {
+        let Some(run) = self.study.as_mut() else {
+            return;
+        };
+        let id = run.participant.clone();
+        let need = run.study.config.familiarisation_s;
+        if let Err(e) = run.study.add_familiarisation(&id, iface, need) {
+            self.banner = Some(e.to_string());
+        }
+    }
+
+    /// Writes the study's report into its folder.
+    pub fn write_study_report(&mut self) {
+        let Some(run) = self.study.as_mut() else {
+            return;
+        };
+        let out = run.study.dir.join("report");
+        match crate::study::report(&run.study, &out) {
+            Ok(_) => {
+                run.report = Some(out.clone());
+                self.toast(format!("report written to {}", out.display()));
+            }
+            Err(e) => self.banner = Some(e.to_string()),
+        }
     }
 
     /// Starts the gaze thread if it is not running; false (with a message) when it cannot.
@@ -723,15 +854,15 @@ impl App {
     /// Leaves the attempt on screen, recording it if it was not (an unfinished lap is kept as
     /// not completed), then shows the menu.
     pub fn leave_race(&mut self) {
-        if let Some(race) = self.race.take()
-            && race.saved.is_none()
-        {
+        if let Some(race) = self.race.take() {
             let RaceView {
                 session,
                 track_path,
                 input,
                 started,
                 replay_of,
+                saved,
+                study,
                 ..
             } = *race;
             let end = match session.stage() {
@@ -740,14 +871,29 @@ impl App {
                 _ => AttemptEnd::Abandoned,
             };
             let outcome = session.finish();
-            self.save_outcome(
-                &track_path,
-                input,
-                started,
-                replay_of.is_some(),
-                end,
-                &outcome,
-            );
+            if saved.is_none() {
+                self.save_outcome(
+                    &track_path,
+                    input,
+                    started,
+                    replay_of.is_some(),
+                    end,
+                    &outcome,
+                );
+            }
+            if let (Some((kind, iface)), Some(run)) = (study, self.study.as_mut()) {
+                let id = run.participant.clone();
+                let result = match kind {
+                    StudyAttempt::Flight => run.study.add_flight(&id, iface, &outcome).map(|_| ()),
+                    StudyAttempt::Practice => {
+                        let secs = started.elapsed().map(|d| d.as_secs_f64()).unwrap_or(0.0);
+                        run.study.add_familiarisation(&id, iface, secs)
+                    }
+                };
+                if let Err(e) = result {
+                    self.banner = Some(format!("study not updated: {e}"));
+                }
+            }
         }
         self.apply_pending_reload();
         self.save_settings();
@@ -758,6 +904,11 @@ impl App {
         let Some(race) = self.race.as_ref() else {
             return;
         };
+        if race.study.is_some() {
+            // In a study the study screen says what comes next.
+            self.leave_race();
+            return;
+        }
         let (input, replay) = (race.input, race.replay_of.clone());
         self.leave_race();
         self.start_race(input, replay);
@@ -1224,6 +1375,18 @@ impl App {
             && let Some(r) = self.race.as_mut()
         {
             r.paused = false;
+        }
+        if let Some((kind, iface)) = out.study_attempt {
+            self.start_study_attempt(kind, iface);
+        }
+        if let Some(iface) = out.submit_answers {
+            self.submit_questionnaires(iface);
+        }
+        if let Some(iface) = out.practice_done {
+            self.finish_practice(iface);
+        }
+        if out.study_report {
+            self.write_study_report();
         }
         if let Some(redo) = out.calibrate {
             self.open_calibration(redo);

@@ -11,6 +11,8 @@ use crate::race::LapMetrics;
 use crate::render::{CameraKind, GateLook};
 use crate::settings::InputKind;
 use crate::sim::{CrashReason, Solid};
+use crate::study::questionnaire::{TLX_SCALES, UEQ_ITEMS};
+use crate::study::{Interface, NextStep};
 use crate::track::Track;
 use egui::{Align2, Color32, FontId, Pos2, RichText, Stroke, Vec2};
 use glam::Vec3;
@@ -69,6 +71,10 @@ pub struct UiOut {
     pub calibrate: Option<Option<GazeAction>>,
     pub save_calibration: bool,
     pub close_calibration: bool,
+    pub study_attempt: Option<(super::app::StudyAttempt, Interface)>,
+    pub submit_answers: Option<Interface>,
+    pub practice_done: Option<Interface>,
+    pub study_report: bool,
 }
 
 // Nearly opaque: egui blends in linear light on the sRGB surface, so a lighter alpha washes out.
@@ -123,6 +129,8 @@ pub fn draw(ui: &mut egui::Ui, app: &mut App, out: &mut UiOut) {
             _ if paused => pause(&ctx, out),
             _ => {}
         }
+    } else if app.study.is_some() {
+        study(&ctx, app, out);
     } else {
         menu(&ctx, app, out);
     }
@@ -1124,4 +1132,153 @@ fn eye_hud(ctx: &egui::Context, app: &App, texture: Option<(egui::TextureId, Vec
                 }
             });
         });
+}
+
+/// The study screen: who is flying, what comes next, and the questionnaires.
+fn study(ctx: &egui::Context, app: &mut App, out: &mut UiOut) {
+    use super::app::StudyAttempt;
+    let Some(run) = app.study.as_ref() else {
+        return;
+    };
+    let cfg = run.study.config.clone();
+    let Some(p) = run
+        .study
+        .participants
+        .iter()
+        .find(|p| p.id == run.participant)
+        .cloned()
+    else {
+        return;
+    };
+    let step = p.next_step(&cfg);
+    egui::Window::new("Study")
+        .anchor(Align2::CENTER_CENTER, [0.0, 0.0])
+        .collapsible(false)
+        .resizable(false)
+        .frame(panel())
+        .show(ctx, |ui| {
+            ui.heading(RichText::new(format!("{} — participant {}", cfg.name, p.id)).strong());
+            ui.label(format!(
+                "order: {} then {}; {} flights each, best {} kept",
+                p.order[0].label(),
+                p.order[1].label(),
+                cfg.flights_per_interface,
+                cfg.keep_best
+            ));
+            for iface in p.order {
+                let fam = p
+                    .familiarised_s
+                    .iter()
+                    .find(|(i, _)| *i == iface)
+                    .map(|(_, s)| *s)
+                    .unwrap_or(0.0);
+                ui.label(format!(
+                    "{}: practice {:.0}/{:.0} min, flights {}/{}, questionnaires {}",
+                    iface.label(),
+                    fam / 60.0,
+                    cfg.familiarisation_s / 60.0,
+                    p.flights_with(iface).len(),
+                    cfg.flights_per_interface,
+                    if p.answers_for(iface).is_some() {
+                        "done"
+                    } else {
+                        "to do"
+                    }
+                ));
+            }
+            ui.separator();
+            match step {
+                NextStep::Familiarise(iface) => {
+                    ui.label(
+                        RichText::new(format!(
+                            "Practice with the {}",
+                            iface.label().to_lowercase()
+                        ))
+                        .size(20.0),
+                    );
+                    if iface == Interface::Eye && app.eye.profile.is_none() {
+                        ui.label("calibrate first:");
+                        if ui.button("Calibrate eyes").clicked() {
+                            out.calibrate = Some(None);
+                        }
+                    }
+                    ui.horizontal(|ui| {
+                        if ui.button("Practice flight").clicked() {
+                            out.study_attempt = Some((StudyAttempt::Practice, iface));
+                        }
+                        if ui.button("Practice is done").clicked() {
+                            out.practice_done = Some(iface);
+                        }
+                    });
+                }
+                NextStep::Fly(iface, k) => {
+                    ui.label(
+                        RichText::new(format!(
+                            "Flight {k} of {} with the {}",
+                            cfg.flights_per_interface,
+                            iface.label().to_lowercase()
+                        ))
+                        .size(20.0),
+                    );
+                    if ui
+                        .button(RichText::new("Fly").strong().size(18.0))
+                        .clicked()
+                    {
+                        out.study_attempt = Some((StudyAttempt::Flight, iface));
+                    }
+                }
+                NextStep::Questionnaires(iface) => questionnaires(ui, app, iface, out),
+                NextStep::Done => {
+                    ui.label(RichText::new("All done — thank you!").size(20.0));
+                    if ui.button("Write the report").clicked() {
+                        out.study_report = true;
+                    }
+                    if let Some(r) = app.study.as_ref().and_then(|s| s.report.clone()) {
+                        ui.label(format!("report: {}", r.display()));
+                    }
+                }
+            }
+            if ui.button("Quit").clicked() {
+                out.quit = true;
+            }
+        });
+}
+
+fn questionnaires(ui: &mut egui::Ui, app: &mut App, iface: Interface, out: &mut UiOut) {
+    let Some(run) = app.study.as_mut() else {
+        return;
+    };
+    ui.label(RichText::new(format!("About the {}", iface.label().to_lowercase())).size(20.0));
+    egui::ScrollArea::vertical()
+        .max_height(420.0)
+        .show(ui, |ui| {
+            ui.label(RichText::new("NASA-TLX: how much…").strong());
+            for (k, name) in TLX_SCALES.iter().enumerate() {
+                let ends = if k == 3 {
+                    "perfect … failure"
+                } else {
+                    "very low … very high"
+                };
+                ui.horizontal(|ui| {
+                    ui.label(format!("{name:>16}"));
+                    ui.add(egui::Slider::new(&mut run.tlx[k], 0..=20).show_value(false));
+                    ui.label(RichText::new(format!("{} ({ends})", run.tlx[k] as u32 * 5)).weak());
+                });
+            }
+            ui.separator();
+            ui.label(RichText::new("UEQ: pick the point between each pair that fits").strong());
+            egui::Grid::new("ueq").num_columns(9).show(ui, |ui| {
+                for (i, (left, right)) in UEQ_ITEMS.iter().enumerate() {
+                    ui.label(*left);
+                    for v in 1..=7u8 {
+                        ui.radio_value(&mut run.ueq[i], v, "");
+                    }
+                    ui.label(*right);
+                    ui.end_row();
+                }
+            });
+        });
+    if ui.button(RichText::new("Submit").strong()).clicked() {
+        out.submit_answers = Some(iface);
+    }
 }
