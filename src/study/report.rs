@@ -72,8 +72,18 @@ fn metrics(f: &Flight) -> [f64; 4] {
     ]
 }
 
-/// Per participant, per interface: their questionnaire scores (TLX 6 + overall, UEQ 8).
-fn scores(study: &Study, interface: Interface) -> Vec<(String, Vec<f64>, Vec<f64>)> {
+/// One participant's scores for one interface: TLX (6 subscales + overall), UEQ (8).
+struct Scores {
+    id: String,
+    tlx: Vec<f64>,
+    ueq: Vec<f64>,
+}
+
+/// The same participant's scores for (remote controller, eye).
+type Pair<'a> = (&'a Scores, &'a Scores);
+
+/// Per participant, per interface: their questionnaire scores.
+fn scores(study: &Study, interface: Interface) -> Vec<Scores> {
     study
         .participants
         .iter()
@@ -83,7 +93,11 @@ fn scores(study: &Study, interface: Interface) -> Vec<(String, Vec<f64>, Vec<f64
             let ueq = a.ueq.score().ok()?;
             let mut t = tlx.scales.to_vec();
             t.push(tlx.overall);
-            Some((p.id.clone(), t, ueq.all().to_vec()))
+            Some(Scores {
+                id: p.id.clone(),
+                tlx: t,
+                ueq: ueq.all().to_vec(),
+            })
         })
         .collect()
 }
@@ -186,9 +200,9 @@ pub fn report(study: &Study, out: &Path) -> Result<Report, StudyError> {
         scores(study, Interface::RemoteController),
         scores(study, Interface::Eye),
     );
-    let paired: Vec<(&(String, Vec<f64>, Vec<f64>), &(String, Vec<f64>, Vec<f64>))> = rc
+    let paired: Vec<Pair> = rc
         .iter()
-        .filter_map(|a| eye.iter().find(|b| b.0 == a.0).map(|b| (a, b)))
+        .filter_map(|a| eye.iter().find(|b| b.id == a.id).map(|b| (a, b)))
         .collect();
     let mut table2 = Vec::new();
     let names: Vec<(&'static str, String, usize, bool)> = TLX_SCALES
@@ -214,18 +228,19 @@ pub fn report(study: &Study, out: &Path) -> Result<Report, StudyError> {
         .join(",");
     q_csv.push('\n');
     for (iface, list) in [(Interface::RemoteController, &rc), (Interface::Eye, &eye)] {
-        for (id, t, u) in list.iter() {
-            let vals: Vec<String> = t
+        for sc in list.iter() {
+            let vals: Vec<String> = sc
+                .tlx
                 .iter()
-                .chain(u.iter())
+                .chain(sc.ueq.iter())
                 .map(|v| format!("{v:.3}"))
                 .collect();
-            let _ = writeln!(q_csv, "{id},{},{}", iface.slug(), vals.join(","));
+            let _ = writeln!(q_csv, "{},{},{}", sc.id, iface.slug(), vals.join(","));
         }
     }
     write(&mut files, "questionnaires.csv", q_csv)?;
     for (q, name, k, is_tlx) in names {
-        let pick = |s: &(String, Vec<f64>, Vec<f64>)| if is_tlx { s.1[k] } else { s.2[k] };
+        let pick = |s: &Scores| if is_tlx { s.tlx[k] } else { s.ueq[k] };
         let a: Vec<f64> = paired.iter().map(|(r, _)| pick(r)).collect();
         let b: Vec<f64> = paired.iter().map(|(_, e)| pick(e)).collect();
         table2.push(TableTwoRow {
@@ -393,16 +408,12 @@ fn read_xy(csv: &Path) -> Vec<Vec2> {
 
 type Series = Vec<(String, [(f64, f64); 2])>;
 
-fn series(
-    paired: &[(&(String, Vec<f64>, Vec<f64>), &(String, Vec<f64>, Vec<f64>))],
-    names: &[&str],
-    tlx: bool,
-) -> Series {
+fn series(paired: &[Pair], names: &[&str], tlx: bool) -> Series {
     names
         .iter()
         .enumerate()
         .map(|(k, n)| {
-            let pick = |s: &(String, Vec<f64>, Vec<f64>)| if tlx { s.1[k] } else { s.2[k] };
+            let pick = |s: &Scores| if tlx { s.tlx[k] } else { s.ueq[k] };
             let a: Vec<f64> = paired.iter().map(|(r, _)| pick(r)).collect();
             let b: Vec<f64> = paired.iter().map(|(_, e)| pick(e)).collect();
             (n.to_string(), [(mean(&a), ci95(&a)), (mean(&b), ci95(&b))])
@@ -410,11 +421,11 @@ fn series(
         .collect()
 }
 
-fn tlx_series(paired: &[(&(String, Vec<f64>, Vec<f64>), &(String, Vec<f64>, Vec<f64>))]) -> Series {
+fn tlx_series(paired: &[Pair]) -> Series {
     series(paired, &TLX_SCALES, true)
 }
 
-fn ueq_series(paired: &[(&(String, Vec<f64>, Vec<f64>), &(String, Vec<f64>, Vec<f64>))]) -> Series {
+fn ueq_series(paired: &[Pair]) -> Series {
     series(paired, &UEQ_RESULTS[..6], false)
 }
 

@@ -162,7 +162,8 @@ pub fn normal_sf(z: f64) -> f64 {
 }
 
 /// The complementary error function (W. J. Cody's rational Chebyshev approximations, relative
-/// error below 1e-15 in double precision).
+/// error below 1e-15 in double precision; the coefficients are his, digit for digit).
+#[allow(clippy::excessive_precision)]
 pub fn erfc(x: f64) -> f64 {
     if x < 0.0 {
         return 2.0 - erfc(-x);
@@ -227,6 +228,7 @@ pub fn erfc(x: f64) -> f64 {
     (-x * x).exp() * r
 }
 
+#[allow(clippy::excessive_precision)]
 fn erf_small(x: f64) -> f64 {
     const A: [f64; 5] = [
         3.161_123_743_870_565_60,
@@ -260,7 +262,7 @@ mod tests {
         for (x, want) in [
             (0.0, 1.0),
             (0.3, 0.671_373_240_540_872_7),
-            (1.0, 0.157_299_207_050_285_13),
+            (1.0, 0.157_299_207_050_285_1),
             (2.5, 4.069_520_174_449_590e-4),
             (5.0, 1.537_459_794_428_034_8e-12),
             (-1.0, 1.842_700_792_949_715),
