@@ -1014,6 +1014,9 @@ fn calibration(
                     ui.image((id, size * (150.0 / size.y.max(1.0))));
                 }
                 ui.vertical(|ui| {
+                    if let Some(l) = &app.eye.link {
+                        ui.label(RichText::new(format!("{} · {}", l.source, l.engine)).weak().small());
+                    }
                     gauges(ui, app);
                     for h in setup_hints(app) {
                         ui.label(RichText::new(h).color(Color32::from_rgb(255, 190, 90)));
@@ -1122,6 +1125,9 @@ fn eye_hud(ctx: &egui::Context, app: &App, texture: Option<(egui::TextureId, Vec
                     }
                 };
                 ui.label(RichText::new(state).color(color).strong());
+                if let Some(l) = &app.eye.link {
+                    ui.label(RichText::new(&l.engine).weak().small());
+                }
                 let l = &app.eye.latency;
                 if let (Some(p50), Some(p95)) = (l.percentile(0.5), l.percentile(0.95)) {
                     ui.label(

@@ -258,6 +258,7 @@ mod tests {
     use super::*;
 
     #[test]
+    #[allow(clippy::excessive_precision)]
     fn erfc_matches_known_values() {
         for (x, want) in [
             (0.0, 1.0),
