@@ -433,6 +433,35 @@ fn gamepad_setup(ui: &mut egui::Ui, app: &mut App) -> bool {
             ui.end_row();
         }
     });
+    egui::Grid::new("buttons").num_columns(2).show(ui, |ui| {
+        let b = &mut app.settings.gamepad.buttons;
+        for (name, slot) in [
+            ("arm / take off", &mut b.arm),
+            ("pause", &mut b.pause),
+            ("restart", &mut b.reset),
+            ("camera", &mut b.camera),
+        ] {
+            ui.label(name);
+            egui::ComboBox::from_id_salt(name)
+                .selected_text(format!("{slot:?}"))
+                .show_ui(ui, |ui| {
+                    use crate::input::PadButton::*;
+                    for pb in [
+                        South,
+                        East,
+                        North,
+                        West,
+                        Start,
+                        Select,
+                        LeftTrigger,
+                        RightTrigger,
+                    ] {
+                        changed |= ui.selectable_value(slot, pb, format!("{pb:?}")).changed();
+                    }
+                });
+            ui.end_row();
+        }
+    });
     if let Some(s) = app.gamepads.sticks(&app.settings.gamepad) {
         ui.label(format!(
             "live: throttle {:+.2}  yaw {:+.2}  pitch {:+.2}  roll {:+.2}",
