@@ -185,6 +185,10 @@ fn settings_round_trip_and_a_broken_file_gives_defaults_and_a_message() {
     assert_eq!(Settings::load_or_default(&path).0, Settings::default());
 }
 
+/// The window tests take turns: each runs a game on a software rasteriser, and the eye test
+/// follows a recorded stream in real time.
+static WINDOW: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 fn xvfb() -> Option<PathBuf> {
     let found = std::env::var_os("PATH").and_then(|p| {
         std::env::split_paths(&p)
@@ -202,6 +206,7 @@ fn xvfb() -> Option<PathBuf> {
 
 #[test]
 fn a_scripted_lap_flies_through_the_real_window_and_leaves_a_recording_and_a_screenshot() {
+    let _turn = WINDOW.lock().unwrap_or_else(|e| e.into_inner());
     let Some(xvfb) = xvfb() else { return };
     let dir = tmp("play");
     let shot = dir.join("shot.png");
@@ -328,6 +333,7 @@ fn eye_fixture(dir: &Path) -> (PathBuf, PathBuf) {
 
 #[test]
 fn the_eyes_fly_the_game_take_off_forward_then_a_lost_face_holds_and_lands() {
+    let _turn = WINDOW.lock().unwrap_or_else(|e| e.into_inner());
     let Some(xvfb) = xvfb() else { return };
     let dir = tmp("eye");
     let (profile, stream) = eye_fixture(&dir);
@@ -418,6 +424,7 @@ fn the_eyes_fly_the_game_take_off_forward_then_a_lost_face_holds_and_lands() {
 #[test]
 fn the_study_screen_opens_at_a_participants_questionnaires() {
     use gazerace::study::{Interface, Study, StudyConfig};
+    let _turn = WINDOW.lock().unwrap_or_else(|e| e.into_inner());
     let Some(xvfb) = xvfb() else { return };
     let dir = tmp("study");
     let sdir = dir.join("study");
