@@ -884,18 +884,7 @@ fn calibrate(a: CalibrateArgs) -> Result<ExitCode, String> {
     let mut source = open_source(&a.source)?;
     eprintln!("source: {}", source.describe());
     let mut tracker = open_tracker(a.source.engine, false)?;
-    let mut cal = match redo {
-        Some(x) => Calibration::new(&[x], a.settle, a.frames_per_action),
-        None => {
-            let mut order = vec![GazeAction::Center];
-            order.extend(
-                GazeAction::ALL
-                    .into_iter()
-                    .filter(|x| *x != GazeAction::Center),
-            );
-            Calibration::new(&order, a.settle, a.frames_per_action)
-        }
-    };
+    let mut cal = Calibration::of(redo, a.settle, a.frames_per_action);
     let hint = |x: GazeAction| match x {
         GazeAction::Center => "look at the middle of the screen, relaxed",
         GazeAction::Up => "look up (eyes only, keep the head still)",

@@ -70,6 +70,16 @@ pub struct RunOutcome {
 }
 
 impl RunOutcome {
+    /// Writes the run's `trajectory.csv` and (when there is one) `replay.json` into `dir`,
+    /// which must exist.
+    pub fn save_files(&self, dir: &std::path::Path) -> Result<(), crate::race::RecordError> {
+        crate::race::write_trajectory_csv(&dir.join("trajectory.csv"), &self.trajectory)?;
+        if let Some(r) = &self.replay {
+            r.save(&dir.join("replay.json"))?;
+        }
+        Ok(())
+    }
+
     /// True when every lap asked for was completed without a crash.
     pub fn all_laps_completed(&self, laps: u32) -> bool {
         self.laps.len() as u32 == laps && self.laps.iter().all(|l| l.completed && !l.crashed)
@@ -158,7 +168,7 @@ impl Run {
             .update(t, p0, s.position, s.velocity.length(), &out);
         self.hasher.add(&s);
         let every = self.cfg.sample_every_steps as u64;
-        if every > 0 && step % every == 0 {
+        if every > 0 && step.is_multiple_of(every) {
             self.trajectory
                 .push(TrajectorySample::new(t, &s, cmd, self.sim.phase()));
         }

@@ -1,6 +1,8 @@
 //! The game: sessions at any frame rate, recordings, settings, track reload, and the real
 //! window path under Xvfb.
 
+mod common;
+
 use gazerace::airframe::Airframe;
 use gazerace::control::Sticks;
 use gazerace::game::records::{self, AttemptEnd, AttemptRecord, DataDir};
@@ -189,6 +191,29 @@ fn settings_round_trip_and_a_broken_file_gives_defaults_and_a_message() {
 /// follows a recorded stream in real time.
 static WINDOW: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
+/// Runs `gazerace play ARGS --data-dir DIR` under Xvfb, taking the window turn; `None` (test
+/// skipped) when Xvfb is missing outside CI. Fails the test on a non-zero exit.
+fn play(dir: &Path, args: &[&std::ffi::OsStr]) -> Option<String> {
+    let _turn = WINDOW.lock().unwrap_or_else(|e| e.into_inner());
+    let xvfb = xvfb()?;
+    let out = Command::new(xvfb)
+        .args(["-a", "-s", "-screen 0 1280x720x24"])
+        .arg(env!("CARGO_BIN_EXE_gazerace"))
+        .arg("play")
+        .args(args)
+        .arg("--data-dir")
+        .arg(dir)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(
+        out.status.success(),
+        "exit {:?}\n{stderr}",
+        out.status.code()
+    );
+    Some(stderr)
+}
+
 fn xvfb() -> Option<PathBuf> {
     let found = std::env::var_os("PATH").and_then(|p| {
         std::env::split_paths(&p)
@@ -206,34 +231,24 @@ fn xvfb() -> Option<PathBuf> {
 
 #[test]
 fn a_scripted_lap_flies_through_the_real_window_and_leaves_a_recording_and_a_screenshot() {
-    let _turn = WINDOW.lock().unwrap_or_else(|e| e.into_inner());
-    let Some(xvfb) = xvfb() else { return };
     let dir = tmp("play");
     let shot = dir.join("shot.png");
-    let out = Command::new(xvfb)
-        .args(["-a", "-s", "-screen 0 1280x720x24"])
-        .arg(env!("CARGO_BIN_EXE_gazerace"))
-        .args([
-            "play",
-            "--track",
-            "tracks/gazerace.ron",
-            "--input",
-            "stick-bot",
-            "--exit-after-laps",
-            "1",
-        ])
-        .args(["--time-scale", "4", "--screenshot"])
-        .arg(&shot)
-        .arg("--data-dir")
-        .arg(&dir)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        out.status.success(),
-        "exit {:?}\n{stderr}",
-        out.status.code()
-    );
+    let args = [
+        "--track",
+        "tracks/gazerace.ron",
+        "--input",
+        "stick-bot",
+        "--exit-after-laps",
+        "1",
+        "--time-scale",
+        "4",
+        "--screenshot",
+    ];
+    let mut argv: Vec<&std::ffi::OsStr> = args.iter().map(std::ffi::OsStr::new).collect();
+    argv.push(shot.as_os_str());
+    let Some(stderr) = play(&dir, &argv) else {
+        return;
+    };
 
     // The recording: one attempt, every gate passed.
     let attempts = records::attempts(&DataDir::at(&dir), "GazeRace");
@@ -269,49 +284,10 @@ fn a_scripted_lap_flies_through_the_real_window_and_leaves_a_recording_and_a_scr
 /// A synthetic calibration profile and a recorded sample stream: centre, a held brow raise
 /// (take off), wide eyes (forward), centre, then the face lost for 5 s.
 fn eye_fixture(dir: &Path) -> (PathBuf, PathBuf) {
-    use gazerace::control::GazeAction;
-    use gazerace::gaze::calibrate::{ActionStats, PROFILE_VERSION};
-    use gazerace::gaze::{Features, Profile};
-    let s = |a, h, v, o, b| ActionStats {
-        action: a,
-        mean: [h, v, o, b],
-        sd: [0.02, 0.01, 0.02, 0.01],
-        frames: 30,
-    };
-    let profile = Profile {
-        version: PROFILE_VERSION,
-        user: "pilot".into(),
-        features: Features::CLASSIFIER_NAMES
-            .iter()
-            .map(|s| s.to_string())
-            .collect(),
-        actions: vec![
-            s(GazeAction::Center, 0.5, 0.0, 0.30, 0.50),
-            s(GazeAction::Left, 0.62, 0.0, 0.30, 0.50),
-            s(GazeAction::Right, 0.38, 0.0, 0.30, 0.50),
-            s(GazeAction::Up, 0.5, 0.06, 0.34, 0.52),
-            s(GazeAction::Down, 0.5, -0.06, 0.24, 0.49),
-            s(GazeAction::Wide, 0.5, 0.01, 0.45, 0.53),
-            s(GazeAction::Squint, 0.5, -0.01, 0.16, 0.48),
-            s(GazeAction::Raise, 0.5, 0.0, 0.36, 0.62),
-        ],
-        neutral_head: [0.0; 3],
-        face_scale_px: 120.0,
-    };
+    let profile = common::synthetic_profile();
     let profile_path = dir.join("profile.json");
     profile.save(&profile_path).unwrap();
-    let f = |h: f32, v: f32, o: f32, b: f32| Features {
-        r_horizontal: h,
-        r_vertical: 0.5,
-        horizontal: h,
-        vertical: v,
-        openness: o,
-        brow: b,
-        head_yaw: 0.0,
-        head_pitch: 0.0,
-        head_roll: 0.0,
-        face_scale_px: 120.0,
-    };
+    let f = common::feature;
     let mut samples = Vec::new();
     let mut t = 0.0f64;
     while t < 17.0 {
@@ -333,38 +309,29 @@ fn eye_fixture(dir: &Path) -> (PathBuf, PathBuf) {
 
 #[test]
 fn the_eyes_fly_the_game_take_off_forward_then_a_lost_face_holds_and_lands() {
-    let _turn = WINDOW.lock().unwrap_or_else(|e| e.into_inner());
-    let Some(xvfb) = xvfb() else { return };
     let dir = tmp("eye");
     let (profile, stream) = eye_fixture(&dir);
-    let out = Command::new(xvfb)
-        .args(["-a", "-s", "-screen 0 1280x720x24"])
-        .arg(env!("CARGO_BIN_EXE_gazerace"))
-        .args([
-            "play",
-            "--track",
-            "tracks/gazerace.ron",
-            "--input",
-            "eye",
-            "--exit-after-seconds",
-            "20",
-        ])
-        .arg("--gaze-input")
-        .arg(&stream)
-        .arg("--profile")
-        .arg(&profile)
-        .arg("--data-dir")
-        .arg(&dir)
-        .arg("--screenshot")
-        .arg(dir.join("eye.png"))
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        out.status.success(),
-        "exit {:?}\n{stderr}",
-        out.status.code()
-    );
+    let shot = dir.join("eye.png");
+    let args = [
+        "--track",
+        "tracks/gazerace.ron",
+        "--input",
+        "eye",
+        "--exit-after-seconds",
+        "20",
+    ];
+    let mut argv: Vec<&std::ffi::OsStr> = args.iter().map(std::ffi::OsStr::new).collect();
+    for (flag, value) in [
+        ("--gaze-input", &stream),
+        ("--profile", &profile),
+        ("--screenshot", &shot),
+    ] {
+        argv.push(std::ffi::OsStr::new(flag));
+        argv.push(value.as_os_str());
+    }
+    let Some(stderr) = play(&dir, &argv) else {
+        return;
+    };
     let attempts = records::attempts(&DataDir::at(&dir), "GazeRace");
     assert_eq!(attempts.len(), 1, "{stderr}");
     let (folder, rec) = &attempts[0];
@@ -424,8 +391,6 @@ fn the_eyes_fly_the_game_take_off_forward_then_a_lost_face_holds_and_lands() {
 #[test]
 fn the_study_screen_opens_at_a_participants_questionnaires() {
     use gazerace::study::{Interface, Study, StudyConfig};
-    let _turn = WINDOW.lock().unwrap_or_else(|e| e.into_inner());
-    let Some(xvfb) = xvfb() else { return };
     let dir = tmp("study");
     let sdir = dir.join("study");
     let cfg = StudyConfig {
@@ -444,29 +409,19 @@ fn the_study_screen_opens_at_a_participants_questionnaires() {
         .add_flight("P01", Interface::RemoteController, &s.outcome())
         .unwrap();
     let shot = dir.join("study.png");
-    let out = Command::new(xvfb)
-        .args(["-a", "-s", "-screen 0 1280x720x24"])
-        .arg(env!("CARGO_BIN_EXE_gazerace"))
-        .args([
-            "play",
-            "--participant",
-            "P01",
-            "--exit-after-seconds",
-            "3",
-            "--study",
+    let argv: Vec<&std::ffi::OsStr> = ["--participant", "P01", "--exit-after-seconds", "3"]
+        .iter()
+        .map(std::ffi::OsStr::new)
+        .chain([
+            std::ffi::OsStr::new("--study"),
+            sdir.as_os_str(),
+            std::ffi::OsStr::new("--screenshot"),
+            shot.as_os_str(),
         ])
-        .arg(&sdir)
-        .arg("--data-dir")
-        .arg(&dir)
-        .arg("--screenshot")
-        .arg(&shot)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+        .collect();
+    if play(&dir, &argv).is_none() {
+        return;
+    }
     let img = image::open(&shot).unwrap().to_rgb8();
     let bright = img
         .pixels()

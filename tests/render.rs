@@ -32,6 +32,22 @@ fn shooter(track: &Track, airframe: &Airframe, size: UVec2) -> Option<Shooter> {
     }
 }
 
+/// One frame of `moment` through the camera of `kind`, read back.
+fn snap(
+    shooter: &mut Shooter,
+    kind: CameraKind,
+    moment: &Moment,
+    trail: &[Vec3],
+) -> (gazerace::render::Camera, Image) {
+    let cam = shooter.camera(kind, &CameraSettings::default(), moment);
+    let image = shooter
+        .shoot(&cam, moment, trail, &[], true)
+        .unwrap()
+        .unwrap()
+        .clone();
+    (cam, image)
+}
+
 /// Fails on a blank, black or flat frame: a rendered scene has many colours and contrast.
 fn assert_not_blank(image: &Image) {
     let mut colors = HashSet::new();
@@ -111,12 +127,7 @@ fn fpv_frame_from_the_start_shows_the_first_gate_where_the_camera_projects_it() 
         return;
     };
     let moment = Moment::at_start(&track, &airframe);
-    let cam = shooter.camera(CameraKind::Fpv, &CameraSettings::default(), &moment);
-    let image = shooter
-        .shoot(&cam, &moment, &[], &[], true)
-        .unwrap()
-        .unwrap()
-        .clone();
+    let (cam, image) = snap(&mut shooter, CameraKind::Fpv, &moment, &[]);
     assert_eq!((image.width, image.height), (640, 480));
     assert_not_blank(&image);
 
@@ -168,12 +179,7 @@ fn top_down_frame_shows_all_seven_gates() {
         return;
     };
     let moment = Moment::at_start(&track, &airframe);
-    let cam = shooter.camera(CameraKind::Top, &CameraSettings::default(), &moment);
-    let image = shooter
-        .shoot(&cam, &moment, &[], &[], true)
-        .unwrap()
-        .unwrap()
-        .clone();
+    let (cam, image) = snap(&mut shooter, CameraKind::Top, &moment, &[]);
     assert_not_blank(&image);
     assert_eq!(track.gates.len(), 7);
     for (i, gate) in track.gates.iter().enumerate() {
@@ -217,12 +223,7 @@ fn after_a_lap_the_top_view_shows_the_trail_and_every_gate_passed() {
         "{:?}",
         last.gates
     );
-    let cam = shooter.camera(CameraKind::Top, &CameraSettings::default(), last);
-    let image = shooter
-        .shoot(&cam, last, &f.trail, &[], true)
-        .unwrap()
-        .unwrap()
-        .clone();
+    let (cam, image) = snap(&mut shooter, CameraKind::Top, &last, &f.trail);
     assert_not_blank(&image);
     for gate in &track.gates {
         let p = cam.project(gate.center()).unwrap();
@@ -256,12 +257,7 @@ fn chase_view_draws_the_drone_in_the_middle() {
         return;
     };
     let moment = Moment::hovering(&track, &airframe, Vec3::new(2.0, 0.0, 1.5), 0.0);
-    let cam = shooter.camera(CameraKind::Chase, &CameraSettings::default(), &moment);
-    let image = shooter
-        .shoot(&cam, &moment, &[], &[], true)
-        .unwrap()
-        .unwrap()
-        .clone();
+    let (cam, image) = snap(&mut shooter, CameraKind::Chase, &moment, &[]);
     assert_not_blank(&image);
     let p = cam.project(moment.state.position).unwrap();
     let px = image.pixel(p.x as u32, p.y as u32).unwrap();

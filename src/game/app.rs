@@ -706,18 +706,7 @@ impl App {
         if let Some(l) = &self.eye.link {
             l.set_profile(None);
         }
-        let cal = match redo {
-            Some(a) => Calibration::new(&[a], 2.0, 30),
-            None => {
-                let mut order = vec![GazeAction::Center];
-                order.extend(
-                    GazeAction::ALL
-                        .into_iter()
-                        .filter(|a| *a != GazeAction::Center),
-                );
-                Calibration::new(&order, 2.0, 30)
-            }
-        };
+        let cal = Calibration::of(redo, 2.0, 30);
         self.eye.calibration = Some(CalibrationView {
             cal,
             started_s: self.opened.elapsed().as_secs_f64(),

@@ -2,7 +2,7 @@
 //! under `recordings/<track>/`, named `<date>_<time>_<pilot>_<input>`, holding the trajectory
 //! (CSV), the replay and the metrics (JSON). Best laps are read back from those folders.
 
-use crate::race::{LapMetrics, RaceEvent, write_trajectory_csv};
+use crate::race::{LapMetrics, RaceEvent};
 use crate::run::RunOutcome;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
@@ -242,10 +242,7 @@ pub fn save_attempt(
         path: dir.clone(),
         source,
     })?;
-    write_trajectory_csv(&dir.join("trajectory.csv"), &outcome.trajectory)?;
-    if let Some(r) = &outcome.replay {
-        r.save(&dir.join("replay.json"))?;
-    }
+    outcome.save_files(&dir)?;
     let record = AttemptRecord {
         pilot: pilot.to_owned(),
         input: input.to_owned(),

@@ -406,15 +406,7 @@ fn gamepad_setup(ui: &mut egui::Ui, app: &mut App) -> bool {
             egui::ComboBox::from_id_salt(name)
                 .selected_text(format!("{:?}", b.axis))
                 .show_ui(ui, |ui| {
-                    use crate::input::PadAxis::*;
-                    for a in [
-                        LeftStickX,
-                        LeftStickY,
-                        RightStickX,
-                        RightStickY,
-                        LeftZ,
-                        RightZ,
-                    ] {
+                    for a in crate::input::PadAxis::ALL {
                         changed |= ui
                             .selectable_value(&mut b.axis, a, format!("{a:?}"))
                             .changed();
@@ -445,17 +437,7 @@ fn gamepad_setup(ui: &mut egui::Ui, app: &mut App) -> bool {
             egui::ComboBox::from_id_salt(name)
                 .selected_text(format!("{slot:?}"))
                 .show_ui(ui, |ui| {
-                    use crate::input::PadButton::*;
-                    for pb in [
-                        South,
-                        East,
-                        North,
-                        West,
-                        Start,
-                        Select,
-                        LeftTrigger,
-                        RightTrigger,
-                    ] {
+                    for pb in crate::input::PadButton::ALL {
                         changed |= ui.selectable_value(slot, pb, format!("{pb:?}")).changed();
                     }
                 });
@@ -485,13 +467,7 @@ fn recordings(ui: &mut egui::Ui, app: &App, track: &Track, out: &mut UiOut) {
     }
     for (i, b) in best.iter().enumerate() {
         ui.horizontal(|ui| {
-            ui.label(format!(
-                "{}. {:.2} s  ({}, {})",
-                i + 1,
-                b.time_s,
-                b.input,
-                b.when_utc
-            ));
+            ui.label(best_lap_line(i + 1, b));
             if ui.small_button("watch").clicked() {
                 out.watch = Some(b.dir.clone());
             }
@@ -770,13 +746,7 @@ fn results(ctx: &egui::Context, app: &App, out: &mut UiOut) {
             trajectory_plot(ui, run.track(), race.session.trail(), &race.ghost);
             ui.label(RichText::new("Best laps").strong());
             for (i, b) in race.best.iter().enumerate() {
-                ui.label(format!(
-                    "{}. {:.2} s  ({}, {})",
-                    i + 1,
-                    b.time_s,
-                    b.input,
-                    b.when_utc
-                ));
+                ui.label(best_lap_line(i + 1, b));
             }
             if let Some(d) = &race.saved {
                 ui.label(
@@ -882,6 +852,11 @@ fn trajectory_plot(ui: &mut egui::Ui, track: &Track, trail: &[Vec3], ghost: &[Ve
         4.0,
         Color32::from_rgb(40, 220, 255),
     );
+}
+
+/// One line of a best-laps list.
+fn best_lap_line(rank: usize, b: &super::records::BestLap) -> String {
+    format!("{rank}. {:.2} s  ({}, {})", b.time_s, b.input, b.when_utc)
 }
 
 /// What to do for each action during calibration.

@@ -255,13 +255,23 @@ impl Calibration {
 
     /// All ten actions, centre first (it is the reference pose), 1.5 s to settle, 30 frames each.
     pub fn standard() -> Self {
-        let mut order = vec![GazeAction::Center];
-        order.extend(
-            GazeAction::ALL
-                .into_iter()
-                .filter(|a| *a != GazeAction::Center),
-        );
-        Self::new(&order, 1.5, 30)
+        Self::of(None, 1.5, 30)
+    }
+
+    /// All ten actions centre first, or only `redo`, with the given settle time and frames.
+    pub fn of(redo: Option<GazeAction>, settle_s: f64, frames: usize) -> Self {
+        match redo {
+            Some(a) => Self::new(&[a], settle_s, frames),
+            None => {
+                let mut order = vec![GazeAction::Center];
+                order.extend(
+                    GazeAction::ALL
+                        .into_iter()
+                        .filter(|a| *a != GazeAction::Center),
+                );
+                Self::new(&order, settle_s, frames)
+            }
+        }
     }
 
     /// Where the procedure is now.

@@ -58,6 +58,18 @@ pub enum PadAxis {
     RightZ,
 }
 
+impl PadAxis {
+    /// Every axis, for menus.
+    pub const ALL: [PadAxis; 6] = [
+        PadAxis::LeftStickX,
+        PadAxis::LeftStickY,
+        PadAxis::RightStickX,
+        PadAxis::RightStickY,
+        PadAxis::LeftZ,
+        PadAxis::RightZ,
+    ];
+}
+
 /// A gamepad button (gilrs names).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum PadButton {
@@ -77,6 +89,20 @@ pub enum PadButton {
     LeftTrigger,
     /// Right shoulder.
     RightTrigger,
+}
+
+impl PadButton {
+    /// Every button, for menus.
+    pub const ALL: [PadButton; 8] = [
+        PadButton::South,
+        PadButton::East,
+        PadButton::North,
+        PadButton::West,
+        PadButton::Start,
+        PadButton::Select,
+        PadButton::LeftTrigger,
+        PadButton::RightTrigger,
+    ];
 }
 
 /// One stick axis bound to a pad axis, optionally inverted, with its shaping.

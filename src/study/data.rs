@@ -4,7 +4,7 @@
 //! it happens, so a study can be resumed after a crash or a break.
 
 use super::questionnaire::{TlxAnswers, UeqAnswers};
-use crate::race::{LapMetrics, write_trajectory_csv};
+use crate::race::LapMetrics;
 use crate::run::RunOutcome;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -346,10 +346,7 @@ impl Study {
             path: dir.clone(),
             source,
         })?;
-        write_trajectory_csv(&dir.join("trajectory.csv"), &outcome.trajectory)?;
-        if let Some(r) = &outcome.replay {
-            r.save(&dir.join("replay.json"))?;
-        }
+        outcome.save_files(&dir)?;
         let flight = Flight {
             interface,
             index,
