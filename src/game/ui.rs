@@ -615,6 +615,52 @@ fn hud(ctx: &egui::Context, app: &App) {
                     ))
                     .color(Color32::WHITE),
                 );
+                if let (Some((kind, iface)), Some(run)) = (race.study, app.study.as_ref()) {
+                    let label = match kind {
+                        super::app::StudyAttempt::Flight => {
+                            let n = run
+                                .study
+                                .participants
+                                .iter()
+                                .find(|p| p.id == run.participant)
+                                .map(|p| p.flights_with(iface).len() + 1)
+                                .unwrap_or(1);
+                            format!(
+                                "study: {} flight {n} of {}",
+                                iface.label(),
+                                run.study.config.flights_per_interface
+                            )
+                        }
+                        super::app::StudyAttempt::Practice => {
+                            let before = run
+                                .study
+                                .participants
+                                .iter()
+                                .find(|p| p.id == run.participant)
+                                .and_then(|p| {
+                                    p.familiarised_s
+                                        .iter()
+                                        .find(|(i, _)| *i == iface)
+                                        .map(|(_, s)| *s)
+                                })
+                                .unwrap_or(0.0);
+                            let now = before
+                                + race
+                                    .started
+                                    .elapsed()
+                                    .map(|d| d.as_secs_f64())
+                                    .unwrap_or(0.0);
+                            let mmss =
+                                |t: f64| format!("{}:{:02}", (t / 60.0) as u32, (t % 60.0) as u32);
+                            format!(
+                                "study: practice {} of {}",
+                                mmss(now),
+                                mmss(run.study.config.familiarisation_s)
+                            )
+                        }
+                    };
+                    ui.label(RichText::new(label).color(Color32::from_rgb(255, 220, 40)));
+                }
                 ui.label(
                     RichText::new("C camera · Esc pause · R restart")
                         .color(Color32::GRAY)
