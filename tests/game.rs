@@ -97,32 +97,22 @@ fn attempts_are_recorded_and_read_back_as_best_laps_with_a_ghost() {
     let (s, _) = session_lap(1.0 / 60.0);
     let outcome = s.outcome();
     let t = SystemTime::UNIX_EPOCH + std::time::Duration::from_secs(1_797_000_000);
-    let a = records::save_attempt(
-        &data,
-        &outcome,
-        records::AttemptInfo {
-            track_file: Path::new("tracks/gazerace.ron"),
-            pilot: "Ana",
-            input: "stick-bot",
-            started: t,
-            end: AttemptEnd::Finished,
-            latency_ms: None,
-        },
-    )
-    .unwrap();
-    let b = records::save_attempt(
-        &data,
-        &outcome,
-        records::AttemptInfo {
-            track_file: Path::new("tracks/gazerace.ron"),
-            pilot: "Ana",
-            input: "stick-bot",
-            started: t,
-            end: AttemptEnd::Finished,
-            latency_ms: None,
-        },
-    )
-    .unwrap();
+    let save = || {
+        records::save_attempt(
+            &data,
+            &outcome,
+            records::AttemptInfo {
+                track_file: Path::new("tracks/gazerace.ron"),
+                pilot: "Ana",
+                input: "stick-bot",
+                started: t,
+                end: AttemptEnd::Finished,
+                latency_ms: None,
+            },
+        )
+        .unwrap()
+    };
+    let (a, b) = (save(), save());
     assert_ne!(a, b, "same second, two folders");
     assert!(
         a.starts_with(dir.join("recordings/gazerace")),

@@ -223,7 +223,7 @@ fn after_a_lap_the_top_view_shows_the_trail_and_every_gate_passed() {
         "{:?}",
         last.gates
     );
-    let (cam, image) = snap(&mut shooter, CameraKind::Top, &last, &f.trail);
+    let (cam, image) = snap(&mut shooter, CameraKind::Top, last, &f.trail);
     assert_not_blank(&image);
     for gate in &track.gates {
         let p = cam.project(gate.center()).unwrap();

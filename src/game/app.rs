@@ -182,6 +182,16 @@ pub(super) struct StudyRun {
     pub report: Option<PathBuf>,
 }
 
+impl StudyRun {
+    /// The participant's record.
+    pub fn record(&self) -> Option<&crate::study::Participant> {
+        self.study
+            .participants
+            .iter()
+            .find(|p| p.id == self.participant)
+    }
+}
+
 struct Gfx {
     window: Arc<Window>,
     gpu: GpuContext,

@@ -619,10 +619,7 @@ fn hud(ctx: &egui::Context, app: &App) {
                     let label = match kind {
                         super::app::StudyAttempt::Flight => {
                             let n = run
-                                .study
-                                .participants
-                                .iter()
-                                .find(|p| p.id == run.participant)
+                                .record()
                                 .map(|p| p.flights_with(iface).len() + 1)
                                 .unwrap_or(1);
                             format!(
@@ -632,18 +629,7 @@ fn hud(ctx: &egui::Context, app: &App) {
                             )
                         }
                         super::app::StudyAttempt::Practice => {
-                            let before = run
-                                .study
-                                .participants
-                                .iter()
-                                .find(|p| p.id == run.participant)
-                                .and_then(|p| {
-                                    p.familiarised_s
-                                        .iter()
-                                        .find(|(i, _)| *i == iface)
-                                        .map(|(_, s)| *s)
-                                })
-                                .unwrap_or(0.0);
+                            let before = run.record().map(|p| p.familiarised(iface)).unwrap_or(0.0);
                             let now = before
                                 + race
                                     .started
@@ -1197,13 +1183,7 @@ fn study(ctx: &egui::Context, app: &mut App, out: &mut UiOut) {
         return;
     };
     let cfg = run.study.config.clone();
-    let Some(p) = run
-        .study
-        .participants
-        .iter()
-        .find(|p| p.id == run.participant)
-        .cloned()
-    else {
+    let Some(p) = run.record().cloned() else {
         return;
     };
     let step = p.next_step(&cfg);
@@ -1222,12 +1202,7 @@ fn study(ctx: &egui::Context, app: &mut App, out: &mut UiOut) {
                 cfg.keep_best
             ));
             for iface in p.order {
-                let fam = p
-                    .familiarised_s
-                    .iter()
-                    .find(|(i, _)| *i == iface)
-                    .map(|(_, s)| *s)
-                    .unwrap_or(0.0);
+                let fam = p.familiarised(iface);
                 ui.label(format!(
                     "{}: practice {:.0}/{:.0} min, flights {}/{}, questionnaires {}",
                     iface.label(),

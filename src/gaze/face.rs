@@ -134,12 +134,7 @@ impl FaceTracker {
         roi.sample(frame, 128, -1.0, 1.0, false, &mut self.input);
         self.engine
             .run(Model::FaceDetector, &self.input, &mut self.outputs)?;
-        let [regressors, scores] = &self.outputs[..] else {
-            return Err(GazeError::Model {
-                model: Model::FaceDetector.file_name(),
-                message: format!("expected 2 outputs, got {}", self.outputs.len()),
-            });
-        };
+        let (regressors, scores) = two_outputs(Model::FaceDetector, &self.outputs)?;
         let origin = center - Vec2::splat(side / 2.0);
         Ok(decode(&self.anchors, regressors, scores)
             .into_iter()
@@ -209,12 +204,7 @@ impl FaceTracker {
         roi.sample(frame, 192, 0.0, 1.0, false, &mut self.input);
         self.engine
             .run(Model::FaceLandmarks, &self.input, &mut self.outputs)?;
-        let [points, flag] = &self.outputs[..] else {
-            return Err(GazeError::Model {
-                model: Model::FaceLandmarks.file_name(),
-                message: format!("expected 2 outputs, got {}", self.outputs.len()),
-            });
-        };
+        let (points, flag) = two_outputs(Model::FaceLandmarks, &self.outputs)?;
         let presence = 1.0 / (1.0 + (-flag.first().copied().unwrap_or(-100.0)).exp());
         if presence < MIN_PRESENCE || points.len() < 468 * 3 {
             return Ok(None);
@@ -242,12 +232,7 @@ impl FaceTracker {
         roi.sample(frame, 64, 0.0, 1.0, mirror, &mut self.input);
         self.engine
             .run(Model::Iris, &self.input, &mut self.outputs)?;
-        let [region, iris] = &self.outputs[..] else {
-            return Err(GazeError::Model {
-                model: Model::Iris.file_name(),
-                message: format!("expected 2 outputs, got {}", self.outputs.len()),
-            });
-        };
+        let (region, iris) = two_outputs(Model::Iris, &self.outputs)?;
         let map = |p: &[f32]| {
             let u = if mirror { 64.0 - p[0] } else { p[0] };
             roi.to_frame(Vec2::new(u, p[1]) / 64.0)
@@ -265,6 +250,17 @@ impl FaceTracker {
             region: region.chunks_exact(3).map(map).collect(),
             roi,
         })
+    }
+}
+
+/// A model's two outputs, or an error naming the model when it gave another number.
+fn two_outputs(model: Model, outputs: &[Vec<f32>]) -> Result<(&[f32], &[f32]), GazeError> {
+    match outputs {
+        [a, b] => Ok((a, b)),
+        _ => Err(GazeError::Model {
+            model: model.file_name(),
+            message: format!("expected 2 outputs, got {}", outputs.len()),
+        }),
     }
 }
 

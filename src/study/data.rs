@@ -166,16 +166,19 @@ impl Participant {
         self.answers.iter().find(|a| a.interface == interface)
     }
 
+    /// Practice time recorded with `interface`, s.
+    pub fn familiarised(&self, interface: Interface) -> f64 {
+        self.familiarised_s
+            .iter()
+            .find(|(i, _)| *i == interface)
+            .map(|(_, s)| *s)
+            .unwrap_or(0.0)
+    }
+
     /// The next step, from what is recorded: resumes where the participant left off.
     pub fn next_step(&self, cfg: &StudyConfig) -> NextStep {
         for iface in self.order {
-            let fam = self
-                .familiarised_s
-                .iter()
-                .find(|(i, _)| *i == iface)
-                .map(|(_, s)| *s)
-                .unwrap_or(0.0);
-            if fam < cfg.familiarisation_s {
+            if self.familiarised(iface) < cfg.familiarisation_s {
                 return NextStep::Familiarise(iface);
             }
             let n = self.flights_with(iface).len();
