@@ -117,6 +117,18 @@ pub struct ControllerParams {
     pub max_rate_dps: f32,
 }
 
+impl ControllerParams {
+    /// The vertical speed a throttle stick (−1..1) asks for, m/s: full up climbs at
+    /// `max_climb_mps`, full down descends at `max_descent_mps`.
+    pub fn climb_rate_mps(&self, throttle: f32) -> f32 {
+        if throttle >= 0.0 {
+            throttle * self.max_climb_mps
+        } else {
+            throttle * self.max_descent_mps
+        }
+    }
+}
+
 /// Errors reading an airframe file.
 #[derive(Debug, thiserror::Error)]
 pub enum AirframeError {
@@ -128,18 +140,9 @@ pub enum AirframeError {
         /// The OS error.
         source: std::io::Error,
     },
-    /// The file is not valid RON for the schema.
-    #[error("{path}:{line}:{col}: {message}")]
-    Syntax {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        col: usize,
-        /// What the parser says.
-        message: String,
-    },
+    /// The file is not valid RON for the schema (`path:line:col: message`).
+    #[error(transparent)]
+    Syntax(#[from] crate::files::SyntaxError),
     /// A value is physically impossible.
     #[error("{path}: {message}")]
     Invalid {
@@ -157,12 +160,7 @@ pub const DEFAULT_AIRFRAME_RON: &str = include_str!("../assets/airframes/iris.ro
 impl Airframe {
     /// Parses RON text; `path` is used only in messages.
     pub fn from_ron_str(text: &str, path: &Path) -> Result<Self, AirframeError> {
-        let a: Airframe = ron::from_str(text).map_err(|e| AirframeError::Syntax {
-            path: path.to_owned(),
-            line: e.span.start.line,
-            col: e.span.start.col,
-            message: e.code.to_string(),
-        })?;
+        let a: Airframe = crate::files::parse_ron(text, path)?;
         a.validate().map_err(|message| AirframeError::Invalid {
             path: path.to_owned(),
             message,
@@ -224,8 +222,15 @@ impl Airframe {
         2.0 * (arm + self.prop_radius_m)
     }
 
+    /// A stable hash of the airframe's content (for replay files).
+    pub fn content_hash(&self) -> crate::hash::AirframeHash {
+        crate::hash::AirframeHash(crate::rng::fnv1a64(
+            ron::to_string(self).unwrap_or_default().as_bytes(),
+        ))
+    }
+
     /// Fraction of full thrust needed to hover.
     pub fn hover_throttle(&self) -> f32 {
-        self.mass_kg * crate::sim::GRAVITY_MPS2 / (4.0 * self.max_thrust_per_rotor_n)
+        self.mass_kg * crate::physics::GRAVITY_MPS2 / (4.0 * self.max_thrust_per_rotor_n)
     }
 }

@@ -2,12 +2,14 @@
 
 use clap::{Args, Parser, Subcommand};
 use gazerace::airframe::Airframe;
-use gazerace::bench::{PilotSpec, render_table, render_throughput, run_batch, table, write_frames};
+use gazerace::bench::{render_table, render_throughput, run_batch, table, write_frames};
 use gazerace::control::FlightMode;
-use gazerace::pilot::{GazeBotParams, ReplayPilot, StickBotParams};
+use gazerace::pilot::{BotParams, GazeBotParams, PilotKind, PilotRecipe, ReplayPilot};
 use gazerace::race::{Replay, write_trajectory_csv};
-use gazerace::render::{CameraKind, CameraSettings, Moment, Shooter, film, save_png};
+use gazerace::render::{CameraKind, CameraSettings, Shooter, save_png};
 use gazerace::run::RunConfig;
+use gazerace::run::film::{Film, film, start_moment};
+use gazerace::scene::Moment;
 use gazerace::sim::SimConfig;
 use gazerace::track::{PathOptions, Track, shortest_path};
 use glam::{UVec2, Vec3};
@@ -158,7 +160,7 @@ struct PlayArgs {
     track: Option<PathBuf>,
     /// Skip the menu and race with: keyboard | gamepad | stick-bot | gaze-bot.
     #[arg(long)]
-    input: Option<gazerace::settings::InputKind>,
+    input: Option<PilotKind>,
     /// Race this many laps, then record, write the screenshot and exit (0 when all laps were
     /// completed, 1 otherwise). For scripted runs.
     #[arg(long)]
@@ -431,32 +433,22 @@ fn bench(args: BenchArgs) -> Result<ExitCode, String> {
             .map(|n| n.get())
             .unwrap_or(1)
     });
+    let bots = BotParams {
+        gaze: GazeBotParams {
+            misclassification_rate: args.misclassification,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
     let mut specs = Vec::new();
     for p in &args.pilot {
-        specs.push(match p.as_str() {
-            "gaze-bot" => PilotSpec::GazeBot(GazeBotParams {
-                misclassification_rate: args.misclassification,
-                ..Default::default()
-            }),
-            "stick-bot" => PilotSpec::StickBot(StickBotParams::default()),
-            other => match other.strip_prefix("replay:") {
-                Some(f) => {
-                    let r = Replay::load(Path::new(f)).map_err(|e| e.to_string())?;
-                    if r.track_hash != format!("{:016x}", track.content_hash()) {
-                        return Err(format!(
-                            "{f}: this replay was recorded on another track (\"{}\")",
-                            r.track_name
-                        ));
-                    }
-                    PilotSpec::Replay(Box::new(r))
-                }
-                None => {
-                    return Err(format!(
-                        "unknown pilot \"{other}\" (gaze-bot | stick-bot | replay:FILE)"
-                    ));
-                }
-            },
-        });
+        let kind: PilotKind = p.parse().map_err(|e| format!("{e}"))?;
+        let recipe = PilotRecipe::new(&kind, &bots).map_err(|e| e.to_string())?;
+        if let (Some(r), PilotKind::Replay(f)) = (recipe.replay(), &kind) {
+            r.check_flyable_on(&track, &airframe)
+                .map_err(|e| format!("{}: {e}", f.display()))?;
+        }
+        specs.push(recipe);
     }
     if let Some(dir) = &args.csv {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
@@ -474,14 +466,12 @@ fn bench(args: BenchArgs) -> Result<ExitCode, String> {
             laps: args.laps,
             ..RunConfig::default()
         };
-        let seeds: Vec<u64> = match spec {
-            PilotSpec::Replay(r) => {
-                cfg.sim.physics_rate_hz = r.physics_rate_hz;
-                cfg.sim.flight_mode = r.flight_mode;
-                cfg.laps = r.laps;
+        let seeds: Vec<u64> = match spec.replay() {
+            Some(r) => {
+                cfg = RunConfig::of_replay(r);
                 vec![r.seed]
             }
-            _ => (1..=args.seeds).collect(),
+            None => (1..=args.seeds).collect(),
         };
         let t0 = std::time::Instant::now();
         let runs = run_batch(&track, &airframe, spec, cfg, &seeds, threads, true);
@@ -493,7 +483,7 @@ fn bench(args: BenchArgs) -> Result<ExitCode, String> {
             runs.len(),
             sim / wall
         );
-        if let PilotSpec::Replay(r) = spec {
+        if let Some(r) = spec.replay() {
             let same = runs
                 .first()
                 .map(|x| x.trajectory_hash == r.trajectory_hash)
@@ -501,8 +491,8 @@ fn bench(args: BenchArgs) -> Result<ExitCode, String> {
             println!(
                 "replay: trajectory hash {} (recorded {}): {}",
                 runs.first()
-                    .map(|x| x.trajectory_hash.as_str())
-                    .unwrap_or("-"),
+                    .map(|x| x.trajectory_hash.to_string())
+                    .unwrap_or_else(|| "-".into()),
                 r.trajectory_hash,
                 if same { "identical" } else { "DIFFERENT" }
             );
@@ -653,24 +643,11 @@ fn film_replay(
     track: &Track,
     airframe: &Airframe,
     until_s: Option<f64>,
-) -> Result<gazerace::render::Film, String> {
+) -> Result<Film, String> {
     let r = Replay::load(path).map_err(|e| e.to_string())?;
-    if r.track_hash != format!("{:016x}", track.content_hash()) {
-        return Err(format!(
-            "{}: this replay was recorded on another track (\"{}\")",
-            path.display(),
-            r.track_name
-        ));
-    }
-    let cfg = RunConfig {
-        sim: SimConfig {
-            physics_rate_hz: r.physics_rate_hz,
-            flight_mode: r.flight_mode,
-            seed: r.seed,
-        },
-        laps: r.laps,
-        ..RunConfig::default()
-    };
+    r.check_flyable_on(track, airframe)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let cfg = RunConfig::of_replay(&r);
     let mut pilot = ReplayPilot::new(&r);
     Ok(film(track, airframe, &mut pilot, cfg, u64::MAX, until_s))
 }
@@ -686,9 +663,12 @@ fn render(args: RenderArgs) -> Result<ExitCode, String> {
         }
         (None, Some(pose)) => {
             let (p, heading) = parse_pose(pose)?;
-            (Moment::hovering(&track, &airframe, p, heading), Vec::new())
+            (
+                Moment::hovering(&start_moment(&track, &airframe), &track, p, heading),
+                Vec::new(),
+            )
         }
-        (None, None) => (Moment::at_start(&track, &airframe), Vec::new()),
+        (None, None) => (start_moment(&track, &airframe), Vec::new()),
     };
     let ghost = match &args.ghost {
         Some(path) => film_replay(path, &track, &airframe, None)?.trail,
@@ -860,13 +840,10 @@ fn gaze(a: GazeArgs) -> Result<ExitCode, String> {
 fn calibrate(a: CalibrateArgs) -> Result<ExitCode, String> {
     use gazerace::control::GazeAction;
     use gazerace::gaze::{Calibration, CalibrationStep, Features, Profile};
-    let dir = a.profiles.clone().unwrap_or_else(|| {
-        let data = gazerace::game::records::DataDir::for_user();
-        data.recordings
-            .parent()
-            .map(|p| p.join("profiles"))
-            .unwrap_or_else(|| PathBuf::from("profiles"))
-    });
+    let dir = a
+        .profiles
+        .clone()
+        .unwrap_or_else(|| gazerace::files::DataDir::for_user().profiles);
     let path = Profile::path_for(&dir, &a.user);
     let redo = match &a.redo {
         Some(name) => Some(

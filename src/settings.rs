@@ -4,64 +4,10 @@
 
 use crate::control::FlightMode;
 use crate::input::{GamepadSettings, KeyboardSettings};
+use crate::pilot::PilotKind;
 use crate::render::{CameraKind, CameraSettings};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-
-/// Who flies.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub enum InputKind {
-    /// The keyboard (Mode 2 on W/A/S/D and the arrows).
-    #[default]
-    Keyboard,
-    /// A gamepad or a radio in joystick mode.
-    Gamepad,
-    /// The eyes, through the webcam (needs the gaze pipeline and a calibration).
-    Eye,
-    /// The simulated gamepad pilot (a demo, and the scripted CI run).
-    StickBot,
-    /// The simulated eye-control pilot.
-    GazeBot,
-}
-
-impl InputKind {
-    /// Every kind, in menu order.
-    pub const ALL: [InputKind; 5] = [
-        InputKind::Keyboard,
-        InputKind::Gamepad,
-        InputKind::Eye,
-        InputKind::StickBot,
-        InputKind::GazeBot,
-    ];
-
-    /// The name used on the command line and in file names.
-    pub fn name(self) -> &'static str {
-        match self {
-            InputKind::Keyboard => "keyboard",
-            InputKind::Gamepad => "gamepad",
-            InputKind::Eye => "eye",
-            InputKind::StickBot => "stick-bot",
-            InputKind::GazeBot => "gaze-bot",
-        }
-    }
-
-    /// True for the simulated pilots.
-    pub fn is_bot(self) -> bool {
-        matches!(self, InputKind::StickBot | InputKind::GazeBot)
-    }
-}
-
-impl std::str::FromStr for InputKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        InputKind::ALL
-            .into_iter()
-            .find(|k| k.name() == s)
-            .ok_or_else(|| {
-                format!("unknown input `{s}` (keyboard, gamepad, eye, stick-bot, gaze-bot)")
-            })
-    }
-}
 
 /// All settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -69,8 +15,8 @@ impl std::str::FromStr for InputKind {
 pub struct Settings {
     /// Pilot name: recordings and best laps are kept per pilot.
     pub pilot_name: String,
-    /// The input last chosen.
-    pub input: InputKind,
+    /// The input last chosen (a live pilot: a replay is never kept here).
+    pub input: PilotKind,
     /// Flight mode.
     pub flight_mode: FlightMode,
     /// Camera at the start of a race.
@@ -97,7 +43,7 @@ impl Default for Settings {
     fn default() -> Self {
         Self {
             pilot_name: "pilot".into(),
-            input: InputKind::Keyboard,
+            input: PilotKind::Keyboard,
             flight_mode: FlightMode::PositionHold,
             camera: CameraKind::Fpv,
             camera_settings: CameraSettings::default(),
@@ -123,29 +69,15 @@ pub enum SettingsError {
         /// The I/O error.
         source: std::io::Error,
     },
-    /// The file is not valid settings.
-    #[error("{path}:{line}:{col}: {message}")]
-    Syntax {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        col: usize,
-        /// What is wrong.
-        message: String,
-    },
+    /// The file is not valid RON for the schema (`path:line:col: message`).
+    #[error(transparent)]
+    Syntax(#[from] crate::files::SyntaxError),
 }
 
 impl Settings {
     /// Parses settings text (RON); `path` is for messages.
     pub fn from_ron_str(text: &str, path: &Path) -> Result<Self, SettingsError> {
-        ron::from_str(text).map_err(|e| SettingsError::Syntax {
-            path: path.to_owned(),
-            line: e.span.start.line,
-            col: e.span.start.col,
-            message: e.code.to_string(),
-        })
+        Ok(crate::files::parse_ron(text, path)?)
     }
 
     /// Loads the settings: defaults when the file does not exist; defaults and the error when

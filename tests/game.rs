@@ -5,11 +5,13 @@ mod common;
 
 use gazerace::airframe::Airframe;
 use gazerace::control::Sticks;
-use gazerace::game::records::{self, AttemptEnd, AttemptRecord, DataDir};
+use gazerace::files::DataDir;
+use gazerace::game::records::{self, AttemptEnd, AttemptRecord};
 use gazerace::game::session::{Driver, Session, Stage};
+use gazerace::pilot::PilotKind;
 use gazerace::pilot::{StickBot, StickBotParams};
 use gazerace::run::RunConfig;
-use gazerace::settings::{InputKind, Settings};
+use gazerace::settings::Settings;
 use gazerace::track::Track;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -154,7 +156,7 @@ fn settings_round_trip_and_a_broken_file_gives_defaults_and_a_message() {
     assert_eq!(s, Settings::default());
     let mut s = Settings {
         pilot_name: "Ana".into(),
-        input: InputKind::Gamepad,
+        input: PilotKind::Gamepad,
         laps: 3,
         ..Settings::default()
     };
@@ -363,7 +365,7 @@ fn the_eyes_fly_the_game_take_off_forward_then_a_lost_face_holds_and_lands() {
     assert!(max_x > 2.0, "flew forward: max x {max_x}");
     let first_landing = rows
         .iter()
-        .position(|r| r[phase] == "Landing")
+        .position(|r| r[phase] == "landing")
         .expect("landed");
     let last_wide = rows.iter().rposition(|r| r[action] == "wide").unwrap();
     assert!(first_landing > last_wide);
@@ -374,7 +376,7 @@ fn the_eyes_fly_the_game_take_off_forward_then_a_lost_face_holds_and_lands() {
         "a held stretch before landing"
     );
     let last = rows.last().unwrap();
-    assert_eq!(last[phase], "Disarmed", "landed and disarmed");
+    assert_eq!(last[phase], "disarmed", "landed and disarmed");
     assert!(last[z].parse::<f64>().unwrap() < 0.3);
 }
 

@@ -4,10 +4,11 @@
 use gazerace::airframe::Airframe;
 use gazerace::pilot::{StickBot, StickBotParams};
 use gazerace::render::{
-    CameraKind, CameraSettings, GateLook, Image, Moment, PIPELINE_SHADERS, RenderError, Shooter,
-    film, shader_source,
+    CameraKind, CameraSettings, Image, PIPELINE_SHADERS, RenderError, Shooter, shader_source,
 };
 use gazerace::run::RunConfig;
+use gazerace::run::film::{film, start_moment};
+use gazerace::scene::{GateLook, Moment};
 use gazerace::track::Track;
 use glam::{UVec2, Vec2, Vec3};
 use std::collections::HashSet;
@@ -126,7 +127,7 @@ fn fpv_frame_from_the_start_shows_the_first_gate_where_the_camera_projects_it() 
     let Some(mut shooter) = shooter(&track, &airframe, size) else {
         return;
     };
-    let moment = Moment::at_start(&track, &airframe);
+    let moment = start_moment(&track, &airframe);
     let (cam, image) = snap(&mut shooter, CameraKind::Fpv, &moment, &[]);
     assert_eq!((image.width, image.height), (640, 480));
     assert_not_blank(&image);
@@ -178,7 +179,7 @@ fn top_down_frame_shows_all_seven_gates() {
     let Some(mut shooter) = shooter(&track, &airframe, size) else {
         return;
     };
-    let moment = Moment::at_start(&track, &airframe);
+    let moment = start_moment(&track, &airframe);
     let (cam, image) = snap(&mut shooter, CameraKind::Top, &moment, &[]);
     assert_not_blank(&image);
     assert_eq!(track.gates.len(), 7);
@@ -256,7 +257,12 @@ fn chase_view_draws_the_drone_in_the_middle() {
     let Some(mut shooter) = shooter(&track, &airframe, size) else {
         return;
     };
-    let moment = Moment::hovering(&track, &airframe, Vec3::new(2.0, 0.0, 1.5), 0.0);
+    let moment = Moment::hovering(
+        &start_moment(&track, &airframe),
+        &track,
+        Vec3::new(2.0, 0.0, 1.5),
+        0.0,
+    );
     let (cam, image) = snap(&mut shooter, CameraKind::Chase, &moment, &[]);
     assert_not_blank(&image);
     let p = cam.project(moment.state.position).unwrap();
@@ -267,7 +273,12 @@ fn chase_view_draws_the_drone_in_the_middle() {
         "the drone's dark body should cover {p}, found {px:?}"
     );
     // From the FPV camera (turned to open sky and ground) the airframe is not drawn over the view.
-    let away = Moment::hovering(&track, &airframe, Vec3::new(2.0, 0.0, 1.5), 180.0);
+    let away = Moment::hovering(
+        &start_moment(&track, &airframe),
+        &track,
+        Vec3::new(2.0, 0.0, 1.5),
+        180.0,
+    );
     let fpv = shooter.camera(CameraKind::Fpv, &CameraSettings::default(), &away);
     let image = shooter.shoot(&fpv, &away, &[], &[], true).unwrap().unwrap();
     let centre = image.pixel(320, 240).unwrap();

@@ -181,7 +181,7 @@ fn participants_are_counterbalanced_and_a_study_resumes_where_it_stopped() {
             ..Default::default()
         }],
         events: vec![],
-        trajectory_hash: String::new(),
+        trajectory_hash: Default::default(),
         sim_seconds: 40.0,
         steps: 16000,
         crash: None,

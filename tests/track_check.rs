@@ -101,7 +101,7 @@ fn syntax_error_reports_path_line_col() {
     );
     let e = Track::from_ron_str(&text, Path::new("tracks/broken.ron"), span()).unwrap_err();
     let msg = e.to_string();
-    assert!(matches!(e, TrackError::Syntax { line: 6.., .. }), "{msg}");
+    assert!(matches!(&e, TrackError::Syntax(s) if s.line >= 6), "{msg}");
     assert!(msg.starts_with("tracks/broken.ron:"), "{msg}");
     let parts: Vec<&str> = msg.splitn(4, ':').collect();
     assert!(
@@ -115,7 +115,7 @@ fn unknown_field_is_a_syntax_error() {
     let text = base().replace("name: \"T\",", "name: \"T\", colour: 3,");
     assert!(matches!(
         Track::from_ron_str(&text, Path::new("t.ron"), span()),
-        Err(TrackError::Syntax { .. })
+        Err(TrackError::Syntax(_))
     ));
 }
 

@@ -2,46 +2,15 @@
 //! trajectory hashes and real-time factors. Outside the core: it reads the wall clock.
 
 use crate::airframe::Airframe;
-use crate::pilot::{GazeBot, GazeBotParams, Pilot, ReplayPilot, StickBot, StickBotParams};
-use crate::race::{LapMetrics, Replay};
+use crate::hash::TrajectoryHash;
+use crate::pilot::PilotRecipe;
+use crate::race::LapMetrics;
 use crate::run::{RunConfig, RunOutcome, fly};
+use crate::sim::CrashReason;
 use crate::track::Track;
 use serde::Serialize;
 use std::io::{IsTerminal, Write};
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
-
-/// Which simulated pilot to bench.
-#[derive(Debug, Clone)]
-pub enum PilotSpec {
-    /// The gaze bot.
-    GazeBot(GazeBotParams),
-    /// The stick bot.
-    StickBot(StickBotParams),
-    /// A recorded replay.
-    Replay(Box<Replay>),
-}
-
-impl PilotSpec {
-    /// Name used in tables.
-    pub fn name(&self) -> String {
-        match self {
-            PilotSpec::GazeBot(_) => "gaze-bot".into(),
-            PilotSpec::StickBot(_) => "stick-bot".into(),
-            PilotSpec::Replay(r) => format!("replay:{}", r.pilot),
-        }
-    }
-
-    /// A fresh pilot for one seed.
-    pub fn build(&self, track: &Track, airframe: &Airframe, seed: u64) -> Box<dyn Pilot> {
-        match self {
-            PilotSpec::GazeBot(p) => Box::new(GazeBot::new(track, airframe, *p, seed)),
-            PilotSpec::StickBot(p) => Box::new(StickBot::new(track, airframe, *p, seed)),
-            PilotSpec::Replay(r) => Box::new(ReplayPilot::new(r)),
-        }
-    }
-}
 
 /// One run as written to the bench JSON.
 #[derive(Debug, Clone, Serialize)]
@@ -53,7 +22,7 @@ pub struct BenchRun {
     /// Per-lap metrics.
     pub laps: Vec<LapMetrics>,
     /// Trajectory hash.
-    pub trajectory_hash: String,
+    pub trajectory_hash: TrajectoryHash,
     /// Simulated time, s.
     pub sim_seconds: f64,
     /// Wall-clock time of the run on its thread, s.
@@ -63,7 +32,7 @@ pub struct BenchRun {
     /// Physics steps.
     pub steps: u64,
     /// Crash reason, if any.
-    pub crash: Option<String>,
+    pub crash: Option<CrashReason>,
     /// Race events (gates, misses, collisions), in order.
     pub events: Vec<crate::race::RaceEvent>,
     /// Everything else the run produced (not serialised).
@@ -71,65 +40,53 @@ pub struct BenchRun {
     pub outcome: RunOutcome,
 }
 
-/// Runs `seeds` runs (seeds `first_seed..`) on up to `threads` threads. `progress` draws a bar
-/// on stderr.
+/// Runs one run per seed of `seeds` on up to `threads` threads, in seed order. `progress`
+/// draws a bar on stderr when it is a terminal.
 pub fn run_batch(
     track: &Track,
     airframe: &Airframe,
-    pilot: &PilotSpec,
+    pilot: &PilotRecipe,
     cfg: RunConfig,
     seeds: &[u64],
     threads: usize,
     progress: bool,
 ) -> Vec<BenchRun> {
-    let next = AtomicUsize::new(0);
-    let done = AtomicUsize::new(0);
-    let results = Mutex::new(Vec::with_capacity(seeds.len()));
-    let threads = threads.clamp(1, seeds.len().max(1));
     let show = progress && std::io::stderr().is_terminal();
-    std::thread::scope(|scope| {
-        for _ in 0..threads {
-            scope.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(&seed) = seeds.get(i) else { break };
-                    let mut p = pilot.build(track, airframe, seed);
-                    let mut c = cfg;
-                    c.sim.seed = seed;
-                    let t0 = Instant::now();
-                    let outcome = fly(track, airframe, p.as_mut(), c);
-                    let wall = t0.elapsed().as_secs_f64();
-                    let run = BenchRun {
-                        seed,
-                        pilot: pilot.name(),
-                        laps: outcome.laps.clone(),
-                        trajectory_hash: outcome.trajectory_hash.clone(),
-                        sim_seconds: outcome.sim_seconds,
-                        wall_seconds: wall,
-                        realtime_factor: outcome.sim_seconds / wall.max(1e-9),
-                        steps: outcome.steps,
-                        crash: outcome.crash.map(|c| format!("{c:?}")),
-                        events: outcome.events.clone(),
-                        outcome,
-                    };
-                    results
-                        .lock()
-                        .unwrap_or_else(|e| e.into_inner())
-                        .push((i, run));
-                    let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-                    if show {
-                        draw_progress(n, seeds.len());
-                    }
-                }
-            });
-        }
-    });
+    let name = pilot.name();
+    let runs = crate::parallel::map_in_order(
+        seeds,
+        threads,
+        |&seed| {
+            let mut p = pilot.build(track, airframe, seed);
+            let mut c = cfg;
+            c.sim.seed = seed;
+            let t0 = Instant::now();
+            let outcome = fly(track, airframe, p.as_mut(), c);
+            let wall = t0.elapsed().as_secs_f64();
+            BenchRun {
+                seed,
+                pilot: name.clone(),
+                laps: outcome.laps.clone(),
+                trajectory_hash: outcome.trajectory_hash,
+                sim_seconds: outcome.sim_seconds,
+                wall_seconds: wall,
+                realtime_factor: outcome.sim_seconds / wall.max(1e-9),
+                steps: outcome.steps,
+                crash: outcome.crash,
+                events: outcome.events.clone(),
+                outcome,
+            }
+        },
+        |n| {
+            if show {
+                draw_progress(n, seeds.len());
+            }
+        },
+    );
     if show {
         eprintln!();
     }
-    let mut v = results.into_inner().unwrap_or_else(|e| e.into_inner());
-    v.sort_by_key(|(i, _)| *i);
-    v.into_iter().map(|(_, r)| r).collect()
+    runs
 }
 
 fn draw_progress(done: usize, total: usize) {

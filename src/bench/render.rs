@@ -3,8 +3,9 @@
 
 use crate::airframe::Airframe;
 use crate::pilot::{Pilot, StickBot, StickBotParams};
-use crate::render::{CameraKind, CameraSettings, RenderError, Shooter, film, save_png};
+use crate::render::{CameraKind, CameraSettings, RenderError, Shooter, save_png};
 use crate::run::RunConfig;
+use crate::run::film::film;
 use crate::track::Track;
 use glam::UVec2;
 use serde::Serialize;

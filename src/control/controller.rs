@@ -5,7 +5,7 @@
 
 use super::{Command, FlightMode, Sticks};
 use crate::airframe::{Airframe, ControllerParams};
-use crate::sim::GRAVITY_MPS2;
+use crate::physics::GRAVITY_MPS2;
 use glam::{Mat3, Mat4, Quat, Vec2, Vec3, Vec4};
 use serde::{Deserialize, Serialize};
 
@@ -51,6 +51,19 @@ pub enum FlightPhase {
     Landing,
     /// Crashed: motors stopped for good.
     Crashed,
+}
+
+impl FlightPhase {
+    /// Lower-case name, as written in trajectory files and shown on screen (`taking off`).
+    pub fn name(self) -> &'static str {
+        match self {
+            FlightPhase::Disarmed => "disarmed",
+            FlightPhase::TakingOff => "taking off",
+            FlightPhase::Flying => "flying",
+            FlightPhase::Landing => "landing",
+            FlightPhase::Crashed => "crashed",
+        }
+    }
 }
 
 /// Why a take-off was refused.
@@ -314,11 +327,7 @@ impl FlightController {
             stick = stick.normalize();
         }
         let v_des_h = (fwd * stick.x - left * stick.y) * p.max_speed_mps;
-        let vz_des = vz_override.unwrap_or(if st.throttle >= 0.0 {
-            st.throttle * p.max_climb_mps
-        } else {
-            st.throttle * p.max_descent_mps
-        });
+        let vz_des = vz_override.unwrap_or(p.climb_rate_mps(st.throttle));
         let h_limit = if stick.length() < 0.02 {
             p.brake_accel_mps2
         } else {
@@ -365,11 +374,7 @@ impl FlightController {
         let q_des = Quat::from_rotation_z(self.yaw_tgt)
             * Quat::from_rotation_y(st.pitch * max_tilt)
             * Quat::from_rotation_x(st.roll * max_tilt);
-        let climb = if st.throttle >= 0.0 {
-            st.throttle * self.p.max_climb_mps
-        } else {
-            st.throttle * self.p.max_descent_mps
-        };
+        let climb = self.p.climb_rate_mps(st.throttle);
         let az = ((climb - s.velocity.z) * self.p.vel_p)
             .clamp(-self.p.max_accel_z_mps2, self.p.max_accel_z_mps2);
         let cos_tilt = (s.attitude * Vec3::Z).z.max(0.5);

@@ -5,24 +5,27 @@
 use super::eye::{
     EyeControl, EyeLink, EyeMessage, FailsafeConfig, GazeSourceSpec, Latency, Thumbnail,
 };
-use super::records::{self, AttemptEnd, BestLap, DataDir};
+use super::records::{self, AttemptEnd, BestLap};
 use super::session::{Driver, Session, Stage};
 use super::ui::{self, MenuState, UiOut};
 use super::watch::TrackWatcher;
 use crate::airframe::Airframe;
 use crate::control::ActionMagnitudes;
 use crate::control::{Command, FlightMode, GazeAction, Sticks};
+use crate::files::DataDir;
 use crate::gaze::source::{CameraRequest, list_cameras};
 use crate::gaze::{Calibration, CalibrationStep, Features, GazeError, Profile};
 use crate::input::{GamepadEvent, Gamepads, KeyboardSticks, UiAction};
+use crate::pilot::PilotKind;
 use crate::pilot::{GazeBot, GazeBotParams, ReplayPilot, StickBot, StickBotParams};
 use crate::race::{RaceEvent, Replay};
 use crate::render::{
-    Camera, CameraKind, DronePose, Frame, GpuContext, Image, OffscreenTarget, RenderError,
-    RenderTargets, Renderer, save_png,
+    Camera, CameraKind, Frame, GpuContext, Image, OffscreenTarget, RenderError, RenderTargets,
+    Renderer, save_png,
 };
 use crate::run::RunConfig;
-use crate::settings::{InputKind, Settings};
+use crate::scene::DronePose;
+use crate::settings::Settings;
 use crate::sim::SimConfig;
 use crate::study::questionnaire::{TlxAnswers, UeqAnswers};
 use crate::study::{Answers, Interface, Study, StudyConfig};
@@ -45,7 +48,7 @@ pub struct PlayOptions {
     /// The folder whose `.ron` files the menu lists.
     pub tracks_dir: PathBuf,
     /// Start racing at once with this input (no menu).
-    pub input: Option<InputKind>,
+    pub input: Option<PilotKind>,
     /// Exit after this many completed laps (scripted runs); the race is that many laps.
     pub exit_after_laps: Option<u32>,
     /// Exit after this much wall time (scripted runs of the menu or a human race).
@@ -145,7 +148,7 @@ pub(super) struct TrackEntry {
 pub(super) struct RaceView {
     pub session: Session,
     pub track_path: PathBuf,
-    pub input: InputKind,
+    pub input: PilotKind,
     /// The attempt folder this is a replay of, if it is one.
     pub replay_of: Option<PathBuf>,
     pub ghost: Vec<Vec3>,
@@ -344,7 +347,7 @@ impl App {
         let profile_path = opts
             .profile
             .clone()
-            .unwrap_or_else(|| profile_path(&data, &settings.pilot_name));
+            .unwrap_or_else(|| data.profile_file(&settings.pilot_name));
         let profile = match Profile::load(&profile_path) {
             Ok(p) => Some(p),
             Err(GazeError::Io { .. }) => None,
@@ -499,8 +502,8 @@ impl App {
         });
         if self.opts.calibrate {
             self.open_calibration(None);
-        } else if let Some(input) = self.opts.input {
-            self.settings.input = input;
+        } else if let Some(input) = self.opts.input.clone() {
+            self.settings.input = input.clone();
             self.start_race(input, None);
         }
         Ok(())
@@ -508,7 +511,7 @@ impl App {
 
     /// Starts an attempt on the selected track: live with `input`, or the replay of the
     /// attempt recorded in `replay_of`.
-    pub fn start_race(&mut self, input: InputKind, replay_of: Option<PathBuf>) {
+    pub fn start_race(&mut self, input: PilotKind, replay_of: Option<PathBuf>) {
         let Some(track) = self.track().cloned() else {
             self.toast("this track did not load; pick another");
             return;
@@ -523,15 +526,10 @@ impl App {
             laps: self.settings.laps.max(1),
             ..RunConfig::default()
         };
-        let driver = match (&replay_of, input) {
+        let driver = match (&replay_of, &input) {
             (Some(dir), _) => match Replay::load(&dir.join("replay.json")) {
-                Ok(r) if r.track_hash == format!("{:016x}", track.content_hash()) => {
-                    cfg.sim = SimConfig {
-                        physics_rate_hz: r.physics_rate_hz,
-                        flight_mode: r.flight_mode,
-                        seed: r.seed,
-                    };
-                    cfg.laps = r.laps;
+                Ok(r) if r.check_flyable_on(&track, &self.airframe).is_ok() => {
+                    cfg = RunConfig::of_replay(&r);
                     Driver::Pilot(Box::new(ReplayPilot::new(&r)))
                 }
                 Ok(_) => {
@@ -543,19 +541,19 @@ impl App {
                     return;
                 }
             },
-            (None, InputKind::StickBot) => Driver::Pilot(Box::new(StickBot::new(
+            (None, PilotKind::StickBot) => Driver::Pilot(Box::new(StickBot::new(
                 &track,
                 &self.airframe,
                 StickBotParams::default(),
                 self.seed,
             ))),
-            (None, InputKind::GazeBot) => Driver::Pilot(Box::new(GazeBot::new(
+            (None, PilotKind::GazeBot) => Driver::Pilot(Box::new(GazeBot::new(
                 &track,
                 &self.airframe,
                 GazeBotParams::default(),
                 self.seed,
             ))),
-            (None, InputKind::Eye) => {
+            (None, PilotKind::Eye) => {
                 let Some(profile) = self.eye.profile.clone() else {
                     self.toast("calibrate first: eye control needs your profile");
                     return;
@@ -572,7 +570,11 @@ impl App {
                 self.eye.pending = None;
                 Driver::Human
             }
-            (None, InputKind::Keyboard | InputKind::Gamepad) => Driver::Human,
+            (None, PilotKind::Keyboard | PilotKind::Gamepad) => Driver::Human,
+            (None, PilotKind::Replay(_)) => {
+                self.toast("a replay is watched from the recordings");
+                return;
+            }
         };
         self.seed += 1;
         let best = records::best_laps(&self.data, &track.name, &self.settings.pilot_name, 5);
@@ -610,13 +612,13 @@ impl App {
 
     /// The input a study interface is flown with: the eyes, or the gamepad (the keyboard when
     /// no gamepad is connected).
-    pub fn study_input(&self, iface: Interface) -> InputKind {
+    pub fn study_input(&self, iface: Interface) -> PilotKind {
         match iface {
-            Interface::Eye => InputKind::Eye,
+            Interface::Eye => PilotKind::Eye,
             Interface::RemoteController if self.gamepads.active_name().is_some() => {
-                InputKind::Gamepad
+                PilotKind::Gamepad
             }
-            Interface::RemoteController => InputKind::Keyboard,
+            Interface::RemoteController => PilotKind::Keyboard,
         }
     }
 
@@ -745,7 +747,7 @@ impl App {
             .opts
             .profile
             .clone()
-            .unwrap_or_else(|| profile_path(&self.data, &self.settings.pilot_name));
+            .unwrap_or_else(|| self.data.profile_file(&self.settings.pilot_name));
         match profile.save(&path) {
             Ok(()) => self.toast(format!("profile saved: {}", path.display())),
             Err(e) => self.banner = Some(e.to_string()),
@@ -799,7 +801,7 @@ impl App {
         let outcome = race.session.outcome();
         let (path, input, started, replay) = (
             race.track_path.clone(),
-            race.input,
+            race.input.clone(),
             race.started,
             race.replay_of.is_some(),
         );
@@ -813,7 +815,7 @@ impl App {
     fn save_outcome(
         &mut self,
         track_path: &Path,
-        input: InputKind,
+        input: PilotKind,
         started: SystemTime,
         is_replay: bool,
         end: AttemptEnd,
@@ -822,7 +824,7 @@ impl App {
         if is_replay || outcome.steps == 0 {
             return None;
         }
-        let latency = (input == InputKind::Eye && !self.eye.latency.is_empty())
+        let latency = (input == PilotKind::Eye && !self.eye.latency.is_empty())
             .then(|| self.eye.latency.to_json());
         let saved = records::save_attempt(
             &self.data,
@@ -908,7 +910,7 @@ impl App {
             self.leave_race();
             return;
         }
-        let (input, replay) = (race.input, race.replay_of.clone());
+        let (input, replay) = (race.input.clone(), race.replay_of.clone());
         self.leave_race();
         self.start_race(input, replay);
     }
@@ -955,7 +957,7 @@ impl App {
         if let Some(race) = self.race.as_ref()
             && matches!(race.session.stage(), Stage::Countdown { .. })
         {
-            let (input, replay) = (race.input, race.replay_of.clone());
+            let (input, replay) = (race.input.clone(), race.replay_of.clone());
             self.race = None;
             self.start_race(input, replay);
         }
@@ -992,7 +994,7 @@ impl App {
                 if let Some(r) = self.race.as_mut()
                     && !r.paused
                 {
-                    if r.input == InputKind::Eye {
+                    if r.input == PilotKind::Eye {
                         self.eye.pad_arm = true; // the safety pilot's button, through the failsafe
                     } else {
                         r.session.toggle_arm();
@@ -1065,13 +1067,13 @@ impl App {
         if race.paused {
             return;
         }
-        let cmd = match race.input {
-            InputKind::Keyboard => Command {
+        let cmd = match &race.input {
+            PilotKind::Keyboard => Command {
                 sticks: keyboard,
                 ..Command::HOLD
             },
             // A pad that disappears centres the sticks: position hold.
-            InputKind::Gamepad => Command {
+            PilotKind::Gamepad => Command {
                 sticks: self
                     .gamepads
                     .sticks(&self.settings.gamepad)
@@ -1079,7 +1081,7 @@ impl App {
                 ..Command::HOLD
             },
             // The eye flies, with its failsafes; a gamepad can take over as safety pilot.
-            InputKind::Eye => {
+            PilotKind::Eye => {
                 let now = self.opened.elapsed().as_secs_f64();
                 let pad = self.gamepads.sticks(&self.settings.gamepad);
                 self.eye
@@ -1093,7 +1095,7 @@ impl App {
         let events = race
             .session
             .advance_command(dt_s * self.opts.time_scale, cmd);
-        if race.input == InputKind::Eye
+        if race.input == PilotKind::Eye
             && race.session.steps() > steps
             && let Some(captured) = self.eye.pending.take()
         {
@@ -1234,7 +1236,7 @@ impl App {
             };
             gfx.renderer.prepare(&gfx.gpu.queue, &frame);
         } else if let Some(track) = &track {
-            let state = crate::render::Moment::at_start(track, &self.airframe).state;
+            let state = crate::run::film::start_moment(track, &self.airframe).state;
             let camera = Camera::new(
                 CameraKind::Top,
                 &state,
@@ -1357,8 +1359,8 @@ impl App {
             let input = self
                 .race
                 .as_ref()
-                .map(|r| r.input)
-                .unwrap_or(self.settings.input);
+                .map(|r| r.input.clone())
+                .unwrap_or_else(|| self.settings.input.clone());
             if self.race.is_some() {
                 self.leave_race();
             }
@@ -1408,16 +1410,6 @@ impl App {
             }
         }
     }
-}
-
-/// The pilot's default profile file: `<data>/profiles/<pilot>.profile.json`.
-pub(super) fn profile_path(data: &DataDir, pilot: &str) -> PathBuf {
-    let root = data
-        .recordings
-        .parent()
-        .map(Path::to_path_buf)
-        .unwrap_or_default();
-    Profile::path_for(&root.join("profiles"), pilot)
 }
 
 fn present_mode(s: &Settings) -> wgpu::PresentMode {

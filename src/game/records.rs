@@ -2,52 +2,14 @@
 //! under `recordings/<track>/`, named `<date>_<time>_<pilot>_<input>`, holding the trajectory
 //! (CSV), the replay and the metrics (JSON). Best laps are read back from those folders.
 
-use crate::race::{LapMetrics, RaceEvent};
+use crate::files::{DataDir, slug, utc_stamp};
+use crate::hash::TrajectoryHash;
+use crate::race::{LapMetrics, RaceEvent, read_trajectory_positions};
 use crate::run::RunOutcome;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use std::time::{SystemTime, UNIX_EPOCH};
-
-/// The per-user folders: settings file and recordings.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct DataDir {
-    /// The settings file.
-    pub settings_file: PathBuf,
-    /// Root of the recordings.
-    pub recordings: PathBuf,
-}
-
-impl DataDir {
-    /// Everything under one folder (`--data-dir`): `DIR/settings.ron`, `DIR/recordings/`.
-    pub fn at(dir: &Path) -> Self {
-        Self {
-            settings_file: dir.join("settings.ron"),
-            recordings: dir.join("recordings"),
-        }
-    }
-
-    /// The XDG places: settings in `$XDG_CONFIG_HOME/gazerace/` (else `~/.config/gazerace/`),
-    /// recordings in `$XDG_DATA_HOME/gazerace/recordings/` (else `~/.local/share/...`). With
-    /// no home directory at all, `./gazerace-data/`.
-    pub fn for_user() -> Self {
-        let env = |k: &str| {
-            std::env::var_os(k)
-                .filter(|v| !v.is_empty())
-                .map(PathBuf::from)
-        };
-        let home = env("HOME");
-        let config = env("XDG_CONFIG_HOME").or_else(|| home.as_ref().map(|h| h.join(".config")));
-        let data = env("XDG_DATA_HOME").or_else(|| home.as_ref().map(|h| h.join(".local/share")));
-        match (config, data) {
-            (Some(c), Some(d)) => Self {
-                settings_file: c.join("gazerace/settings.ron"),
-                recordings: d.join("gazerace/recordings"),
-            },
-            _ => Self::at(Path::new("gazerace-data")),
-        }
-    }
-}
+use std::time::SystemTime;
 
 /// How an attempt ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -84,7 +46,7 @@ pub struct AttemptRecord {
     /// Everything that happened.
     pub events: Vec<RaceEvent>,
     /// The trajectory hash (equal for identical flights).
-    pub trajectory_hash: String,
+    pub trajectory_hash: TrajectoryHash,
     /// Input latency figures, when the input measures them (eye control), ms.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub latency_ms: Option<serde_json::Value>,
@@ -119,51 +81,6 @@ pub enum RecordingError {
     /// Writing the trajectory or replay failed.
     #[error(transparent)]
     Record(#[from] crate::race::RecordError),
-}
-
-/// A file-name-safe form of `s`: letters, digits, `-` and `_`; the rest become `-`.
-pub fn slug(s: &str) -> String {
-    let out: String = s
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c.to_ascii_lowercase()
-            } else {
-                '-'
-            }
-        })
-        .collect();
-    let out = out.trim_matches('-').to_owned();
-    if out.is_empty() {
-        "unnamed".into()
-    } else {
-        out
-    }
-}
-
-/// `YYYY-MM-DD HH:MM:SS` (UTC) of a time.
-pub fn utc_stamp(t: SystemTime) -> String {
-    let secs = t
-        .duration_since(UNIX_EPOCH)
-        .map(|d| d.as_secs())
-        .unwrap_or(0) as i64;
-    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
-    // Civil date from days since 1970-01-01 (H. Hinnant's algorithm).
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z - era * 146_097;
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = doy - (153 * mp + 2) / 5 + 1;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 };
-    let y = yoe + era * 400 + i64::from(m <= 2);
-    format!(
-        "{y:04}-{m:02}-{d:02} {:02}:{:02}:{:02}",
-        rem / 3600,
-        rem % 3600 / 60,
-        rem % 60
-    )
 }
 
 /// Sim time at which each lap started: the take-off, then each previous lap's end.
@@ -304,44 +221,14 @@ pub fn best_laps(data: &DataDir, track_name: &str, pilot: &str, n: usize) -> Vec
     laps
 }
 
-/// The positions of a lap, read from its attempt's `trajectory.csv` (for the ghost).
+/// The positions of a lap, read from its attempt's `trajectory.csv` (for the ghost); none when
+/// the file is missing or broken.
 pub fn lap_positions(lap: &BestLap) -> Vec<Vec3> {
-    let Ok(text) = std::fs::read_to_string(lap.dir.join("trajectory.csv")) else {
+    let Ok(rows) = read_trajectory_positions(&lap.dir.join("trajectory.csv")) else {
         return Vec::new();
     };
-    text.lines()
-        .skip(1)
-        .filter_map(|line| {
-            let mut f = line.split(',').map(|v| v.parse::<f64>());
-            let (t, x, y, z) = (
-                f.next()?.ok()?,
-                f.next()?.ok()?,
-                f.next()?.ok()?,
-                f.next()?.ok()?,
-            );
-            (t >= lap.span_s.0 && t <= lap.span_s.1)
-                .then(|| Vec3::new(x as f32, y as f32, z as f32))
-        })
+    rows.into_iter()
+        .filter(|(t, _)| *t >= lap.span_s.0 && *t <= lap.span_s.1)
+        .map(|(_, p)| p)
         .collect()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn utc_stamps_are_civil_dates() {
-        assert_eq!(utc_stamp(UNIX_EPOCH), "1970-01-01 00:00:00");
-        let t = UNIX_EPOCH + std::time::Duration::from_secs(1_797_086_829);
-        assert_eq!(utc_stamp(t), "2026-12-12 14:47:09");
-        let leap = UNIX_EPOCH + std::time::Duration::from_secs(951_782_400);
-        assert_eq!(utc_stamp(leap), "2000-02-29 00:00:00");
-    }
-
-    #[test]
-    fn slugs_are_safe_file_names() {
-        assert_eq!(slug("GazeRace"), "gazerace");
-        assert_eq!(slug("Ana María / 2"), "ana-mar-a---2");
-        assert_eq!(slug("../.."), "unnamed");
-    }
 }

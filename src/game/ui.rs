@@ -7,9 +7,10 @@ use super::session::Stage;
 use crate::control::{FlightMode, FlightPhase, GazeAction};
 use crate::gaze::CalibrationStep;
 use crate::input::{AxisMap, KEY_HELP};
+use crate::pilot::PilotKind;
 use crate::race::LapMetrics;
-use crate::render::{CameraKind, GateLook};
-use crate::settings::InputKind;
+use crate::render::CameraKind;
+use crate::scene::GateLook;
 use crate::sim::{CrashReason, Solid};
 use crate::study::questionnaire::{TLX_SCALES, UEQ_ITEMS};
 use crate::study::{Interface, NextStep};
@@ -60,7 +61,7 @@ fn camera_texture(ctx: &egui::Context, app: &mut App) -> Option<(egui::TextureId
 #[derive(Debug, Default)]
 pub struct UiOut {
     pub select_track: Option<usize>,
-    pub start: Option<InputKind>,
+    pub start: Option<PilotKind>,
     pub watch: Option<PathBuf>,
     pub next_attempt: bool,
     pub menu: bool,
@@ -118,7 +119,7 @@ pub fn draw(ui: &mut egui::Ui, app: &mut App, out: &mut UiOut) {
         let (paused, stage, eye) = (
             r.paused,
             r.session.stage().clone(),
-            r.input == InputKind::Eye,
+            r.input == PilotKind::Eye,
         );
         hud(&ctx, app);
         if eye {
@@ -208,12 +209,12 @@ fn menu(ctx: &egui::Context, app: &mut App, out: &mut UiOut) {
                     ui.label("Input");
                     ui.vertical(|ui| {
                         let pad = app.gamepads.active_name();
-                        for kind in InputKind::ALL {
+                        for kind in PilotKind::MENU {
                             let (enabled, note) = match kind {
-                                InputKind::Keyboard => {
+                                PilotKind::Keyboard => {
                                     (true, "Mode 2 on W/A/S/D and the arrows".to_string())
                                 }
-                                InputKind::Gamepad => match &pad {
+                                PilotKind::Gamepad => match &pad {
                                     Some(n) => (true, n.clone()),
                                     None => (
                                         true,
@@ -222,7 +223,7 @@ fn menu(ctx: &egui::Context, app: &mut App, out: &mut UiOut) {
                                         }),
                                     ),
                                 },
-                                InputKind::Eye => {
+                                PilotKind::Eye => {
                                     let source = match (&app.eye.error, app.eye.cameras.first()) {
                                         (Some(e), _) => e.clone(),
                                         (None, Some((i, n))) => format!("camera {i}: {n}"),
@@ -240,12 +241,13 @@ fn menu(ctx: &egui::Context, app: &mut App, out: &mut UiOut) {
                                     };
                                     (true, format!("{source}; {cal}"))
                                 }
-                                InputKind::StickBot => {
+                                PilotKind::StickBot => {
                                     (true, "watch the simulated gamepad pilot".into())
                                 }
-                                InputKind::GazeBot => {
+                                PilotKind::GazeBot => {
                                     (true, "watch the simulated eye-control pilot".into())
                                 }
+                                PilotKind::Replay(_) => continue,
                             };
                             ui.horizontal(|ui| {
                                 let r = ui.add_enabled(
@@ -324,7 +326,7 @@ fn menu(ctx: &egui::Context, app: &mut App, out: &mut UiOut) {
             ui.separator();
             ui.horizontal(|ui| {
                 let can = app.track().is_some()
-                    && (app.settings.input != InputKind::Eye || app.eye.profile.is_some());
+                    && (app.settings.input != PilotKind::Eye || app.eye.profile.is_some());
                 if ui
                     .add_enabled(
                         can,
@@ -332,7 +334,7 @@ fn menu(ctx: &egui::Context, app: &mut App, out: &mut UiOut) {
                     )
                     .clicked()
                 {
-                    out.start = Some(app.settings.input);
+                    out.start = Some(app.settings.input.clone());
                 }
                 if ui.button("Calibrate eyes").clicked() {
                     out.calibrate = Some(None);

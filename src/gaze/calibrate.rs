@@ -152,7 +152,7 @@ impl Profile {
 
     /// The default file of `user` in `dir`: `dir/<user>.profile.json`.
     pub fn path_for(dir: &Path, user: &str) -> PathBuf {
-        dir.join(format!("{}.profile.json", crate::game::records::slug(user)))
+        crate::files::profile_file_in(dir, user)
     }
 
     /// Writes the profile as JSON.

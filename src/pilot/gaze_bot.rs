@@ -2,7 +2,7 @@
 //! applied after a reaction delay, and sometimes misrecognised.
 
 use super::{Guidance, Observation, Pilot, Route};
-use crate::airframe::Airframe;
+use crate::airframe::{Airframe, ControllerParams};
 use crate::control::wrap_angle;
 use crate::control::{ActionMagnitudes, ActionMapper, Command, FlightPhase, GazeAction};
 use crate::rng::Rng;
@@ -50,10 +50,7 @@ pub struct GazeBot {
     next_decision_s: f64,
     pending: VecDeque<(f64, GazeAction)>,
     current: GazeAction,
-    max_speed_mps: f32,
-    max_climb_mps: f32,
-    max_descent_mps: f32,
-    brake_accel_mps2: f32,
+    controller: ControllerParams,
 }
 
 impl GazeBot {
@@ -72,10 +69,7 @@ impl GazeBot {
             next_decision_s: 0.0,
             pending: VecDeque::new(),
             current: GazeAction::Center,
-            max_speed_mps: airframe.controller.max_speed_mps,
-            max_climb_mps: airframe.controller.max_climb_mps,
-            max_descent_mps: airframe.controller.max_descent_mps,
-            brake_accel_mps2: airframe.controller.brake_accel_mps2,
+            controller: airframe.controller.clone(),
         }
     }
 
@@ -96,7 +90,7 @@ impl GazeBot {
             s.velocity,
             top,
             APPROACH_SPEED_MPS,
-            self.brake_accel_mps2,
+            self.controller.brake_accel_mps2,
             0.6,
             0.15,
         );
@@ -141,14 +135,10 @@ impl GazeBot {
     /// Steady velocity an action holds, body frame (x forward, y left, z up), m/s.
     fn action_velocity(&self, a: GazeAction) -> glam::Vec3 {
         let st = self.params.magnitudes.sticks(a);
-        let vz = if st.throttle >= 0.0 {
-            st.throttle * self.max_climb_mps
-        } else {
-            st.throttle * self.max_descent_mps
-        };
+        let vz = self.controller.climb_rate_mps(st.throttle);
         glam::Vec3::new(
-            st.pitch * self.max_speed_mps,
-            -st.roll * self.max_speed_mps,
+            st.pitch * self.controller.max_speed_mps,
+            -st.roll * self.controller.max_speed_mps,
             vz,
         )
     }

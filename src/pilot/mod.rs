@@ -1,14 +1,17 @@
 //! Pilots: anything that turns what it sees into a [`Command`] each step. Simulated pilots
-//! (the bots) and the replay live here; keyboard, gamepad and gaze pilots plug into the same
-//! trait from outside the core.
+//! (the bots) and the replay live here, with [`PilotKind`], the one name for who flies; the
+//! people's pilots (keyboard, gamepad, eyes) implement the same trait outside the core, where
+//! their devices are.
 
 mod gaze_bot;
 mod guidance;
+mod kind;
 mod replay;
 mod stick_bot;
 
 pub use gaze_bot::{GazeBot, GazeBotParams};
 pub use guidance::{Guidance, Route};
+pub use kind::{BotParams, PilotKind, PilotRecipe, RecipeError, UnknownPilot};
 pub use replay::ReplayPilot;
 pub use stick_bot::{StickBot, StickBotParams};
 

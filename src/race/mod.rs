@@ -5,8 +5,8 @@
 mod record;
 
 pub use record::{
-    REPLAY_FORMAT_VERSION, RecordError, Replay, TrajectoryHasher, TrajectorySample,
-    write_trajectory_csv,
+    REPLAY_FORMAT_VERSION, RecordError, Replay, ReplayMismatch, TrajectoryHasher, TrajectorySample,
+    read_trajectory_positions, write_trajectory_csv,
 };
 
 use crate::sim::{CrashReason, Solid, StepOutcome};

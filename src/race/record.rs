@@ -1,8 +1,11 @@
 //! Recording: the trajectory (CSV), the replay file (seed + full command stream) and the
 //! trajectory hash that identifies a run.
 
+use crate::airframe::Airframe;
 use crate::control::{Command, DroneState, FlightMode, FlightPhase};
+use crate::hash::{AirframeHash, TrackHash, TrajectoryHash};
 use crate::rng::Fnv1a;
+use crate::track::Track;
 use glam::{EulerRot, Vec3};
 use serde::{Deserialize, Serialize};
 use std::io::Write;
@@ -61,7 +64,7 @@ pub fn write_trajectory_csv(path: &Path, samples: &[TrajectorySample]) -> Result
         let c = &s.command;
         writeln!(
             w,
-            "{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.2},{:.2},{:.2},{:.3},{:.3},{:.3},{:.3},{},{},{:?}",
+            "{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.2},{:.2},{:.2},{:.3},{:.3},{:.3},{:.3},{},{},{}",
             s.t_s,
             s.position.x,
             s.position.y,
@@ -79,11 +82,50 @@ pub fn write_trajectory_csv(path: &Path, samples: &[TrajectorySample]) -> Result
             c.sticks.throttle,
             c.toggle_arm as u8,
             c.action.map(|a| a.name()).unwrap_or(""),
-            s.phase
+            s.phase.name()
         )
         .map_err(io)?;
     }
     w.flush().map_err(io)
+}
+
+/// Reads the time (s) and position (m) of every row of a trajectory CSV written by
+/// [`write_trajectory_csv`], finding the columns by their header names.
+pub fn read_trajectory_positions(path: &Path) -> Result<Vec<(f64, Vec3)>, RecordError> {
+    let text = std::fs::read_to_string(path).map_err(|source| RecordError::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    let corrupt = |message: String| RecordError::Corrupt {
+        path: path.to_owned(),
+        message,
+    };
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let column = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .ok_or_else(|| corrupt(format!("no `{name}` column")))
+    };
+    let cols = [
+        column("t_s")?,
+        column("x_m")?,
+        column("y_m")?,
+        column("z_m")?,
+    ];
+    let mut out = Vec::new();
+    for (k, line) in lines.enumerate() {
+        let fields: Vec<&str> = line.split(',').collect();
+        let mut v = [0.0f64; 4];
+        for (slot, &c) in v.iter_mut().zip(&cols) {
+            *slot = fields.get(c).and_then(|f| f.parse().ok()).ok_or_else(|| {
+                corrupt(format!("row {}: not a number in column {}", k + 2, c + 1))
+            })?;
+        }
+        out.push((v[0], Vec3::new(v[1] as f32, v[2] as f32, v[3] as f32)));
+    }
+    Ok(out)
 }
 
 /// Accumulates the bit patterns of every step's state: equal hashes mean equal trajectories.
@@ -102,9 +144,9 @@ impl TrajectoryHasher {
             self.0.write_f32(c);
         }
     }
-    /// The hash as 16 hex digits.
-    pub fn hex(&self) -> String {
-        format!("{:016x}", self.0.finish())
+    /// The hash of the steps fed so far.
+    pub fn finish(&self) -> TrajectoryHash {
+        TrajectoryHash(self.0.finish())
     }
 }
 
@@ -120,9 +162,9 @@ pub struct Replay {
     /// Track name, for messages.
     pub track_name: String,
     /// Hash of the track's content: replaying on another track is refused.
-    pub track_hash: String,
-    /// Hash of the airframe's content.
-    pub airframe_hash: String,
+    pub track_hash: TrackHash,
+    /// Hash of the airframe's content: replaying on another airframe is refused.
+    pub airframe_hash: AirframeHash,
     /// Physics rate, Hz.
     pub physics_rate_hz: u32,
     /// Flight mode of the run.
@@ -132,12 +174,44 @@ pub struct Replay {
     /// Number of steps the run took.
     pub steps: u64,
     /// Trajectory hash of the recorded run.
-    pub trajectory_hash: String,
+    pub trajectory_hash: TrajectoryHash,
     /// Command changes: (step index, command from that step on). Step 0 is always present.
     pub commands: Vec<(u64, Command)>,
 }
 
+/// Why a replay cannot be flown on the track and airframe at hand.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ReplayMismatch {
+    /// The track's content is not the one the replay was recorded on.
+    #[error("this replay was recorded on another track (\"{recorded_on}\")")]
+    OtherTrack {
+        /// The name of the track it was recorded on.
+        recorded_on: String,
+    },
+    /// The airframe's content is not the one the replay was flown with.
+    #[error("this replay was flown with another airframe")]
+    OtherAirframe,
+}
+
 impl Replay {
+    /// Checks that this replay was recorded on `track` with `airframe`: only then does flying it
+    /// again give the same trajectory.
+    pub fn check_flyable_on(
+        &self,
+        track: &Track,
+        airframe: &Airframe,
+    ) -> Result<(), ReplayMismatch> {
+        if self.track_hash != track.content_hash() {
+            return Err(ReplayMismatch::OtherTrack {
+                recorded_on: self.track_name.clone(),
+            });
+        }
+        if self.airframe_hash != airframe.content_hash() {
+            return Err(ReplayMismatch::OtherAirframe);
+        }
+        Ok(())
+    }
+
     /// Appends the command of step `step` if it differs from the last one.
     pub fn push(&mut self, step: u64, cmd: Command) {
         if self.commands.last().map(|(_, c)| *c != cmd).unwrap_or(true) {

@@ -2,6 +2,9 @@
 
 use super::RenderError;
 
+/// Depth buffer format of every render target.
+pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
 /// A wgpu instance, adapter, device and queue: one per program.
 pub struct GpuContext {
     /// The instance (surfaces are created from it).
@@ -80,10 +83,6 @@ impl GpuContext {
                 .flags
                 .sample_count_supported(4)
         };
-        if ok(format) && ok(super::renderer::DEPTH_FORMAT) {
-            4
-        } else {
-            1
-        }
+        if ok(format) && ok(DEPTH_FORMAT) { 4 } else { 1 }
     }
 }

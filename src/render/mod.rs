@@ -2,7 +2,9 @@
 //! start pad, the drone with spinning rotors, trajectory ribbons, and the FPV, chase and
 //! top-down cameras — on a window's surface or off-screen with no GPU (lavapipe, GL/EGL).
 //!
-//! It reads the world and never changes it: nothing in the core depends on this module.
+//! It draws data it is handed and changes nothing: what a moment looks like ([`crate::scene`])
+//! is built by the run side, so this module flies nothing and imports nothing of the sim, the
+//! pilots or the runs; nothing in the core depends on it.
 //!
 //! Shape (after rerun's `re_renderer`): a [`Renderer`] holds everything long-lived — pipelines,
 //! the static track mesh, the drone mesh, uniform and ribbon buffers — created once per track.
@@ -10,21 +12,17 @@
 //! only writes into buffers allocated up front, so the hot path allocates nothing.
 
 mod camera;
-mod film;
 mod gpu;
 mod mesh;
 mod offscreen;
 mod renderer;
-mod scene;
 mod shoot;
 
 pub use camera::{Camera, CameraKind, CameraSettings};
-pub use film::{Film, Moment, film};
 pub use gpu::GpuContext;
 pub use mesh::{MeshData, Tag, Vertex, drone_mesh, world_mesh};
 pub use offscreen::{Image, OffscreenTarget, save_png};
-pub use renderer::{Frame, MAX_GATES, MAX_RIBBON_POINTS, RenderTargets, Renderer};
-pub use scene::{DronePose, GateLook, RotorSpin, gate_looks};
+pub use renderer::{Frame, MAX_GATES, MAX_RIBBON_POINTS, RenderTargets, Renderer, gate_color};
 pub use shoot::Shooter;
 
 use std::path::PathBuf;

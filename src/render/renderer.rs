@@ -3,11 +3,11 @@
 //! data into those buffers, [`Renderer::encode`] records one render pass.
 
 use super::camera::Camera;
-use super::gpu::GpuContext;
+use super::gpu::{DEPTH_FORMAT, GpuContext};
 use super::mesh::{MeshData, Vertex, drone_mesh, srgb, world_mesh};
-use super::scene::{DronePose, GateLook};
 use super::{RenderError, shader_source};
 use crate::airframe::Airframe;
+use crate::scene::{DronePose, GateLook};
 use crate::track::Track;
 use glam::{Mat4, UVec2, Vec3};
 use std::ops::Range;
@@ -18,8 +18,17 @@ use wgpu::util::DeviceExt;
 pub const MAX_GATES: usize = 64;
 /// Points per trajectory ribbon; longer trails are drawn decimated.
 pub const MAX_RIBBON_POINTS: usize = 16_384;
-/// Depth buffer format.
-pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// How a gate's look is drawn: its colour (sRGB, 0–1) and emission (0 = lit only, 1 =
+/// full-bright).
+pub fn gate_color(look: GateLook) -> ([f32; 3], f32) {
+    match look {
+        GateLook::Upcoming => ([0.95, 0.42, 0.08], 0.15),
+        GateLook::Next => ([1.0, 0.86, 0.1], 0.65),
+        GateLook::Passed => ([0.25, 0.72, 0.35], 0.1),
+        GateLook::Missed => ([0.85, 0.1, 0.12], 0.3),
+    }
+}
 
 /// Fog distances, m: the grid fades into the horizon colour between them.
 const FOG_START_M: f32 = 90.0;
@@ -424,7 +433,7 @@ impl Renderer {
         g.eye = vec4(cam.eye, 0.0);
         g.flags = [if cam.orthographic() { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0];
         for (i, slot) in g.gate_colors.iter_mut().enumerate() {
-            let (c, emission) = frame.gates.get(i).copied().unwrap_or_default().color_srgb();
+            let (c, emission) = gate_color(frame.gates.get(i).copied().unwrap_or_default());
             let lin = srgb(c[0], c[1], c[2]);
             *slot = [lin[0], lin[1], lin[2], emission];
         }
@@ -568,7 +577,9 @@ fn push_ribbon(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::DroneState;
     use crate::render::CameraKind;
+    use glam::Quat;
 
     fn camera() -> Camera {
         let track = Track::from_ron_str(
@@ -579,7 +590,14 @@ mod tests {
             0.5,
         )
         .unwrap();
-        let state = crate::render::Moment::at_start(&track, &Airframe::default_iris()).state;
+        let state = DroneState {
+            position: Vec3::new(0.0, 0.0, 0.1),
+            velocity: Vec3::ZERO,
+            attitude: Quat::IDENTITY,
+            body_rates: Vec3::ZERO,
+            height_m: 0.1,
+            on_ground: true,
+        };
         Camera::new(
             CameraKind::Top,
             &state,

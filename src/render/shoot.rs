@@ -2,12 +2,11 @@
 
 use super::RenderError;
 use super::camera::{Camera, CameraKind, CameraSettings};
-use super::film::Moment;
 use super::gpu::GpuContext;
 use super::offscreen::{Image, OffscreenTarget};
 use super::renderer::{Frame, Renderer};
-use super::scene::DronePose;
 use crate::airframe::Airframe;
+use crate::scene::{DronePose, Moment};
 use crate::track::Track;
 use glam::{UVec2, Vec3};
 

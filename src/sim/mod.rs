@@ -14,8 +14,7 @@ use glam::{Quat, Vec3};
 use rapier3d::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// Standard gravity, m/s².
-pub const GRAVITY_MPS2: f32 = 9.81;
+pub use crate::physics::GRAVITY_MPS2;
 /// Default physics and control rate, Hz (ArduPilot's main loop rate).
 pub const DEFAULT_PHYSICS_RATE_HZ: u32 = 400;
 /// Extra margin of the ground slab around the arena, m.

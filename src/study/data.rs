@@ -314,7 +314,7 @@ impl Study {
 
     /// A participant's folder.
     pub fn participant_dir(&self, id: &str) -> PathBuf {
-        self.dir.join(crate::game::records::slug(id))
+        self.dir.join(crate::files::slug(id))
     }
 
     /// Adds a participant (counterbalanced by their number), or returns the existing one.

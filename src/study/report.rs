@@ -394,16 +394,9 @@ pub fn report(study: &Study, out: &Path) -> Result<Report, StudyError> {
 }
 
 fn read_xy(csv: &Path) -> Vec<Vec2> {
-    let Ok(text) = std::fs::read_to_string(csv) else {
-        return Vec::new();
-    };
-    text.lines()
-        .skip(1)
-        .filter_map(|l| {
-            let mut f = l.split(',').skip(1).map(|v| v.parse::<f32>());
-            Some(Vec2::new(f.next()?.ok()?, f.next()?.ok()?))
-        })
-        .collect()
+    crate::race::read_trajectory_positions(csv)
+        .map(|rows| rows.into_iter().map(|(_, p)| p.truncate()).collect())
+        .unwrap_or_default()
 }
 
 type Series = Vec<(String, [(f64, f64); 2])>;

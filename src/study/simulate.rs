@@ -90,32 +90,13 @@ pub fn simulate(
         };
         fly(&track, &airframe, pilot.as_mut(), cfg)
     };
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let results = std::sync::Mutex::new(Vec::new());
-    std::thread::scope(|s| {
-        for _ in 0..threads.max(1) {
-            s.spawn(|| {
-                loop {
-                    let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    let Some(j) = jobs.get(k) else { break };
-                    let out = fly_one(j);
-                    results
-                        .lock()
-                        .expect("no panics while holding")
-                        .push((k, out));
-                }
-            });
-        }
-    });
-    let mut results = results.into_inner().expect("no panics while holding");
-    results.sort_by_key(|(k, _)| *k);
+    let results = crate::parallel::map_in_order(&jobs, threads, fly_one, |_| {});
     for p in 1..=participants {
         let id = format!("P{p:02}");
         study.participant(&id)?;
         for interface in counterbalanced_order(p) {
             study.add_familiarisation(&id, interface, config.familiarisation_s)?;
-            for (k, outcome) in &results {
-                let j = &jobs[*k];
+            for (j, outcome) in jobs.iter().zip(&results) {
                 if j.participant == p && j.interface == interface {
                     study.add_flight(&id, interface, outcome)?;
                 }

@@ -282,18 +282,9 @@ pub enum TrackError {
         /// The OS error.
         source: std::io::Error,
     },
-    /// The file is not valid RON for the schema.
-    #[error("{path}:{line}:{col}: {message}")]
-    Syntax {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        col: usize,
-        /// What the parser says.
-        message: String,
-    },
+    /// The file is not valid RON for the schema (`path:line:col: message`).
+    #[error(transparent)]
+    Syntax(#[from] crate::files::SyntaxError),
     /// The file parses but describes an unflyable track.
     #[error("{}", format_problems(path, problems))]
     Invalid {
@@ -317,12 +308,7 @@ impl Track {
     ///
     /// Guarantee: an `Ok` track has passed [`check_track`] for the given airframe size.
     pub fn from_ron_str(text: &str, path: &Path, airframe_span_m: f32) -> Result<Self, TrackError> {
-        let track: Track = ron::from_str(text).map_err(|e| TrackError::Syntax {
-            path: path.to_owned(),
-            line: e.span.start.line,
-            col: e.span.start.col,
-            message: e.code.to_string(),
-        })?;
+        let track: Track = crate::files::parse_ron(text, path)?;
         let problems = check_track(&track, airframe_span_m);
         if problems.is_empty() {
             Ok(track)
@@ -364,8 +350,10 @@ impl Track {
         Vec3::from(self.start.position)
     }
 
-    /// A stable 64-bit hash of the track's content (for replay files).
-    pub fn content_hash(&self) -> u64 {
-        crate::rng::fnv1a64(ron::to_string(self).unwrap_or_default().as_bytes())
+    /// A stable hash of the track's content (for replay files).
+    pub fn content_hash(&self) -> crate::hash::TrackHash {
+        crate::hash::TrackHash(crate::rng::fnv1a64(
+            ron::to_string(self).unwrap_or_default().as_bytes(),
+        ))
     }
 }

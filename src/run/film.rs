@@ -1,60 +1,32 @@
 //! Turning a run into pictures: fly a pilot through the deterministic sim and keep the moments
-//! to draw (pose, rotor spin, gate looks, trail so far). Pure: no GPU, no clock.
+//! to draw (pose, rotor spin, gate looks, trail so far) as [`crate::scene`] data for the
+//! renderer. Pure: no GPU, no clock.
 
-use super::scene::{GateLook, RotorSpin, gate_looks};
+use super::{Run, RunConfig, RunOutcome};
 use crate::airframe::Airframe;
-use crate::control::DroneState;
 use crate::pilot::Pilot;
-use crate::run::{Run, RunConfig, RunOutcome};
+use crate::scene::{GateLook, Moment, RotorSpin, gate_looks};
 use crate::sim::Sim;
 use crate::track::Track;
-use glam::{Quat, Vec3};
+use glam::Vec3;
 
-/// One moment of a run, as the renderer draws it.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Moment {
-    /// Sim time, s.
-    pub t_s: f64,
-    /// The drone's state.
-    pub state: DroneState,
-    /// Blade angles, rad.
-    pub rotor_angles_rad: [f32; 4],
-    /// How each gate looks.
-    pub gates: Vec<GateLook>,
-    /// How many points of the film's trail had been flown by then.
-    pub trail_len: usize,
-}
-
-impl Moment {
-    /// The drone sitting disarmed on the start pad, the first gate next.
-    pub fn at_start(track: &Track, airframe: &Airframe) -> Self {
-        let sim = Sim::new(track, airframe, Default::default());
-        let mut gates = vec![GateLook::Upcoming; track.gates.len()];
-        if let Some(g) = track
-            .order
-            .first()
-            .and_then(|p| track.gate_index(p.gate_id()))
-        {
-            gates[g] = GateLook::Next;
-        }
-        Self {
-            t_s: 0.0,
-            state: *sim.state(),
-            rotor_angles_rad: [0.0; 4],
-            gates,
-            trail_len: 0,
-        }
+/// The drone sitting disarmed on the start pad, the first gate next.
+pub fn start_moment(track: &Track, airframe: &Airframe) -> Moment {
+    let sim = Sim::new(track, airframe, Default::default());
+    let mut gates = vec![GateLook::Upcoming; track.gates.len()];
+    if let Some(g) = track
+        .order
+        .first()
+        .and_then(|p| track.gate_index(p.gate_id()))
+    {
+        gates[g] = GateLook::Next;
     }
-
-    /// The start moment with the drone moved to hover level at `position` (m) facing
-    /// `heading_deg` (CCW from +x).
-    pub fn hovering(track: &Track, airframe: &Airframe, position: Vec3, heading_deg: f32) -> Self {
-        let mut m = Self::at_start(track, airframe);
-        m.state.position = position;
-        m.state.attitude = Quat::from_rotation_z(heading_deg.to_radians());
-        m.state.height_m = position.z - track.bounds.ground_z();
-        m.state.on_ground = false;
-        m
+    Moment {
+        t_s: 0.0,
+        state: *sim.state(),
+        rotor_angles_rad: [0.0; 4],
+        gates,
+        trail_len: 0,
     }
 }
 

@@ -1,5 +1,8 @@
-//! Per-frame scene state derived from the core: how each gate looks, and the rotor blades' spin.
+//! What a moment of a run looks like, as data: how each gate looks, the drone's pose and its
+//! blades' spin. Built by the run side (the game's session, [`crate::run::film`]) from the core
+//! and handed to the renderer, which draws it and flies nothing.
 
+use crate::control::DroneState;
 use crate::race::{Race, RaceEvent};
 use crate::track::Track;
 use glam::{Quat, Vec3};
@@ -16,18 +19,6 @@ pub enum GateLook {
     Passed,
     /// Skipped in this lap.
     Missed,
-}
-
-impl GateLook {
-    /// The look's colour (sRGB, 0–1) and emission (0 = lit only, 1 = full-bright).
-    pub fn color_srgb(self) -> ([f32; 3], f32) {
-        match self {
-            GateLook::Upcoming => ([0.95, 0.42, 0.08], 0.15),
-            GateLook::Next => ([1.0, 0.86, 0.1], 0.65),
-            GateLook::Passed => ([0.25, 0.72, 0.35], 0.1),
-            GateLook::Missed => ([0.85, 0.1, 0.12], 0.3),
-        }
-    }
 }
 
 /// Fills `out` (one entry per gate of `track`) from the race: gates passed in the current lap
@@ -112,5 +103,33 @@ impl RotorSpin {
     /// The current blade angles, rad.
     pub fn angles_rad(&self) -> [f32; 4] {
         self.angles_rad
+    }
+}
+
+/// One moment of a run, as the renderer draws it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Moment {
+    /// Sim time, s.
+    pub t_s: f64,
+    /// The drone's state.
+    pub state: DroneState,
+    /// Blade angles, rad.
+    pub rotor_angles_rad: [f32; 4],
+    /// How each gate looks.
+    pub gates: Vec<GateLook>,
+    /// How many points of the film's trail had been flown by then.
+    pub trail_len: usize,
+}
+
+impl Moment {
+    /// `start` (the drone on the pad, see [`crate::run::film::start_moment`]) with the drone
+    /// moved to hover level at `position` (m) facing `heading_deg` (CCW from +x).
+    pub fn hovering(start: &Moment, track: &Track, position: Vec3, heading_deg: f32) -> Self {
+        let mut m = start.clone();
+        m.state.position = position;
+        m.state.attitude = Quat::from_rotation_z(heading_deg.to_radians());
+        m.state.height_m = position.z - track.bounds.ground_z();
+        m.state.on_ground = false;
+        m
     }
 }

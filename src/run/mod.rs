@@ -2,13 +2,15 @@
 //! trajectory recording, the trajectory hash and the replay. Used by the bench, the tests and
 //! (step by step) by the game.
 
+pub mod film;
+
 use crate::airframe::Airframe;
 use crate::control::{Command, FlightEvent, FlightPhase};
+use crate::hash::TrajectoryHash;
 use crate::pilot::{Observation, Pilot};
 use crate::race::{
     LapMetrics, REPLAY_FORMAT_VERSION, Race, RaceEvent, Replay, TrajectoryHasher, TrajectorySample,
 };
-use crate::rng::fnv1a64;
 use crate::sim::{CrashReason, Sim, SimConfig};
 use crate::track::Track;
 use serde::{Deserialize, Serialize};
@@ -29,6 +31,22 @@ pub struct RunConfig {
     pub max_sim_s: f64,
     /// Record a trajectory sample every this many steps (0 = record none).
     pub sample_every_steps: u32,
+}
+
+impl RunConfig {
+    /// The settings a replay was recorded with (physics rate, flight mode, seed, laps), so that
+    /// flying it again gives the same trajectory.
+    pub fn of_replay(r: &Replay) -> Self {
+        Self {
+            sim: SimConfig {
+                physics_rate_hz: r.physics_rate_hz,
+                flight_mode: r.flight_mode,
+                seed: r.seed,
+            },
+            laps: r.laps,
+            ..Self::default()
+        }
+    }
 }
 
 impl Default for RunConfig {
@@ -54,7 +72,7 @@ pub struct RunOutcome {
     /// Race events, in order.
     pub events: Vec<RaceEvent>,
     /// Hash of every step's state: equal for bit-identical runs.
-    pub trajectory_hash: String,
+    pub trajectory_hash: TrajectoryHash,
     /// Simulated time, s.
     pub sim_seconds: f64,
     /// Steps simulated.
@@ -86,14 +104,6 @@ impl RunOutcome {
     }
 }
 
-/// A stable hash of an airframe's content (for replay files).
-pub fn airframe_hash(a: &Airframe) -> String {
-    format!(
-        "{:016x}",
-        fnv1a64(ron::to_string(a).unwrap_or_default().as_bytes())
-    )
-}
-
 /// A run in progress, advanced one step at a time (the game drives it from its frame loop).
 /// It keeps its own copy of the track, so a track reloaded from disk never changes a run.
 pub struct Run {
@@ -115,13 +125,13 @@ impl Run {
             seed: cfg.sim.seed,
             pilot: pilot_name.to_owned(),
             track_name: track.name.clone(),
-            track_hash: format!("{:016x}", track.content_hash()),
-            airframe_hash: airframe_hash(airframe),
+            track_hash: track.content_hash(),
+            airframe_hash: airframe.content_hash(),
             physics_rate_hz: cfg.sim.physics_rate_hz,
             flight_mode: cfg.sim.flight_mode,
             laps: cfg.laps,
             steps: 0,
-            trajectory_hash: String::new(),
+            trajectory_hash: TrajectoryHash::default(),
             commands: Vec::new(),
         };
         Self {
@@ -222,13 +232,13 @@ impl Run {
     pub fn outcome(&self, pilot: &str) -> RunOutcome {
         let mut replay = self.replay.clone();
         replay.steps = self.sim.step_index();
-        replay.trajectory_hash = self.hasher.hex();
+        replay.trajectory_hash = self.hasher.finish();
         RunOutcome {
             pilot: pilot.to_owned(),
             seed: self.cfg.sim.seed,
             laps: self.race.laps().to_vec(),
             events: self.race.events().to_vec(),
-            trajectory_hash: self.hasher.hex(),
+            trajectory_hash: self.hasher.finish(),
             sim_seconds: self.sim.time_s(),
             steps: self.sim.step_index(),
             crash: self.sim.crash(),
