@@ -1,0 +1,246 @@
+//! `gazerace bench`: laps flown headless by simulated pilots, render and gaze throughput.
+
+use super::CliError;
+use super::common::{load_airframe, load_replay, parse_size, threads_or_all, write_json};
+use clap::Args;
+use gazerace::bench::{PilotSpec, render_table, render_throughput, run_batch, table, write_frames};
+use gazerace::control::FlightMode;
+use gazerace::pilot::{GazeBotParams, StickBotParams};
+use gazerace::race::write_trajectory_csv;
+use gazerace::render::Shooter;
+use gazerace::run::RunConfig;
+use gazerace::sim::SimConfig;
+use gazerace::track::Track;
+use glam::UVec2;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// The arguments of `bench`.
+#[derive(Args)]
+pub struct BenchArgs {
+    /// The track file.
+    #[arg(long, default_value = "tracks/gazerace.ron")]
+    track: PathBuf,
+    /// gaze-bot | stick-bot | replay:FILE (repeat for several pilots).
+    #[arg(long, required_unless_present_any = ["render", "gaze"])]
+    pilot: Vec<String>,
+    /// Laps per run.
+    #[arg(long, default_value_t = 1)]
+    laps: u32,
+    /// Number of seeds (runs per pilot), seeds 1..=K.
+    #[arg(long, default_value_t = 1)]
+    seeds: u64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Write per-run results as JSON here.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Write each run's trajectory CSV and replay file into this directory.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Airframe file (default: the built-in Iris).
+    #[arg(long)]
+    airframe: Option<PathBuf>,
+    /// position-hold | angle.
+    #[arg(long, default_value = "position-hold")]
+    mode: FlightMode,
+    /// Physics rate, Hz (≥ 400).
+    #[arg(long, default_value_t = gazerace::sim::DEFAULT_PHYSICS_RATE_HZ)]
+    rate: u32,
+    /// Gaze bot: probability that an action is misrecognised.
+    #[arg(long, default_value_t = GazeBotParams::default().misclassification_rate)]
+    misclassification: f32,
+    /// Write FPV frames (PNG) along each run into this directory, one folder per run.
+    #[arg(long)]
+    frames: Option<PathBuf>,
+    /// With --frames: one frame every N trajectory samples (50 Hz), i.e. N = 10 gives 5 frames
+    /// per simulated second.
+    #[arg(long, default_value_t = 10, requires = "frames")]
+    every: u32,
+    /// Frame size for --frames (default 640x480), WIDTHxHEIGHT px; with --render, one more
+    /// size to measure (e.g. 1920x1080 on a real GPU).
+    #[arg(long, value_parser = parse_size)]
+    size: Option<UVec2>,
+    /// Measure off-screen render throughput (FPV, 640×480 and 1280×720, with and without
+    /// readback) instead of, or after, the flights.
+    #[arg(long)]
+    render: bool,
+    /// MSAA samples for rendering, 1 or 4 (default: 4 where the adapter allows).
+    #[arg(long)]
+    msaa: Option<u32>,
+    /// Measure the gaze pipeline (per stage median and p95 ms, frames/s) on every engine
+    /// available, on --gaze-input (default: the test face, tracked over 200 frames).
+    #[arg(long)]
+    gaze: bool,
+    /// Images for --gaze.
+    #[arg(long)]
+    gaze_input: Option<PathBuf>,
+}
+
+/// Flies every pilot's runs and prints their tables, then the gaze and render measurements.
+/// Fails (exit 1) when a replay does not reproduce its recorded trajectory.
+pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
+    let airframe = load_airframe(args.airframe.as_deref())?;
+    let track = Track::load(&args.track, airframe.span_m())?;
+    let threads = threads_or_all(args.threads);
+    let specs = args
+        .pilot
+        .iter()
+        .map(|p| pilot_spec(p, &args, &track))
+        .collect::<Result<Vec<_>, _>>()?;
+    if let Some(dir) = &args.csv {
+        std::fs::create_dir_all(dir).map_err(|source| CliError::Io {
+            path: dir.clone(),
+            source,
+        })?;
+    }
+    let mut all = Vec::new();
+    let mut code = ExitCode::SUCCESS;
+    let mut shooter: Option<Shooter> = None;
+    for spec in &specs {
+        let mut cfg = RunConfig {
+            sim: SimConfig {
+                physics_rate_hz: args.rate,
+                flight_mode: args.mode,
+                seed: 0,
+            },
+            laps: args.laps,
+            ..RunConfig::default()
+        };
+        let seeds: Vec<u64> = match spec {
+            PilotSpec::Replay(r) => {
+                cfg.sim.physics_rate_hz = r.physics_rate_hz;
+                cfg.sim.flight_mode = r.flight_mode;
+                cfg.laps = r.laps;
+                vec![r.seed]
+            }
+            _ => (1..=args.seeds).collect(),
+        };
+        let t0 = std::time::Instant::now();
+        let runs = run_batch(&track, &airframe, spec, cfg, &seeds, threads, true);
+        let wall = t0.elapsed().as_secs_f64();
+        println!("{}", table(&spec.name(), &runs));
+        let sim: f64 = runs.iter().map(|r| r.sim_seconds).sum();
+        println!(
+            "batch: {} runs on {threads} threads in {wall:.2} s wall: {:.0}× real time overall\n",
+            runs.len(),
+            sim / wall
+        );
+        if let PilotSpec::Replay(r) = spec {
+            let same = runs
+                .first()
+                .map(|x| x.trajectory_hash == r.trajectory_hash)
+                .unwrap_or(false);
+            println!(
+                "replay: trajectory hash {} (recorded {}): {}",
+                runs.first()
+                    .map(|x| x.trajectory_hash.as_str())
+                    .unwrap_or("-"),
+                r.trajectory_hash,
+                if same { "identical" } else { "DIFFERENT" }
+            );
+            if !same {
+                code = ExitCode::FAILURE;
+            }
+        }
+        if let Some(dir) = &args.csv {
+            for r in &runs {
+                let stem = format!("{}-seed{}", spec.name().replace([':', '/'], "_"), r.seed);
+                write_trajectory_csv(&dir.join(format!("{stem}.csv")), &r.outcome.trajectory)?;
+                if let Some(rep) = &r.outcome.replay {
+                    rep.save(&dir.join(format!("{stem}.replay.json")))?;
+                }
+            }
+        }
+        if let Some(dir) = &args.frames {
+            let shooter = match &mut shooter {
+                Some(s) => s,
+                None => shooter.insert(Shooter::new(
+                    &track,
+                    &airframe,
+                    args.size.unwrap_or(UVec2::new(640, 480)),
+                    args.msaa,
+                )?),
+            };
+            for r in &runs {
+                let stem = format!("{}-seed{}", spec.name().replace([':', '/'], "_"), r.seed);
+                let mut pilot = spec.build(&track, &airframe, r.seed);
+                let run_cfg = RunConfig {
+                    sim: SimConfig {
+                        seed: r.seed,
+                        ..cfg.sim
+                    },
+                    ..cfg
+                };
+                let t0 = std::time::Instant::now();
+                let n = write_frames(
+                    shooter,
+                    &track,
+                    &airframe,
+                    pilot.as_mut(),
+                    run_cfg,
+                    args.every,
+                    &dir.join(&stem),
+                )
+                .map_err(CliError::Frames)?;
+                println!(
+                    "frames: {n} FPV frames of {stem} in {} ({:.1} s)",
+                    dir.join(&stem).display(),
+                    t0.elapsed().as_secs_f64()
+                );
+            }
+        }
+        all.extend(runs);
+    }
+    let mut gaze_rows = Vec::new();
+    if args.gaze {
+        let input = args
+            .gaze_input
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("tests/data/astronaut.png"));
+        gaze_rows = gazerace::bench::gaze_bench(&input, 200)?;
+        println!("{}", gazerace::bench::gaze_table(&gaze_rows));
+    }
+    let mut render_rows = Vec::new();
+    if args.render {
+        let mut sizes = vec![UVec2::new(640, 480), UVec2::new(1280, 720)];
+        if let Some(extra) = args.size.filter(|s| !sizes.contains(s)) {
+            sizes.push(extra);
+        }
+        render_rows = render_throughput(&track, &airframe, &sizes, args.msaa, 2.0)?;
+        println!("{}", render_table(&render_rows));
+    }
+    if let Some(path) = &args.json {
+        let doc = serde_json::json!({
+            "track": track.name,
+            "airframe": airframe.name,
+            "physics_rate_hz": args.rate,
+            "threads": threads,
+            "runs": all,
+            "render": render_rows,
+            "gaze": gaze_rows,
+        });
+        write_json(path, &doc)?;
+    }
+    Ok(code)
+}
+
+/// The pilot a `--pilot` value names (a replay must be of `track`).
+fn pilot_spec(p: &str, args: &BenchArgs, track: &Track) -> Result<PilotSpec, CliError> {
+    Ok(match p {
+        "gaze-bot" => PilotSpec::GazeBot(GazeBotParams {
+            misclassification_rate: args.misclassification,
+            ..Default::default()
+        }),
+        "stick-bot" => PilotSpec::StickBot(StickBotParams::default()),
+        other => match other.strip_prefix("replay:") {
+            Some(f) => PilotSpec::Replay(Box::new(load_replay(Path::new(f), track)?)),
+            None => {
+                return Err(CliError::Usage(format!(
+                    "unknown pilot \"{other}\" (gaze-bot | stick-bot | replay:FILE)"
+                )));
+            }
+        },
+    })
+}

@@ -1,0 +1,83 @@
+//! What can stop a command: the library's errors, file errors and bad arguments.
+
+use std::path::PathBuf;
+
+/// Every way a `gazerace` command can fail; its `Display` is the line printed on stderr.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// A track file did not load or check.
+    #[error(transparent)]
+    Track(#[from] gazerace::track::TrackError),
+    /// An airframe file did not load.
+    #[error(transparent)]
+    Airframe(#[from] gazerace::airframe::AirframeError),
+    /// A replay or trajectory file could not be read or written.
+    #[error(transparent)]
+    Record(#[from] gazerace::race::RecordError),
+    /// Off-screen rendering failed.
+    #[error(transparent)]
+    Render(#[from] gazerace::render::RenderError),
+    /// The gaze pipeline, its source or a calibration profile failed.
+    #[error(transparent)]
+    Gaze(#[from] gazerace::gaze::GazeError),
+    /// A study could not be simulated, opened or reported on.
+    #[error(transparent)]
+    Study(#[from] gazerace::study::StudyError),
+    /// The game stopped with an error (its type, `game::app::GameError`, is not exported).
+    #[error(transparent)]
+    Game(Box<dyn std::error::Error + Send + Sync>),
+    /// A file or folder could not be written or created.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// A JSON document could not be produced for a file.
+    #[error("{path}: {source}")]
+    Json {
+        /// The file it was meant for.
+        path: PathBuf,
+        /// The serializer's error.
+        source: serde_json::Error,
+    },
+    /// An image could not be written.
+    #[error("{path}: {source}")]
+    Image {
+        /// The image file.
+        path: PathBuf,
+        /// The encoder's error.
+        source: image::ImageError,
+    },
+    /// A bad value or a bad combination of arguments on the command line.
+    #[error("{0}")]
+    Usage(String),
+    /// A replay was recorded on a track other than the one given.
+    #[error("{path}: this replay was recorded on another track (\"{track_name}\")")]
+    ReplayOnOtherTrack {
+        /// The replay file.
+        path: PathBuf,
+        /// The name of the track it was recorded on.
+        track_name: String,
+    },
+    /// A replay to render has no steps to show.
+    #[error("the replay has no steps")]
+    EmptyReplay,
+    /// A frame's pixels do not fill its size, so no image can be made of it.
+    #[error("bad frame")]
+    BadFrame,
+    /// The gaze input ran out before every action was calibrated.
+    #[error("the input ended before the calibration was complete")]
+    CalibrationIncomplete,
+    /// Writing a run's FPV frames failed (the library reports it as text).
+    #[error("{0}")]
+    Frames(String),
+}
+
+impl CliError {
+    /// Wraps an error of the game (whose type the library does not export by name).
+    pub fn game(e: impl std::error::Error + Send + Sync + 'static) -> Self {
+        Self::Game(Box::new(e))
+    }
+}

@@ -1,0 +1,138 @@
+//! `gazerace gaze`: the gaze pipeline on a camera or image files.
+
+use super::CliError;
+use super::common::write_json;
+use super::gaze_source::{GazeSourceArgs, open_source, open_tracker};
+use clap::Args;
+use gazerace::gaze::{Classifier, FilterConfig, Profile, overlay, pipeline::GazePipeline};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// The arguments of `gaze`.
+#[derive(Args)]
+pub struct GazeArgs {
+    #[command(flatten)]
+    source: GazeSourceArgs,
+    /// A calibration profile: with it, actions are read.
+    #[arg(long)]
+    profile: Option<PathBuf>,
+    /// Write the last frame with landmarks, iris and ratio gauges drawn on it.
+    #[arg(long)]
+    overlay: Option<PathBuf>,
+    /// Write every frame's landmarks summary, features, action and times as JSON.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Stop after this many frames (default: all files, or until Ctrl-C for a camera).
+    #[arg(long)]
+    frames: Option<usize>,
+    /// List the cameras and exit.
+    #[arg(long)]
+    list_cameras: bool,
+    /// Run the iris model on both eyes (the actions need only the right one).
+    #[arg(long)]
+    both_eyes: bool,
+}
+
+/// Lists the cameras, or runs the pipeline and prints a line per frame.
+pub fn run(a: GazeArgs) -> Result<ExitCode, CliError> {
+    if a.list_cameras {
+        let cams = gazerace::gaze::source::list_cameras()?;
+        if cams.is_empty() {
+            println!("no cameras found");
+        }
+        for (i, name) in cams {
+            println!("{i}: {name}");
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    let classifier = match &a.profile {
+        Some(p) => Some(Classifier::new(Profile::load(p)?)),
+        None => None,
+    };
+    let mut source = open_source(&a.source)?;
+    eprintln!("source: {}", source.describe());
+    let mut pipe = GazePipeline::new(
+        open_tracker(a.source.engine, a.both_eyes)?,
+        classifier,
+        FilterConfig::default(),
+    );
+    let mut records = Vec::new();
+    let mut last = None;
+    let mut n = 0;
+    while a.frames.is_none_or(|max| n < max) {
+        let Some(item) = source.next_frame() else {
+            break;
+        };
+        let tf = match item {
+            Ok(f) => f,
+            Err(e) => {
+                eprintln!("{e}: holding");
+                continue;
+            }
+        };
+        let s = pipe.process(&tf.frame, tf.t_s)?;
+        n += 1;
+        let action = match s.action {
+            Some(fa) => match fa.action {
+                Some(act) => format!("{:9}", act.name()),
+                None => "no face  ".into(),
+            },
+            None => "-        ".into(),
+        };
+        let feat = match &s.features {
+            Some(f) => format!(
+                "R_h {:.3} R_v {:.3} h {:+.3} v {:+.3} open {:.3} brow {:.3} yaw {:+.0}° pitch {:+.0}°",
+                f.r_horizontal,
+                f.r_vertical,
+                f.horizontal,
+                f.vertical,
+                f.openness,
+                f.brow,
+                f.head_yaw.to_degrees(),
+                f.head_pitch.to_degrees()
+            ),
+            None => "no face".into(),
+        };
+        let t = &s.times;
+        let opt = |v: Option<f64>| v.map(|x| format!("{x:.2}")).unwrap_or_else(|| "-".into());
+        println!(
+            "t {:7.3} s  {action} {feat}  | detect {} landmarks {} iris {} classify {:.2} total {:.2} ms",
+            s.t_s,
+            opt(t.detect_ms),
+            opt(t.landmarks_ms),
+            opt(t.iris_ms),
+            s.classify_ms,
+            t.total_ms
+        );
+        if a.json.is_some() {
+            records.push(serde_json::json!({
+                "t_s": s.t_s,
+                "face": s.face.as_ref().map(|f| serde_json::json!({
+                    "presence": f.presence,
+                    "right_iris_px": f.right_eye.iris_center.to_array(),
+                    "left_iris_px": f.left_eye.as_ref().map(|e| e.iris_center.to_array()),
+                    "landmarks_px": f.landmarks.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(),
+                })),
+                "features": s.features,
+                "action": s.action.and_then(|x| x.action).map(|x| x.name()),
+                "times_ms": s.times,
+                "classify_ms": s.classify_ms,
+            }));
+        }
+        last = Some((tf.frame, s));
+    }
+    if let Some(path) = &a.json {
+        write_json(path, &records)?;
+    }
+    if let (Some(path), Some((mut frame, s))) = (&a.overlay, last) {
+        overlay::draw(&mut frame, s.face.as_ref(), s.features.as_ref());
+        let img = image::RgbImage::from_raw(frame.width, frame.height, frame.data)
+            .ok_or(CliError::BadFrame)?;
+        img.save(path).map_err(|source| CliError::Image {
+            path: path.clone(),
+            source,
+        })?;
+        eprintln!("overlay written to {}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}

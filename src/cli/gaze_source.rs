@@ -1,0 +1,55 @@
+//! Where `gaze` and `calibrate` get their frames and their face tracker.
+
+use super::CliError;
+use super::common::parse_size;
+use clap::Args;
+use gazerace::gaze::source::{CameraRequest, CameraSource, FileSource, FrameSource};
+use gazerace::gaze::{EngineChoice, FaceTracker, ModelSet, open_engine};
+use glam::UVec2;
+use std::path::PathBuf;
+
+/// The frame source and inference engine arguments shared by `gaze` and `calibrate`.
+#[derive(Args)]
+pub struct GazeSourceArgs {
+    /// Camera index (see --list-cameras).
+    #[arg(long, conflicts_with = "input")]
+    camera: Option<u32>,
+    /// An image, or a folder of images (played at --fps), instead of a camera.
+    #[arg(long)]
+    input: Option<PathBuf>,
+    /// Frame rate of file input, or the rate asked of the camera, frames/s.
+    #[arg(long, default_value_t = 30.0)]
+    fps: f64,
+    /// Camera resolution, WIDTHxHEIGHT.
+    #[arg(long, default_value = "640x480", value_parser = parse_size)]
+    resolution: UVec2,
+    /// Inference engine: auto | ort | tract.
+    #[arg(long, default_value = "auto")]
+    pub engine: EngineChoice,
+}
+
+/// Opens the image files given, or else the camera (index 0 unless one was given).
+pub fn open_source(a: &GazeSourceArgs) -> Result<Box<dyn FrameSource>, CliError> {
+    match (&a.input, a.camera) {
+        (Some(path), _) => Ok(Box::new(FileSource::open(path, a.fps, 1)?)),
+        (None, camera) => {
+            let req = CameraRequest {
+                index: camera.unwrap_or(0),
+                width: a.resolution.x,
+                height: a.resolution.y,
+                fps: a.fps.round().clamp(1.0, 240.0) as u32,
+            };
+            Ok(Box::new(CameraSource::open(req)?))
+        }
+    }
+}
+
+/// Opens the inference engine chosen and a face tracker on it, saying on stderr which it is.
+pub fn open_tracker(choice: EngineChoice, both_eyes: bool) -> Result<FaceTracker, CliError> {
+    let (engine, note) = open_engine(choice, &ModelSet::builtin())?;
+    if let Some(n) = note {
+        eprintln!("{n}");
+    }
+    eprintln!("engine: {}", engine.describe());
+    Ok(FaceTracker::new(engine).with_both_eyes(both_eyes))
+}
