@@ -95,19 +95,21 @@ pub fn write_frames(
     cfg: RunConfig,
     every_samples: u32,
     dir: &Path,
-) -> Result<usize, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+) -> Result<usize, RenderError> {
+    std::fs::create_dir_all(dir).map_err(|source| RenderError::Io {
+        path: dir.to_owned(),
+        source,
+    })?;
     let every_steps = (every_samples.max(1) * cfg.sample_every_steps.max(1)) as u64;
     let f = film(track, airframe, pilot, cfg, every_steps, None);
     let settings = CameraSettings::default();
     for (k, m) in f.moments.iter().enumerate() {
         let cam = shooter.camera(CameraKind::Fpv, &settings, m);
         let image = shooter
-            .shoot(&cam, m, &f.trail, &[], true)
-            .map_err(|e| e.to_string())?
+            .shoot(&cam, m, &f.trail, &[], true)?
             .expect("readback was asked for");
         let path = dir.join(format!("frame_{k:05}.png"));
-        save_png(&path, image).map_err(|e| e.to_string())?;
+        save_png(&path, image)?;
     }
     Ok(f.moments.len())
 }

@@ -15,4 +15,4 @@ pub mod session;
 mod ui;
 mod watch;
 
-pub use app::{PlayOptions, play};
+pub use app::{GameError, PlayOptions, play};

@@ -96,6 +96,14 @@ pub enum RenderError {
         /// The device's maximum texture side, px.
         max: u32,
     },
+    /// A folder for images could not be made.
+    #[error("{path}: {source}")]
+    Io {
+        /// The folder.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
     /// Writing an image failed.
     #[error("cannot write {path}: {source}")]
     Image {
