@@ -4,7 +4,7 @@
 use gazerace::airframe::Airframe;
 use gazerace::control::{Command, FlightEvent, FlightMode, FlightPhase, Sticks, TakeoffRefusal};
 use gazerace::pilot::{GazeBot, GazeBotParams, ReplayPilot, StickBot, StickBotParams};
-use gazerace::race::{RecordError, Replay};
+use gazerace::race::{RecordError, Replay, ReplayMismatch, read_trajectory_positions};
 use gazerace::run::{RunConfig, fly};
 use gazerace::sim::{CrashReason, Sim, SimConfig, Solid};
 use gazerace::track::Track;
@@ -99,6 +99,57 @@ fn replay_file_reproduces_the_hash() {
     let again = fly(&t, &a, &mut pilot, cfg(loaded.seed));
     assert_eq!(again.trajectory_hash, out.trajectory_hash);
     assert_eq!(again.laps, out.laps);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_replay_is_refused_on_another_track_or_airframe_and_its_settings_come_with_it() {
+    let (t, a) = gazerace_track();
+    let mut bot = StickBot::new(&t, &a, StickBotParams::default(), 4);
+    let mut c = cfg(4);
+    c.laps = 1;
+    c.max_sim_s = 5.0;
+    let replay = fly(&t, &a, &mut bot, c).replay.unwrap();
+    assert_eq!(replay.check_flyable_on(&t, &a), Ok(()));
+    let again = RunConfig::of_replay(&replay);
+    assert_eq!(again.sim.seed, 4);
+    assert_eq!(again.laps, 1);
+    let other_track = Track::load(Path::new("tracks/figure-eight.ron"), a.span_m()).unwrap();
+    assert!(matches!(
+        replay.check_flyable_on(&other_track, &a),
+        Err(ReplayMismatch::OtherTrack { recorded_on }) if recorded_on == t.name
+    ));
+    let mut heavier = a.clone();
+    heavier.mass_kg *= 1.1;
+    assert_eq!(
+        replay.check_flyable_on(&t, &heavier),
+        Err(ReplayMismatch::OtherAirframe)
+    );
+    // Hashes are written as 16 hex digits and read back as the same type.
+    let text = serde_json::to_string(&replay).unwrap();
+    assert!(text.contains(&format!("\"track_hash\":\"{}\"", t.content_hash())));
+}
+
+#[test]
+fn trajectory_files_are_read_back_by_column_name() {
+    let (t, a) = gazerace_track();
+    let mut bot = StickBot::new(&t, &a, StickBotParams::default(), 2);
+    let mut c = cfg(2);
+    c.max_sim_s = 3.0;
+    let out = fly(&t, &a, &mut bot, c);
+    let dir = std::env::temp_dir().join(format!("gazerace-csv-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    out.save_files(&dir).unwrap();
+    let rows = read_trajectory_positions(&dir.join("trajectory.csv")).unwrap();
+    assert_eq!(rows.len(), out.trajectory.len());
+    let (t_s, p) = rows[rows.len() / 2];
+    let s = &out.trajectory[rows.len() / 2];
+    assert!((t_s - s.t_s).abs() < 1e-3 && (p - s.position).length() < 1e-3);
+    let text = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    assert!(text.lines().nth(1).unwrap().ends_with(",disarmed") || text.contains(",taking off"));
+    std::fs::write(dir.join("bad.csv"), "t_s,x_m\n0.0,1.0\n").unwrap();
+    let e = read_trajectory_positions(&dir.join("bad.csv")).unwrap_err();
+    assert!(e.to_string().contains("no `y_m` column"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
 
