@@ -6,10 +6,11 @@
 
 mod action;
 mod controller;
+mod state;
 
 pub use action::{ActionMagnitudes, ActionMapper, GazeAction};
-pub use controller::wrap_angle;
-pub use controller::{DroneState, FlightController, FlightEvent, FlightPhase, TakeoffRefusal};
+pub use controller::{FlightController, wrap_angle};
+pub use state::{DroneState, FlightEvent, FlightPhase, TakeoffRefusal};
 
 use serde::{Deserialize, Serialize};
 

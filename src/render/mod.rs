@@ -16,6 +16,7 @@ mod gpu;
 mod mesh;
 mod offscreen;
 mod renderer;
+mod ribbon;
 mod shoot;
 
 pub use camera::{Camera, CameraKind, CameraSettings};

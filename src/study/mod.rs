@@ -4,6 +4,7 @@
 //! (bots as participants) produces the whole report headless.
 
 pub mod data;
+mod figures;
 pub mod questionnaire;
 pub mod report;
 pub mod simulate;
