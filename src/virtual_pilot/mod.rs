@@ -2,15 +2,23 @@
 //! ground truth, for the real gaze pipeline to read (MediaPipe's canonical face mesh,
 //! textured from a real photo, with eyeballs, lids, brows and a head that move).
 //!
+//! - [`actor`] — a [`Person`] performing intended actions over time: saccades, jitter,
+//!   blinks, head sway.
+//! - [`camera`] — a [`VirtualCamera`]: a person in front of a webcam, filmed on a given clock,
+//!   each frame with its ground truth.
 //! - [`face`] — the face as geometry: mesh, identity, [`Expression`], posing.
 //! - [`raster`] — the CPU rasteriser: a frame of the posed face through a [`Webcam`], and the
 //!   [`Truth`] of where its irises and eye corners are.
 //!
 //! Outside the core: nothing in `track`, `sim`, `control`, `race`, `pilot` or `run` uses it.
 
+pub mod actor;
+pub mod camera;
 pub mod face;
 pub mod raster;
 
+pub use actor::{Actor, Person};
+pub use camera::{VIRTUAL_FPS, VirtualCamera, VirtualFrame};
 pub use face::{Expression, FaceError, FaceRig, Identity};
 pub use raster::{Look, Truth, Webcam, render};
 

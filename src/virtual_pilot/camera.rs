@@ -1,0 +1,86 @@
+//! The virtual webcam: a person (an [`Actor`] with a face) in front of a camera, filmed at a
+//! fixed frame rate on a clock it is given. Each frame comes with its ground truth: what the
+//! person meant, whether they were blinking, where the irises are.
+
+use super::actor::{Actor, Person};
+use super::face::{FaceError, FaceRig};
+use super::raster::{Look, Truth, Webcam, render};
+use crate::control::GazeAction;
+use crate::gaze::RgbFrame;
+use crate::rng::Rng;
+
+/// The default virtual camera's frame rate, frames/s.
+pub const VIRTUAL_FPS: f64 = 30.0;
+
+/// One filmed frame and what it shows.
+#[derive(Debug, Clone)]
+pub struct VirtualFrame {
+    /// The picture.
+    pub frame: RgbFrame,
+    /// Capture time, s (the clock the camera was given).
+    pub t_s: f64,
+    /// The action the person meant.
+    pub intent: GazeAction,
+    /// True while the person was blinking.
+    pub blinking: bool,
+    /// Where the irises and eye corners are.
+    pub truth: Truth,
+}
+
+/// A person in front of a webcam.
+#[derive(Debug, Clone)]
+pub struct VirtualCamera {
+    rig: FaceRig,
+    actor: Actor,
+    /// The camera.
+    pub webcam: Webcam,
+    /// Light and sensor.
+    pub look: Look,
+    noise: Rng,
+}
+
+impl VirtualCamera {
+    /// Person `seed` (their face, ranges and habits all drawn from it) with the astronaut's
+    /// face, a 640×480 60° webcam and the default room.
+    pub fn new(seed: u64) -> Result<Self, FaceError> {
+        Ok(Self::with(FaceRig::astronaut()?, Person::draw(seed), seed))
+    }
+
+    /// `person` wearing `rig`'s face; `seed` drives their jitter, blinks and the sensor noise.
+    pub fn with(rig: FaceRig, person: Person, seed: u64) -> Self {
+        Self {
+            rig,
+            actor: Actor::new(person, seed),
+            webcam: Webcam::default(),
+            look: Look::default(),
+            noise: Rng::fork(seed, "virtual camera noise"),
+        }
+    }
+
+    /// The person.
+    pub fn person(&self) -> &Person {
+        &self.actor.person
+    }
+
+    /// Changes the person's resting head pose (yaw, pitch, roll, deg) and distance (m), for
+    /// labelled test sets with nuisance.
+    pub fn set_pose(&mut self, rest_head_deg: [f32; 3], distance_m: f32) {
+        self.actor.person.rest_head_deg = rest_head_deg;
+        self.actor.person.distance_m = distance_m;
+    }
+
+    /// Films the frame at `t_s` (not before the previous one's) while the person means
+    /// `intent`.
+    pub fn capture(&mut self, t_s: f64, intent: GazeAction) -> VirtualFrame {
+        let e = self.actor.express(t_s, intent);
+        let blinking = self.actor.blinking();
+        let (frame, truth) = render(&self.rig, &e, &self.webcam, &self.look, &mut self.noise);
+        VirtualFrame {
+            frame,
+            t_s,
+            intent,
+            blinking,
+            truth,
+        }
+    }
+}
