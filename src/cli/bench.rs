@@ -4,7 +4,7 @@ use super::CliError;
 use super::common::{check_replay, load_airframe, parse_size, threads_or_all, write_json};
 use clap::Args;
 use gazerace::bench::{render_table, render_throughput, run_batch, table, write_frames};
-use gazerace::control::FlightMode;
+use gazerace::control::{Confusion, FlightMode};
 use gazerace::pilot::{BotParams, GazeBotParams, PilotKind, PilotRecipe};
 use gazerace::race::write_trajectory_csv;
 use gazerace::render::Shooter;
@@ -51,6 +51,10 @@ pub struct BenchArgs {
     /// Gaze bot: probability that an action is misrecognised.
     #[arg(long, default_value_t = GazeBotParams::default().misclassification_rate)]
     misclassification: f32,
+    /// Gaze bot: misread actions at the rates of this confusion matrix (the JSON written by
+    /// `gazerace gaze eval`) instead of --misclassification.
+    #[arg(long)]
+    confusion: Option<PathBuf>,
     /// Write FPV frames (PNG) along each run into this directory, one folder per run.
     #[arg(long)]
     frames: Option<PathBuf>,
@@ -87,6 +91,10 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
     let bots = BotParams {
         gaze: GazeBotParams {
             misclassification_rate: args.misclassification,
+            confusion: match &args.confusion {
+                Some(path) => Some(std::sync::Arc::new(Confusion::load(path)?)),
+                None => None,
+            },
             ..Default::default()
         },
         ..Default::default()

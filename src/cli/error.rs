@@ -26,6 +26,9 @@ pub enum CliError {
     /// The game stopped with an error.
     #[error(transparent)]
     Game(#[from] gazerace::game::GameError),
+    /// A confusion matrix file could not be used.
+    #[error(transparent)]
+    Confusion(#[from] gazerace::control::ConfusionError),
     /// A pilot named on the command line cannot fly here.
     #[error(transparent)]
     Pilot(#[from] gazerace::pilot::RecipeError),

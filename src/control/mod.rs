@@ -5,10 +5,12 @@
 //! commands. [`FlightController`] is the autopilot cascade that turns commands into motor thrusts.
 
 mod action;
+mod confusion;
 mod controller;
 mod state;
 
 pub use action::{ActionMagnitudes, ActionMapper, GazeAction};
+pub use confusion::{Confusion, ConfusionError, action_index};
 pub use controller::{FlightController, wrap_angle};
 pub use state::{DroneState, FlightEvent, FlightPhase, TakeoffRefusal};
 

@@ -4,19 +4,23 @@
 use super::{Guidance, Observation, Pilot, Route};
 use crate::airframe::{Airframe, ControllerParams};
 use crate::control::wrap_angle;
-use crate::control::{ActionMagnitudes, ActionMapper, Command, FlightPhase, GazeAction};
+use crate::control::{ActionMagnitudes, ActionMapper, Command, Confusion, FlightPhase, GazeAction};
 use crate::rng::Rng;
 use std::collections::VecDeque;
 
 /// Tunable behaviour of the gaze bot.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct GazeBotParams {
     /// Decisions per second (a person changes gaze action a few times a second).
     pub decision_rate_hz: f32,
     /// Delay from seeing to the action taking effect, s.
     pub reaction_delay_s: f32,
-    /// Probability that an emitted action is replaced by another (never by `raise`).
+    /// Probability that an emitted action is replaced by another (never by `raise`); used
+    /// when no measured `confusion` is given.
     pub misclassification_rate: f32,
+    /// Measured misreadings (from `gazerace gaze eval`): each decision is read as the matrix
+    /// says, instead of at `misclassification_rate`.
+    pub confusion: Option<std::sync::Arc<Confusion>>,
     /// Stick magnitudes per action.
     pub magnitudes: ActionMagnitudes,
 }
@@ -27,6 +31,7 @@ impl Default for GazeBotParams {
             decision_rate_hz: 5.0,
             reaction_delay_s: 0.3,
             misclassification_rate: 0.05,
+            confusion: None,
             magnitudes: ActionMagnitudes::default(),
         }
     }
@@ -62,10 +67,10 @@ impl GazeBot {
         seed: u64,
     ) -> Self {
         Self {
+            mapper: ActionMapper::new(params.magnitudes),
             params,
             route: Route::new(track, airframe.span_m() / 2.0),
             rng: Rng::fork(seed, "gaze-bot"),
-            mapper: ActionMapper::new(params.magnitudes),
             next_decision_s: 0.0,
             pending: VecDeque::new(),
             current: GazeAction::Center,
@@ -163,7 +168,10 @@ impl Pilot for GazeBot {
         if obs.t_s >= self.next_decision_s {
             self.next_decision_s = obs.t_s + 1.0 / self.params.decision_rate_hz as f64;
             let mut a = self.decide(obs);
-            if a != GazeAction::Raise && self.rng.chance(self.params.misclassification_rate) {
+            if let Some(c) = &self.params.confusion {
+                a = c.misread(a, &mut self.rng);
+            } else if a != GazeAction::Raise && self.rng.chance(self.params.misclassification_rate)
+            {
                 let others: Vec<GazeAction> = GazeAction::ALL
                     .into_iter()
                     .filter(|&o| o != a && o != GazeAction::Raise)

@@ -103,7 +103,7 @@ pub enum RecipeError {
 }
 
 /// The parameters of the simulated pilots.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct BotParams {
     /// The stick bot's.
     pub stick: StickBotParams,
@@ -128,7 +128,7 @@ impl PilotRecipe {
     pub fn new(kind: &PilotKind, bots: &BotParams) -> Result<Self, RecipeError> {
         Ok(match kind {
             PilotKind::StickBot => PilotRecipe::StickBot(bots.stick),
-            PilotKind::GazeBot => PilotRecipe::GazeBot(bots.gaze),
+            PilotKind::GazeBot => PilotRecipe::GazeBot(bots.gaze.clone()),
             PilotKind::Replay(path) => PilotRecipe::Replay(Box::new(Replay::load(path)?)),
             human => return Err(RecipeError::Human(human.name())),
         })
@@ -154,7 +154,7 @@ impl PilotRecipe {
     /// A fresh pilot for one seed.
     pub fn build(&self, track: &Track, airframe: &Airframe, seed: u64) -> Box<dyn Pilot> {
         match self {
-            PilotRecipe::GazeBot(p) => Box::new(GazeBot::new(track, airframe, *p, seed)),
+            PilotRecipe::GazeBot(p) => Box::new(GazeBot::new(track, airframe, p.clone(), seed)),
             PilotRecipe::StickBot(p) => Box::new(StickBot::new(track, airframe, *p, seed)),
             PilotRecipe::Replay(r) => Box::new(ReplayPilot::new(r)),
         }
