@@ -33,6 +33,7 @@
 pub mod airframe;
 pub mod bench;
 pub mod control;
+pub mod figure;
 pub mod files;
 pub mod game;
 pub mod gaze;

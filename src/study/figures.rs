@@ -196,21 +196,5 @@ pub(super) fn trajectory_svg(track: &Track, trajectories: &[(Interface, Vec<Vec2
 
 /// Rasterises an SVG to PNG with the font built into the program (no system fonts needed).
 pub(super) fn svg_to_png(svg: &str, path: &Path) -> Result<(), StudyError> {
-    let mut opt = resvg::usvg::Options::default();
-    opt.fontdb_mut()
-        .load_font_data(epaint_default_fonts::UBUNTU_LIGHT.to_vec());
-    opt.font_family = "Ubuntu".into();
-    let tree = resvg::usvg::Tree::from_str(svg, &opt)
-        .map_err(|e| StudyError::Figure(format!("{}: {e}", path.display())))?;
-    let size = tree.size().to_int_size();
-    let mut pixmap = resvg::tiny_skia::Pixmap::new(size.width(), size.height())
-        .ok_or_else(|| StudyError::Figure("empty figure".into()))?;
-    resvg::render(
-        &tree,
-        resvg::tiny_skia::Transform::default(),
-        &mut pixmap.as_mut(),
-    );
-    pixmap
-        .save_png(path)
-        .map_err(|e| StudyError::Figure(format!("{}: {e}", path.display())))
+    crate::figure::svg_to_png(svg, path).map_err(|e| StudyError::Figure(e.to_string()))
 }
