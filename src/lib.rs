@@ -50,3 +50,4 @@ pub mod settings;
 pub mod sim;
 pub mod study;
 pub mod track;
+pub mod tuning;

@@ -1,11 +1,13 @@
 //! The pilot's settings, kept in one RON file per user: name, input, flight mode, camera,
-//! gamepad mapping and shaping, keyboard feel, display. A missing file gives defaults; a broken
-//! one gives defaults and a message (and is kept aside when the settings are next saved).
+//! gamepad mapping and shaping, keyboard feel, display, eye-control tuning. A missing file
+//! gives defaults; a broken one gives defaults and a message (and is kept aside when the
+//! settings are next saved).
 
 use crate::control::FlightMode;
 use crate::input::{GamepadSettings, KeyboardSettings};
 use crate::pilot::PilotKind;
 use crate::render::{CameraKind, CameraSettings};
+use crate::tuning::Tuning;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -37,6 +39,9 @@ pub struct Settings {
     pub max_fps: u32,
     /// The track file last raced.
     pub last_track: Option<PathBuf>,
+    /// Eye-control tuning: classifier, filter, failsafes, action magnitudes, calibration
+    /// (any subset may be given; the rest keeps its defaults).
+    pub tuning: Tuning,
 }
 
 impl Default for Settings {
@@ -54,6 +59,7 @@ impl Default for Settings {
             vsync: true,
             max_fps: 0,
             last_track: None,
+            tuning: Tuning::default(),
         }
     }
 }

@@ -1,6 +1,7 @@
 //! The gaze pipeline on a real face (NASA's astronaut photo, from scikit-image): landmarks
 //! against MediaPipe's own output, both engines, faces that are not there, broken files,
-//! iris moved within the eye, and the classifier's filters on synthetic streams.
+//! iris moved within the eye, the classifier's filters on synthetic streams, and the one
+//! pipeline that frames and recorded samples both go through.
 
 mod common;
 
@@ -10,10 +11,12 @@ use gazerace::gaze::calibrate::ActionStats;
 use gazerace::gaze::classify::Rejection;
 use gazerace::gaze::engine::{OrtEngine, TractEngine, find_onnxruntime};
 use gazerace::gaze::source::load_image;
+use gazerace::gaze::source::{FileSource, FrameSource, TimedFrame};
 use gazerace::gaze::{
-    ActionFilter, Calibration, Classifier, Engine, FaceTracker, Features, FilterConfig, GazeError,
+    ActionFilter, Calibration, Classifier, Engine, FaceTracker, Features, GazeError, GazePipeline,
     Model, ModelSet, Profile, RgbFrame,
 };
+use gazerace::tuning::{ClassifierTuning, FilterTuning, Tuning};
 use glam::Vec2;
 use std::path::Path;
 
@@ -192,8 +195,8 @@ fn frames_without_a_face_give_no_face_never_an_action() {
     assert!(!tracker.is_tracking());
     assert!(tracker.process(&astro).unwrap().0.is_some());
     // With a profile, no face is no action.
-    let mut filter = ActionFilter::new(FilterConfig::default());
-    let c = Classifier::new(synthetic_profile());
+    let mut filter = ActionFilter::new(FilterTuning::default());
+    let c = Classifier::new(synthetic_profile(), ClassifierTuning::default());
     assert_eq!(filter.update(0.0, None, &c).action, None);
 }
 
@@ -287,7 +290,7 @@ fn irises_moved_within_the_eye_are_classified_after_a_calibration() {
         }
     }
     let profile = cal.profile("astronaut").expect("calibrated");
-    let classifier = Classifier::new(profile);
+    let classifier = Classifier::new(profile, ClassifierTuning::default());
     for (action, d) in moves {
         for scale in [0.85f32, 1.15] {
             let f = features(d * scale);
@@ -303,8 +306,8 @@ fn irises_moved_within_the_eye_are_classified_after_a_calibration() {
 
 #[test]
 fn the_filter_needs_a_dwell_ignores_blinks_and_head_turns_and_wants_a_held_raise() {
-    let c = Classifier::new(synthetic_profile());
-    let mut f = ActionFilter::new(FilterConfig::default());
+    let c = Classifier::new(synthetic_profile(), ClassifierTuning::default());
+    let mut f = ActionFilter::new(FilterTuning::default());
     let dt = 1.0 / 30.0;
     let mut t = 0.0;
     let mut noise = 7u32;
@@ -420,4 +423,70 @@ fn profiles_round_trip_and_a_corrupt_one_says_where() {
             .iter()
             .all(|c| c.pair.0 != GazeAction::Left || c.pair.1 != GazeAction::Center)
     );
+}
+
+#[test]
+fn frames_and_their_recorded_features_give_the_same_actions_through_the_one_pipeline() {
+    let models = ModelSet::builtin();
+    let tracker = FaceTracker::new(Box::new(TractEngine::new(&models).unwrap()));
+    // Calibrate on the astronaut as she is, then read the frames with that profile.
+    let astro = load_image(Path::new(IMAGE)).unwrap();
+    let mut features_only = GazePipeline::new(tracker, None, &Tuning::default());
+    let frame = |t_s: f64, frame: &RgbFrame| TimedFrame {
+        frame: frame.clone(),
+        t_s,
+        captured: std::time::Instant::now(),
+    };
+    let s = features_only.process(&frame(0.0, &astro)).unwrap();
+    let f = s.features.expect("a face");
+    assert!(
+        s.action.is_none() && s.raw.is_none(),
+        "no profile, no action"
+    );
+    assert!(s.times.landmarks_ms.is_some());
+    let mut cal = Calibration::new(&[GazeAction::Center, GazeAction::Wide], 0.0, 2);
+    for (k, open) in [0.0f32, 0.002, 0.1, 0.102].into_iter().enumerate() {
+        let g = Features {
+            openness: f.openness + open,
+            ..f
+        };
+        cal.feed(k as f64 * 0.1, Some(&g));
+    }
+    let profile = cal.profile("astronaut").unwrap();
+    features_only.set_profile(Some(profile.clone()));
+    let grey = RgbFrame {
+        width: 320,
+        height: 240,
+        data: vec![90; 320 * 240 * 3],
+    };
+    let mut live = Vec::new();
+    for k in 0..12 {
+        let img = if (4..6).contains(&k) { &grey } else { &astro };
+        let s = features_only.process(&frame(k as f64 / 30.0, img)).unwrap();
+        live.push((s.t_s, s.features, s.action, s.raw));
+    }
+    assert_eq!(live[0].2, Some(GazeAction::Center));
+    assert_eq!(live[4].2, None, "no face, no action");
+    assert!(live[11].3.is_some(), "a reading beside the action");
+    // The same features, recorded, through the same classifier and filter.
+    let mut recorded = GazePipeline::recorded(Some(profile), &Tuning::default());
+    for (t_s, features, action, raw) in live {
+        let s = recorded.process_features(t_s, features);
+        assert_eq!((s.action, s.raw), (action, raw), "at {t_s}");
+    }
+    assert!(recorded.process(&frame(1.0, &astro)).is_err(), "no tracker");
+}
+
+#[test]
+fn a_looping_file_source_keeps_its_clock_running() {
+    let mut src = FileSource::open(Path::new(IMAGE), 10.0, 2)
+        .unwrap()
+        .looping(true);
+    let stamps: Vec<f64> = (0..5)
+        .map(|_| src.next_frame().unwrap().unwrap().t_s)
+        .collect();
+    assert_eq!(stamps, vec![0.0, 0.1, 0.2, 0.3, 0.4]);
+    let mut once = FileSource::open(Path::new(IMAGE), 10.0, 2).unwrap();
+    assert!(once.next_frame().is_some() && once.next_frame().is_some());
+    assert!(once.next_frame().is_none(), "not looping: it ends");
 }

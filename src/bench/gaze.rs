@@ -1,8 +1,11 @@
-//! `gazerace bench --gaze`: the landmark pipeline's speed per stage, on every engine available.
+//! `gazerace bench --gaze`: the gaze pipeline's speed per stage, on every engine available. The
+//! frames go through [`GazePipeline`], the path the game and the other commands use; the stage
+//! times are the ones it reports.
 
 use crate::gaze::engine::{OrtEngine, TractEngine};
 use crate::gaze::source::{FileSource, FrameSource};
-use crate::gaze::{Engine, FaceTracker, Features, GazeError, ModelSet};
+use crate::gaze::{Engine, FaceTracker, GazeError, GazePipeline, ModelSet};
+use crate::tuning::Tuning;
 use serde::Serialize;
 use std::path::Path;
 
@@ -60,18 +63,16 @@ pub fn gaze_bench(input: &Path, frames: usize) -> Result<Vec<GazeBenchRow>, Gaze
             tracker.detect(&first.frame)?;
             det.push(t.elapsed().as_secs_f64() * 1e3);
         }
-        tracker.process(&first.frame)?;
+        // No profile: landmarks and features, as for a calibration.
+        let mut pipe = GazePipeline::new(tracker, None, &Tuning::default());
+        pipe.process(&first)?;
         let mut n = 0;
         while let Some(item) = source.next_frame() {
-            let tf = item?;
-            let t = std::time::Instant::now();
-            let (face, times) = tracker.process(&tf.frame)?;
-            let _features = face.as_ref().map(Features::of);
-            let frame_ms = t.elapsed().as_secs_f64() * 1e3;
-            if times.detect_ms.is_none() {
-                lm.extend(times.landmarks_ms);
-                iris.extend(times.iris_ms);
-                total.push(frame_ms);
+            let s = pipe.process(&item?)?;
+            if s.times.detect_ms.is_none() {
+                lm.extend(s.times.landmarks_ms);
+                iris.extend(s.times.iris_ms);
+                total.push(s.times.total_ms + s.classify_ms);
             }
             n += 1;
             if n >= frames {

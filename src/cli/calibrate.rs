@@ -1,10 +1,13 @@
 //! `gazerace calibrate`: a user's eye actions, calibrated in the terminal.
 
 use super::CliError;
-use super::gaze_source::{GazeSourceArgs, open_source, open_tracker};
+use super::gaze_source::{GazeSourceArgs, open_source, open_tracker, user_tuning};
 use clap::Args;
 use gazerace::control::GazeAction;
-use gazerace::gaze::{Calibration, CalibrationStep, Features, Profile};
+use gazerace::gaze::{
+    Calibration, CalibrationStep, Features, GazePipeline, Profile, SetupHint, instruction,
+    mean_brightness, setup_hints,
+};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -22,28 +25,13 @@ pub struct CalibrateArgs {
     /// Redo only this action in the user's existing profile.
     #[arg(long)]
     redo: Option<String>,
-    /// Seconds to get into each action before capture.
-    #[arg(long, default_value_t = 2.0)]
-    settle: f64,
-    /// Frames captured per action.
-    #[arg(long, default_value_t = 30)]
-    frames_per_action: usize,
-}
-
-/// What to tell the user to do for each action.
-fn hint(x: GazeAction) -> &'static str {
-    match x {
-        GazeAction::Center => "look at the middle of the screen, relaxed",
-        GazeAction::Up => "look up (eyes only, keep the head still)",
-        GazeAction::Down => "look down",
-        GazeAction::Left => "look a little to your left",
-        GazeAction::Right => "look a little to your right",
-        GazeAction::FarLeft => "look far to your left",
-        GazeAction::FarRight => "look far to your right",
-        GazeAction::Wide => "open your eyes wide",
-        GazeAction::Squint => "squint",
-        GazeAction::Raise => "raise your eyebrows",
-    }
+    /// Seconds to get into each action before capture (default: the settings' tuning, 2 s
+    /// unless changed there).
+    #[arg(long)]
+    settle: Option<f64>,
+    /// Frames captured per action (default: the settings' tuning, 30 unless changed there).
+    #[arg(long)]
+    frames_per_action: Option<usize>,
 }
 
 /// Walks the user through every action (or the one to redo), then saves the profile.
@@ -66,19 +54,25 @@ pub fn run(a: CalibrateArgs) -> Result<ExitCode, CliError> {
         Some(_) => Some(Profile::load(&path)?),
         None => None,
     };
+    let tuning = user_tuning();
+    let mut cal_tuning = tuning.calibration;
+    cal_tuning.settle_s = a.settle.unwrap_or(cal_tuning.settle_s);
+    cal_tuning.frames_per_action = a.frames_per_action.unwrap_or(cal_tuning.frames_per_action);
     let mut source = open_source(&a.source)?;
     eprintln!("source: {}", source.describe());
-    let mut tracker = open_tracker(a.source.engine, false)?;
-    let mut cal = Calibration::of(redo, a.settle, a.frames_per_action);
+    // No profile: the pipeline measures features, and the calibration takes them.
+    let mut pipe = GazePipeline::new(open_tracker(a.source.engine, false)?, None, &tuning);
+    let mut cal = Calibration::of(redo, cal_tuning);
     let mut shown = None;
+    let mut hinted = Vec::new();
     let mut no_face = 0usize;
     loop {
         let Some(item) = source.next_frame() else {
             return Err(CliError::CalibrationIncomplete);
         };
         let tf = item?;
-        let (face, _) = tracker.process(&tf.frame)?;
-        let f = face.as_ref().map(Features::of);
+        let s = pipe.process(&tf)?;
+        let f = s.features;
         if f.is_none() {
             no_face += 1;
             if no_face % 30 == 1 {
@@ -87,7 +81,19 @@ pub fn run(a: CalibrateArgs) -> Result<ExitCode, CliError> {
                 );
             }
         }
-        match cal.feed(tf.t_s, f.as_ref()) {
+        // The other set-up hints, when they change.
+        let brightness = mean_brightness(&tf.frame.data, 3);
+        let hints: Vec<SetupHint> = setup_hints(f.as_ref(), Some(brightness))
+            .into_iter()
+            .filter(|h| *h != SetupHint::NoFace)
+            .collect();
+        if hints != hinted {
+            for h in &hints {
+                eprintln!("  {h}");
+            }
+            hinted = hints;
+        }
+        match cal.feed(s.t_s, f.as_ref()) {
             CalibrationStep::Settle { action, .. } | CalibrationStep::Capture { action, .. }
                 if shown != Some(action) =>
             {
@@ -95,8 +101,8 @@ pub fn run(a: CalibrateArgs) -> Result<ExitCode, CliError> {
                 println!(
                     "{:>9}: {} ({:.1} s to settle, then hold)",
                     action.name(),
-                    hint(action),
-                    a.settle
+                    instruction(action),
+                    cal_tuning.settle_s
                 );
             }
             CalibrationStep::Done => break,
@@ -106,9 +112,7 @@ pub fn run(a: CalibrateArgs) -> Result<ExitCode, CliError> {
     let fresh = cal.profile(&a.user).expect("done");
     let profile = match existing {
         Some(mut p) => {
-            for s in fresh.actions {
-                p.redo(s);
-            }
+            p.merge(fresh);
             p
         }
         None => fresh,

@@ -2,9 +2,9 @@
 
 use super::CliError;
 use super::common::write_json;
-use super::gaze_source::{GazeSourceArgs, open_source, open_tracker};
+use super::gaze_source::{GazeSourceArgs, open_source, open_tracker, user_tuning};
 use clap::Args;
-use gazerace::gaze::{Classifier, FilterConfig, Profile, overlay, pipeline::GazePipeline};
+use gazerace::gaze::{GazePipeline, GazeSample, Profile, overlay};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -19,7 +19,7 @@ pub struct GazeArgs {
     /// Write the last frame with landmarks, iris and ratio gauges drawn on it.
     #[arg(long)]
     overlay: Option<PathBuf>,
-    /// Write every frame's landmarks summary, features, action and times as JSON.
+    /// Write every frame's landmarks summary, features, raw reading, action and times as JSON.
     #[arg(long)]
     json: Option<PathBuf>,
     /// Stop after this many frames (default: all files, or until Ctrl-C for a camera).
@@ -45,17 +45,15 @@ pub fn run(a: GazeArgs) -> Result<ExitCode, CliError> {
         }
         return Ok(ExitCode::SUCCESS);
     }
-    let classifier = match &a.profile {
-        Some(p) => Some(Classifier::new(Profile::load(p)?)),
+    let profile = match &a.profile {
+        Some(p) => Some(Profile::load(p)?),
         None => None,
     };
     let mut source = open_source(&a.source)?;
     eprintln!("source: {}", source.describe());
-    let mut pipe = GazePipeline::new(
-        open_tracker(a.source.engine, a.both_eyes)?,
-        classifier,
-        FilterConfig::default(),
-    );
+    let tracker = open_tracker(a.source.engine, a.both_eyes)?;
+    let mut pipe = GazePipeline::new(tracker, profile, &user_tuning());
+    let classified = pipe.classifier().is_some();
     let mut records = Vec::new();
     let mut last = None;
     let mut n = 0;
@@ -70,54 +68,11 @@ pub fn run(a: GazeArgs) -> Result<ExitCode, CliError> {
                 continue;
             }
         };
-        let s = pipe.process(&tf.frame, tf.t_s)?;
+        let s = pipe.process(&tf)?;
         n += 1;
-        let action = match s.action {
-            Some(fa) => match fa.action {
-                Some(act) => format!("{:9}", act.name()),
-                None => "no face  ".into(),
-            },
-            None => "-        ".into(),
-        };
-        let feat = match &s.features {
-            Some(f) => format!(
-                "R_h {:.3} R_v {:.3} h {:+.3} v {:+.3} open {:.3} brow {:.3} yaw {:+.0}° pitch {:+.0}°",
-                f.r_horizontal,
-                f.r_vertical,
-                f.horizontal,
-                f.vertical,
-                f.openness,
-                f.brow,
-                f.head_yaw.to_degrees(),
-                f.head_pitch.to_degrees()
-            ),
-            None => "no face".into(),
-        };
-        let t = &s.times;
-        let opt = |v: Option<f64>| v.map(|x| format!("{x:.2}")).unwrap_or_else(|| "-".into());
-        println!(
-            "t {:7.3} s  {action} {feat}  | detect {} landmarks {} iris {} classify {:.2} total {:.2} ms",
-            s.t_s,
-            opt(t.detect_ms),
-            opt(t.landmarks_ms),
-            opt(t.iris_ms),
-            s.classify_ms,
-            t.total_ms
-        );
+        println!("{}", line(&s, classified));
         if a.json.is_some() {
-            records.push(serde_json::json!({
-                "t_s": s.t_s,
-                "face": s.face.as_ref().map(|f| serde_json::json!({
-                    "presence": f.presence,
-                    "right_iris_px": f.right_eye.iris_center.to_array(),
-                    "left_iris_px": f.left_eye.as_ref().map(|e| e.iris_center.to_array()),
-                    "landmarks_px": f.landmarks.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(),
-                })),
-                "features": s.features,
-                "action": s.action.and_then(|x| x.action).map(|x| x.name()),
-                "times_ms": s.times,
-                "classify_ms": s.classify_ms,
-            }));
+            records.push(record(&s, classified));
         }
         last = Some((tf.frame, s));
     }
@@ -135,4 +90,65 @@ pub fn run(a: GazeArgs) -> Result<ExitCode, CliError> {
         eprintln!("overlay written to {}", path.display());
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The line printed for a frame: time, action (with a profile), features, stage times.
+fn line(s: &GazeSample, classified: bool) -> String {
+    let action = match (classified, s.action) {
+        (false, _) => "-        ".into(),
+        (true, Some(act)) => format!("{:9}", act.name()),
+        (true, None) => "no face  ".into(),
+    };
+    let feat = match &s.features {
+        Some(f) => format!(
+            "R_h {:.3} R_v {:.3} h {:+.3} v {:+.3} open {:.3} brow {:.3} yaw {:+.0}° pitch {:+.0}°",
+            f.r_horizontal,
+            f.r_vertical,
+            f.horizontal,
+            f.vertical,
+            f.openness,
+            f.brow,
+            f.head_yaw.to_degrees(),
+            f.head_pitch.to_degrees()
+        ),
+        None => "no face".into(),
+    };
+    let t = &s.times;
+    let opt = |v: Option<f64>| v.map(|x| format!("{x:.2}")).unwrap_or_else(|| "-".into());
+    format!(
+        "t {:7.3} s  {action} {feat}  | detect {} landmarks {} iris {} classify {:.2} total {:.2} ms",
+        s.t_s,
+        opt(t.detect_ms),
+        opt(t.landmarks_ms),
+        opt(t.iris_ms),
+        s.classify_ms,
+        t.total_ms
+    )
+}
+
+/// A frame's JSON record (a sample stream `--gaze-input` and `gaze --input` replay): the face,
+/// features, the filtered action, the raw reading beside it (`raw`: nearest action, distance in
+/// standard deviations, confidence, why it was rejected; `null` without a profile, a face or
+/// open eyes), whether the eyes were closed, and the times.
+fn record(s: &GazeSample, classified: bool) -> serde_json::Value {
+    serde_json::json!({
+        "t_s": s.t_s,
+        "face": s.face.as_ref().map(|f| serde_json::json!({
+            "presence": f.presence,
+            "right_iris_px": f.right_eye.iris_center.to_array(),
+            "left_iris_px": f.left_eye.as_ref().map(|e| e.iris_center.to_array()),
+            "landmarks_px": f.landmarks.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(),
+        })),
+        "features": s.features,
+        "action": s.action.map(|x| x.name()),
+        "raw": s.raw.map(|r| serde_json::json!({
+            "action": r.action.name(),
+            "distance": r.distance,
+            "confidence": r.confidence,
+            "rejected": r.rejected.map(|x| x.name()),
+        })),
+        "eyes_closed": classified.then_some(s.eyes_closed),
+        "times_ms": s.times,
+        "classify_ms": s.classify_ms,
+    })
 }

@@ -1,10 +1,12 @@
-//! Where `gaze` and `calibrate` get their frames and their face tracker.
+//! Where `gaze` and `calibrate` get their frames, their face tracker and their tuning.
 
 use super::CliError;
 use super::common::parse_size;
 use clap::Args;
 use gazerace::gaze::source::{CameraRequest, CameraSource, FileSource, FrameSource};
 use gazerace::gaze::{EngineChoice, FaceTracker, ModelSet, open_engine};
+use gazerace::settings::Settings;
+use gazerace::tuning::Tuning;
 use glam::UVec2;
 use std::path::PathBuf;
 
@@ -52,4 +54,15 @@ pub fn open_tracker(choice: EngineChoice, both_eyes: bool) -> Result<FaceTracker
     }
     eprintln!("engine: {}", engine.describe());
     Ok(FaceTracker::new(engine).with_both_eyes(both_eyes))
+}
+
+/// The eye-control tuning the game flies with: the user's settings' (`tuning` in
+/// `settings.ron`), or the defaults (with a message on stderr when the file is broken).
+pub fn user_tuning() -> Tuning {
+    let file = gazerace::files::DataDir::for_user().settings_file;
+    let (settings, problem) = Settings::load_or_default(&file);
+    if let Some(e) = problem {
+        eprintln!("gazerace: {e} — using the default tuning");
+    }
+    settings.tuning
 }

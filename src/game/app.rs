@@ -2,19 +2,18 @@
 //! A frame is a short story: read input → advance the attempt → draw the scene → draw the UI
 //! → present (→ screenshot).
 
-use super::eye::{
-    EyeControl, EyeLink, EyeMessage, FailsafeConfig, GazeSourceSpec, Latency, Thumbnail,
-};
 use super::records::{self, AttemptEnd, BestLap};
 use super::session::{Driver, Session, Stage};
 use super::ui::{self, MenuState, UiOut};
 use super::watch::TrackWatcher;
 use crate::airframe::Airframe;
-use crate::control::ActionMagnitudes;
 use crate::control::{Command, FlightMode, GazeAction, Sticks};
 use crate::files::DataDir;
 use crate::gaze::source::{CameraRequest, list_cameras};
-use crate::gaze::{Calibration, CalibrationStep, Features, GazeError, Profile};
+use crate::gaze::{
+    Calibration, CalibrationStep, EyeFeed, EyeLink, EyeMessage, EyePilot, Features, GazeError,
+    GazeSourceSpec, Profile, Thumbnail,
+};
 use crate::input::{GamepadEvent, Gamepads, KeyboardSticks, UiAction};
 use crate::pilot::PilotKind;
 use crate::pilot::{GazeBot, GazeBotParams, ReplayPilot, StickBot, StickBotParams};
@@ -246,12 +245,9 @@ pub(super) struct EyeSide {
     pub error: Option<String>,
     /// The pilot's profile, when calibrated.
     pub profile: Option<Profile>,
-    /// Failsafes and mapping.
-    pub control: EyeControl,
-    /// Capture → command latencies of this attempt.
-    pub latency: Latency,
-    /// The newest message's capture instant, until its command is applied in the sim.
-    pub pending: Option<Instant>,
+    /// What the eye pilot of this attempt reads (messages, the safety pilot) and reports
+    /// (its state, the latencies).
+    pub feed: EyeFeed,
     /// The newest message (for the HUD and the calibration screen).
     pub last: Option<EyeMessage>,
     /// The newest camera picture, and whether it changed since it was uploaded.
@@ -360,9 +356,7 @@ impl App {
             link: None,
             error: None,
             profile,
-            control: EyeControl::new(FailsafeConfig::default(), ActionMagnitudes::default()),
-            latency: Latency::default(),
-            pending: None,
+            feed: EyeFeed::new(),
             last: None,
             thumbnail: None,
             calibration: None,
@@ -564,11 +558,12 @@ impl App {
                 if let Some(l) = &self.eye.link {
                     l.set_profile(Some(profile));
                 }
-                self.eye.control =
-                    EyeControl::new(FailsafeConfig::default(), ActionMagnitudes::default());
-                self.eye.latency = Latency::default();
-                self.eye.pending = None;
-                Driver::Human
+                self.eye.feed = EyeFeed::new();
+                Driver::Pilot(Box::new(EyePilot::new(
+                    self.eye.feed.clone(),
+                    self.settings.tuning.failsafe,
+                    self.settings.tuning.actions,
+                )))
             }
             (None, PilotKind::Keyboard | PilotKind::Gamepad) => Driver::Human,
             (None, PilotKind::Replay(_)) => {
@@ -694,7 +689,8 @@ impl App {
                 ..CameraRequest::default()
             }),
         };
-        match EyeLink::start(spec, self.eye.profile.clone(), self.opts.engine) {
+        let (profile, tuning) = (self.eye.profile.clone(), self.settings.tuning);
+        match EyeLink::start(spec, profile, self.opts.engine, tuning) {
             Ok(l) => {
                 eprintln!("gazerace: eye input from {} on {}", l.source, l.engine);
                 self.eye.link = Some(l);
@@ -718,7 +714,7 @@ impl App {
         if let Some(l) = &self.eye.link {
             l.set_profile(None);
         }
-        let cal = Calibration::of(redo, 2.0, 30);
+        let cal = Calibration::of(redo, self.settings.tuning.calibration);
         self.eye.calibration = Some(CalibrationView {
             cal,
             started_s: self.opened.elapsed().as_secs_f64(),
@@ -733,15 +729,12 @@ impl App {
         let Some(fresh) = self.eye.calibration.as_ref().and_then(|v| v.result.clone()) else {
             return;
         };
-        let profile = match (&self.eye.profile, fresh.actions.len()) {
-            (Some(old), n) if n < GazeAction::ALL.len() => {
-                let mut p = old.clone();
-                for s in fresh.actions {
-                    p.redo(s);
-                }
+        let profile = match self.eye.profile.clone() {
+            Some(mut p) => {
+                p.merge(fresh);
                 p
             }
-            _ => fresh,
+            None => fresh,
         };
         let path = self
             .opts
@@ -767,12 +760,10 @@ impl App {
         for m in link.drain() {
             if let Some(e) = &m.error {
                 if self.eye.last.as_ref().and_then(|l| l.error.as_ref()) != Some(e) {
-                    self.toast(e.clone());
+                    self.toast(e.to_string());
                 }
-            } else {
-                self.eye.control.message(now, m.action);
-                self.eye.pending = Some(m.captured);
             }
+            self.eye.feed.push(&m);
             if let Some(view) = self.eye.calibration.as_mut()
                 && view.result.is_none()
                 && m.error.is_none()
@@ -824,8 +815,8 @@ impl App {
         if is_replay || outcome.steps == 0 {
             return None;
         }
-        let latency = (input == PilotKind::Eye && !self.eye.latency.is_empty())
-            .then(|| self.eye.latency.to_json());
+        let latency = self.eye.feed.latency();
+        let latency = (input == PilotKind::Eye && !latency.is_empty()).then(|| latency.to_json());
         let saved = records::save_attempt(
             &self.data,
             outcome,
@@ -1080,30 +1071,20 @@ impl App {
                     .unwrap_or(Sticks::CENTER),
                 ..Command::HOLD
             },
-            // The eye flies, with its failsafes; a gamepad can take over as safety pilot.
+            // The eye pilot flies, with its failsafes; a gamepad can take over as safety pilot
+            // (an arm press counts while racing, as a human's does).
             PilotKind::Eye => {
-                let now = self.opened.elapsed().as_secs_f64();
                 let pad = self.gamepads.sticks(&self.settings.gamepad);
-                self.eye
-                    .control
-                    .command(now, race.session.phase(), pad, pad_arm)
+                let racing = *race.session.stage() == Stage::Racing;
+                self.eye.feed.set_safety_pilot(pad, pad_arm && racing);
+                Command::HOLD
             }
             _ => Command::HOLD,
         };
         let before = race.session.stage().clone();
-        let steps = race.session.steps();
         let events = race
             .session
             .advance_command(dt_s * self.opts.time_scale, cmd);
-        if race.input == PilotKind::Eye
-            && race.session.steps() > steps
-            && let Some(captured) = self.eye.pending.take()
-        {
-            // The newest eye frame's command has now been applied in the sim.
-            self.eye
-                .latency
-                .push(captured.elapsed().as_secs_f64() * 1e3);
-        }
         let after = race.session.stage().clone();
         let track = race.session.run().track().clone();
         for e in &events {

@@ -4,12 +4,12 @@
 //!
 //! - [`session`] — one attempt without a window (countdown, fixed steps, interpolation, end).
 //! - [`records`] — the data folders, attempt recordings, best laps.
-//! - [`eye`] — the gaze thread, eye-control failsafes and latency.
+//! - eye input comes from [`crate::gaze`]: the gaze thread ([`crate::gaze::EyeLink`]) and the
+//!   eye pilot ([`crate::gaze::EyePilot`]) with its failsafes and latency.
 //! - `app` — the winit/wgpu/egui shell: window, surface, input devices, screens, screenshots.
 //! - `ui` — the egui screens: menu, HUD, pause, results.
 
 mod app;
-pub mod eye;
 pub mod records;
 pub mod session;
 mod ui;

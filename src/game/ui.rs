@@ -660,7 +660,7 @@ fn hud(ctx: &egui::Context, app: &App) {
     let msg = match race.session.stage() {
         Stage::Countdown { left_s } => Some((format!("{}", left_s.ceil().max(1.0) as u32), 96.0)),
         Stage::Racing
-            if race.session.is_human()
+            if (race.session.is_human() || race.input == PilotKind::Eye)
                 && race.session.phase() == FlightPhase::Disarmed
                 && !r.started() =>
         {
@@ -893,22 +893,6 @@ fn best_lap_line(rank: usize, b: &super::records::BestLap) -> String {
     format!("{rank}. {:.2} s  ({}, {})", b.time_s, b.input, b.when_utc)
 }
 
-/// What to do for each action during calibration.
-pub fn action_hint(a: GazeAction) -> &'static str {
-    match a {
-        GazeAction::Center => "look at the dot in the middle, relaxed",
-        GazeAction::Up => "look up at the top dot — eyes only, head still",
-        GazeAction::Down => "look down at the bottom dot",
-        GazeAction::Left => "look at the left dot",
-        GazeAction::Right => "look at the right dot",
-        GazeAction::FarLeft => "look at the far-left dot",
-        GazeAction::FarRight => "look at the far-right dot",
-        GazeAction::Wide => "open your eyes wide",
-        GazeAction::Squint => "squint",
-        GazeAction::Raise => "raise your eyebrows",
-    }
-}
-
 /// Where the calibration target sits (-1..1 across and up), for the gaze actions.
 fn target(a: GazeAction) -> Option<Vec2> {
     Some(match a {
@@ -925,37 +909,14 @@ fn target(a: GazeAction) -> Option<Vec2> {
 
 /// Hints about the set-up from the latest features and picture.
 fn setup_hints(app: &App) -> Vec<&'static str> {
-    let mut v = Vec::new();
     let Some(m) = &app.eye.last else {
         return vec!["waiting for the camera…"];
     };
-    match &m.features {
-        None => v.push("no face: sit in front of the camera, face lit from the front"),
-        Some(f) => {
-            if f.face_scale_px < 50.0 {
-                v.push("too far: move closer (about 40–60 cm)");
-            }
-            if f.face_scale_px > 320.0 {
-                v.push("too close: move back a little");
-            }
-            if f.head_yaw.abs() > 15f32.to_radians() || f.head_pitch.abs() > 15f32.to_radians() {
-                v.push("face the camera: your head is turned");
-            }
-        }
-    }
-    if let Some((t, _)) = &app.eye.thumbnail {
-        let n = (t.rgba.len() / 4).max(1) as f64;
-        let mean = t
-            .rgba
-            .chunks_exact(4)
-            .map(|p| (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0)
-            .sum::<f64>()
-            / n;
-        if mean < 45.0 {
-            v.push("too dark: add light in front of you");
-        }
-    }
-    v
+    let brightness = app.eye.thumbnail.as_ref().map(|(t, _)| t.mean_brightness());
+    crate::gaze::setup_hints(m.features.as_ref(), brightness)
+        .into_iter()
+        .map(|h| h.text())
+        .collect()
 }
 
 fn gauges(ui: &mut egui::Ui, app: &App) {
@@ -1106,12 +1067,12 @@ fn calibration(
             match step {
                 Some(CalibrationStep::Settle { action, left_s }) => {
                     ui.heading(RichText::new(action.name()).size(26.0).strong());
-                    ui.label(action_hint(action));
+                    ui.label(crate::gaze::instruction(action));
                     ui.label(format!("get ready… {:.1} s", left_s.max(0.0)));
                 }
                 Some(CalibrationStep::Capture { action, got, of }) => {
                     ui.heading(RichText::new(action.name()).size(26.0).strong());
-                    ui.label(format!("{} — hold it", action_hint(action)));
+                    ui.label(format!("{} — hold it", crate::gaze::instruction(action)));
                     ui.add(egui::ProgressBar::new(got as f32 / of.max(1) as f32).desired_width(360.0).show_percentage());
                 }
                 _ => {}
@@ -1123,7 +1084,7 @@ fn calibration(
 }
 
 fn eye_hud(ctx: &egui::Context, app: &App, texture: Option<(egui::TextureId, Vec2)>) {
-    use super::eye::EyeState;
+    use crate::gaze::EyeState;
     egui::Area::new(egui::Id::unique("eye-hud"))
         .anchor(Align2::RIGHT_BOTTOM, [-12.0, -12.0])
         .show(ctx, |ui| {
@@ -1139,7 +1100,7 @@ fn eye_hud(ctx: &egui::Context, app: &App, texture: Option<(egui::TextureId, Vec
                     .map(|m| {
                         (
                             m.action.map(|a| a.name()).unwrap_or("no face"),
-                            m.raw.map(|r| r.1).unwrap_or(0.0),
+                            m.raw.map(|r| r.confidence).unwrap_or(0.0),
                         )
                     })
                     .unwrap_or(("—", 0.0));
@@ -1154,7 +1115,7 @@ fn eye_hud(ctx: &egui::Context, app: &App, texture: Option<(egui::TextureId, Vec
                         .desired_width(180.0)
                         .text(format!("confidence {conf:.2}")),
                 );
-                let (state, color) = match app.eye.control.state() {
+                let (state, color) = match app.eye.feed.state() {
                     EyeState::Flying => ("eye control", Color32::LIGHT_GREEN),
                     EyeState::NoFace => ("no face: holding", Color32::from_rgb(255, 190, 90)),
                     EyeState::Landing => ("no face: landing", Color32::LIGHT_RED),
@@ -1166,7 +1127,7 @@ fn eye_hud(ctx: &egui::Context, app: &App, texture: Option<(egui::TextureId, Vec
                 if let Some(l) = &app.eye.link {
                     ui.label(RichText::new(&l.engine).weak().small());
                 }
-                let l = &app.eye.latency;
+                let l = app.eye.feed.latency();
                 if let (Some(p50), Some(p95)) = (l.percentile(0.5), l.percentile(0.95)) {
                     ui.label(
                         RichText::new(format!("latency p50 {p50:.1} ms · p95 {p95:.1} ms"))

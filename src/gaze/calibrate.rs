@@ -1,12 +1,17 @@
 //! Per-user calibration (the paper's Algorithm 1): for each of the ten actions, a settle time,
 //! then N frames of features; the profile keeps each action's mean and spread, reports which
 //! actions are hard to tell apart, can redo one action, and is saved as one file per user.
+//! Also what the game and `gazerace calibrate` both tell the user: the instruction for each
+//! action, and (from [`super::setup`]) the set-up hints.
 
 use super::GazeError;
 use super::features::Features;
 use crate::control::GazeAction;
+use crate::tuning::CalibrationTuning;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+
+pub use super::setup::{SetupHint, mean_brightness, setup_hints};
 
 /// Version of the profile file format.
 pub const PROFILE_VERSION: u32 = 1;
@@ -150,6 +155,19 @@ impl Profile {
         self.actions.push(stats);
     }
 
+    /// Takes in a fresh calibration: one of every action replaces this profile entirely; a
+    /// partial one (actions redone) replaces just those actions' statistics and keeps the
+    /// rest, the user and the reference pose.
+    pub fn merge(&mut self, fresh: Profile) {
+        if fresh.actions.len() >= GazeAction::ALL.len() {
+            *self = fresh;
+        } else {
+            for s in fresh.actions {
+                self.redo(s);
+            }
+        }
+    }
+
     /// The default file of `user` in `dir`: `dir/<user>.profile.json`.
     pub fn path_for(dir: &Path, user: &str) -> PathBuf {
         crate::files::profile_file_in(dir, user)
@@ -253,13 +271,15 @@ impl Calibration {
         }
     }
 
-    /// All ten actions, centre first (it is the reference pose), 1.5 s to settle, 30 frames each.
+    /// All ten actions, centre first (it is the reference pose), with the default settle time
+    /// and frames ([`CalibrationTuning::default`]).
     pub fn standard() -> Self {
-        Self::of(None, 1.5, 30)
+        Self::of(None, CalibrationTuning::default())
     }
 
-    /// All ten actions centre first, or only `redo`, with the given settle time and frames.
-    pub fn of(redo: Option<GazeAction>, settle_s: f64, frames: usize) -> Self {
+    /// All ten actions centre first, or only `redo`, with `tuning`'s settle time and frames.
+    pub fn of(redo: Option<GazeAction>, tuning: CalibrationTuning) -> Self {
+        let (settle_s, frames) = (tuning.settle_s, tuning.frames_per_action);
         match redo {
             Some(a) => Self::new(&[a], settle_s, frames),
             None => {
@@ -338,5 +358,72 @@ impl Calibration {
             ],
             face_scale_px: mean(&|f| f.face_scale_px),
         })
+    }
+}
+
+/// What to tell the user to do for `action` while it is calibrated (the game shows a dot for
+/// the gaze actions; the words fit a terminal too).
+pub fn instruction(action: GazeAction) -> &'static str {
+    match action {
+        GazeAction::Center => "look at the dot in the middle, relaxed",
+        GazeAction::Up => "look up at the top dot — eyes only, head still",
+        GazeAction::Down => "look down at the bottom dot",
+        GazeAction::Left => "look at the left dot",
+        GazeAction::Right => "look at the right dot",
+        GazeAction::FarLeft => "look at the far-left dot",
+        GazeAction::FarRight => "look at the far-right dot",
+        GazeAction::Wide => "open your eyes wide",
+        GazeAction::Squint => "squint",
+        GazeAction::Raise => "raise your eyebrows",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_redo_merges_and_a_full_calibration_replaces() {
+        let stats = |action, h| ActionStats {
+            action,
+            mean: [h, 0.0, 0.3, 0.5],
+            sd: [0.02; 4],
+            frames: 30,
+        };
+        let profile = |actions: Vec<ActionStats>, yaw| Profile {
+            version: PROFILE_VERSION,
+            user: "u".into(),
+            features: Vec::new(),
+            actions,
+            neutral_head: [yaw, 0.0, 0.0],
+            face_scale_px: 100.0,
+        };
+        let all = |h| {
+            GazeAction::ALL
+                .iter()
+                .map(|a| stats(*a, h))
+                .collect::<Vec<_>>()
+        };
+        let mut p = profile(all(0.5), 0.0);
+        p.merge(profile(vec![stats(GazeAction::Left, 0.7)], 0.3));
+        assert_eq!(p.actions.len(), 10);
+        assert_eq!(p.stats(GazeAction::Left).unwrap().mean[0], 0.7);
+        assert_eq!(p.stats(GazeAction::Right).unwrap().mean[0], 0.5);
+        assert_eq!(p.neutral_head[0], 0.0, "a redo keeps the reference pose");
+        let fresh = profile(all(0.4), 0.2);
+        p.merge(fresh.clone());
+        assert_eq!(p, fresh);
+    }
+
+    #[test]
+    fn the_standard_calibration_uses_the_default_tuning() {
+        let c = Calibration::standard();
+        assert_eq!(
+            c.step(0.0),
+            CalibrationStep::Settle {
+                action: GazeAction::Center,
+                left_s: CalibrationTuning::default().settle_s
+            }
+        );
     }
 }

@@ -8,7 +8,8 @@
 use super::calibrate::Profile;
 use super::features::Features;
 use crate::control::GazeAction;
-use serde::{Deserialize, Serialize};
+use crate::tuning::{ClassifierTuning, FilterTuning};
+use serde::Serialize;
 
 /// One frame's reading.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -34,27 +35,33 @@ pub enum Rejection {
     HeadMoved,
 }
 
-/// The per-frame classifier.
+impl Rejection {
+    /// Lower-case name used in files (`too-far`, `ambiguous`, `head-moved`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Rejection::TooFar => "too-far",
+            Rejection::Ambiguous => "ambiguous",
+            Rejection::HeadMoved => "head-moved",
+        }
+    }
+}
+
+/// The per-frame classifier: a profile and the thresholds it is read with.
 #[derive(Debug, Clone)]
 pub struct Classifier {
     profile: Profile,
-    /// Nearest action farther than this (standard deviations) → `center`.
-    pub reject_distance: f32,
-    /// Second-nearest closer than this × the nearest → `center`.
-    pub ambiguity_ratio: f32,
-    /// Head yaw or pitch further than this from the calibrated pose → no gaze reading, rad.
-    pub max_head_turn_rad: f32,
+    tuning: ClassifierTuning,
 }
 
 impl Classifier {
-    /// A classifier for a calibrated profile.
-    pub fn new(profile: Profile) -> Self {
-        Self {
-            profile,
-            reject_distance: 6.0,
-            ambiguity_ratio: 1.15,
-            max_head_turn_rad: 15f32.to_radians(),
-        }
+    /// A classifier for a calibrated profile, with the given thresholds.
+    pub fn new(profile: Profile, tuning: ClassifierTuning) -> Self {
+        Self { profile, tuning }
+    }
+
+    /// The thresholds.
+    pub fn tuning(&self) -> &ClassifierTuning {
+        &self.tuning
     }
 
     /// The profile.
@@ -72,8 +79,8 @@ impl Classifier {
             confidence: 0.0,
             rejected: Some(rejected),
         };
-        if (f.head_yaw - yaw0).abs() > self.max_head_turn_rad
-            || (f.head_pitch - pitch0).abs() > self.max_head_turn_rad
+        let max_turn_rad = self.tuning.max_head_turn_deg.to_radians();
+        if (f.head_yaw - yaw0).abs() > max_turn_rad || (f.head_pitch - pitch0).abs() > max_turn_rad
         {
             return center(Rejection::HeadMoved, f32::INFINITY);
         }
@@ -88,13 +95,13 @@ impl Classifier {
             return center(Rejection::TooFar, f32::INFINITY);
         };
         let second = d.get(1).map(|x| x.1).unwrap_or(f32::INFINITY);
-        if dist > self.reject_distance {
+        if dist > self.tuning.reject_distance_sd {
             return center(Rejection::TooFar, dist);
         }
-        if best != GazeAction::Center && second < dist * self.ambiguity_ratio {
+        if best != GazeAction::Center && second < dist * self.tuning.ambiguity_ratio {
             return center(Rejection::Ambiguous, dist);
         }
-        let closeness = (1.0 - dist / self.reject_distance).clamp(0.0, 1.0);
+        let closeness = (1.0 - dist / self.tuning.reject_distance_sd).clamp(0.0, 1.0);
         let margin = ((second - dist) / second.max(1e-6)).clamp(0.0, 1.0);
         Reading {
             action: best,
@@ -116,28 +123,6 @@ impl Classifier {
     }
 }
 
-/// Timing of the filter.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct FilterConfig {
-    /// A new action must be read this long before it is output, s (the latency it adds).
-    pub dwell_s: f64,
-    /// `raise` must be read this long, s: the drone never lands by accident.
-    pub raise_hold_s: f64,
-    /// Eyes closed for less than this are a blink and change nothing, s.
-    pub blink_max_s: f64,
-}
-
-impl Default for FilterConfig {
-    fn default() -> Self {
-        Self {
-            dwell_s: 0.15,
-            raise_hold_s: 0.7,
-            blink_max_s: 0.4,
-        }
-    }
-}
-
 /// The filtered output at one moment.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct FilteredAction {
@@ -149,10 +134,11 @@ pub struct FilteredAction {
     pub eyes_closed: bool,
 }
 
-/// Temporal filter over frame readings.
+/// Temporal filter over frame readings. Its times are the frames' capture stamps, on one
+/// source's clock: they must not go back.
 #[derive(Debug, Clone)]
 pub struct ActionFilter {
-    cfg: FilterConfig,
+    cfg: FilterTuning,
     output: GazeAction,
     candidate: Option<(GazeAction, f64)>,
     closed_since: Option<f64>,
@@ -160,7 +146,7 @@ pub struct ActionFilter {
 
 impl ActionFilter {
     /// A filter starting at `center`.
-    pub fn new(cfg: FilterConfig) -> Self {
+    pub fn new(cfg: FilterTuning) -> Self {
         Self {
             cfg,
             output: GazeAction::Center,

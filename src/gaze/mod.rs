@@ -2,6 +2,18 @@
 //! ONNX Runtime or tract) → the paper's eq. (1) ratios → a per-user calibration → one of the ten
 //! actions, with filtering. Its output is a [`crate::control::GazeAction`]: the same seam the
 //! bots and the game use.
+//!
+//! - [`pipeline`] — [`GazePipeline`], the one path from a frame to a filtered action, used by
+//!   the game's gaze thread, `gazerace gaze`, `calibrate` and `bench --gaze`.
+//! - [`link`] — [`EyeLink`], the gaze thread: a source through the pipeline, as messages.
+//! - [`failsafe`] — [`EyeFailsafe`], what the drone does when the eye cannot fly it.
+//! - [`pilot`] — [`EyePilot`], the eye as a [`crate::pilot::Pilot`], fed by an [`EyeFeed`].
+//! - [`calibrate`], [`setup`] — Algorithm 1, profiles, and what the user is told meanwhile.
+//! - [`source`], [`engine`], [`detect`], [`crop`], [`face`], [`features`], [`classify`],
+//!   [`overlay`] — the stages.
+//!
+//! Its tuning (classifier thresholds, filter timing, failsafes, calibration) is
+//! [`crate::tuning::Tuning`].
 
 pub mod calibrate;
 pub mod classify;
@@ -9,17 +21,27 @@ pub mod crop;
 pub mod detect;
 pub mod engine;
 pub mod face;
+pub mod failsafe;
 pub mod features;
+pub mod link;
 pub mod overlay;
+pub mod pilot;
 pub mod pipeline;
+pub mod setup;
 pub mod source;
 
-pub use calibrate::{Calibration, CalibrationStep, Profile};
-pub use classify::{ActionFilter, Classifier, FilterConfig, FilteredAction, Reading};
+pub use calibrate::{Calibration, CalibrationStep, Profile, instruction};
+pub use classify::{ActionFilter, Classifier, FilteredAction, Reading, Rejection};
 pub use crop::{RgbFrame, Roi};
 pub use engine::{Engine, EngineChoice, Model, ModelSet, open_engine};
 pub use face::{Eye, Face, FaceTracker, StageTimes};
+pub use failsafe::{EyeFailsafe, EyeState};
 pub use features::Features;
+pub use link::{EyeLink, EyeMessage, GazeSourceSpec, LinkProblem, Thumbnail};
+pub use pilot::{EyeFeed, EyePilot, Latency};
+pub use pipeline::{GazePipeline, GazeSample};
+pub use setup::{SetupHint, mean_brightness, setup_hints};
+pub use source::TimedFrame;
 
 use std::path::PathBuf;
 

@@ -1,45 +1,74 @@
-//! The whole gaze path for one frame: landmarks → features → reading → filtered action, with
-//! timings. Used by `gazerace gaze`, `calibrate`, `bench --gaze` and the game.
+//! The one gaze path: a frame → landmarks ([`FaceTracker`]) → [`Features`] → the classifier's
+//! [`Reading`] → the temporal filter's action, with per-stage timings. The game's gaze thread,
+//! `gazerace gaze`, `calibrate` and `bench --gaze` all run frames through [`GazePipeline`];
+//! recorded sample streams (features without pictures) enter at the features step through
+//! [`GazePipeline::process_features`], so they meet the same classifier and filter.
+//!
+//! The filter is timed by each frame's capture stamp ([`TimedFrame::t_s`], the source's own
+//! clock) and by nothing else, so the same frames always give the same actions, however fast
+//! the machine runs them.
 
 use super::GazeError;
-use super::classify::{ActionFilter, Classifier, FilterConfig, FilteredAction};
-use super::crop::RgbFrame;
+use super::calibrate::Profile;
+use super::classify::{ActionFilter, Classifier, Reading};
 use super::face::{Face, FaceTracker, StageTimes};
 use super::features::Features;
+use super::source::TimedFrame;
+use crate::control::GazeAction;
+use crate::tuning::{ClassifierTuning, FilterTuning, Tuning};
 use std::time::Instant;
 
-/// One processed frame.
+/// One processed frame (or recorded sample).
 #[derive(Debug, Clone)]
 pub struct GazeSample {
-    /// Capture time, s.
+    /// Capture time on the source's clock, s (the stamp the filter used).
     pub t_s: f64,
-    /// The face, or `None` ("no face").
+    /// The face, or `None` ("no face"; always `None` for a recorded sample).
     pub face: Option<Face>,
-    /// Its features.
+    /// The frame's features, `None` when there is no face.
     pub features: Option<Features>,
-    /// The filtered action (when a profile is loaded).
-    pub action: Option<FilteredAction>,
-    /// Per-stage wall times, ms; `classify_ms` is features + reading + filter.
+    /// The filtered action to fly: `None` when there is no face, or no profile is loaded.
+    pub action: Option<GazeAction>,
+    /// The frame's own reading before filtering (nearest action, distance, confidence, why it
+    /// was rejected): `None` without a profile, without a face, or with the eyes closed.
+    pub raw: Option<Reading>,
+    /// True while the eyes are closed (a blink or longer; needs a profile).
+    pub eyes_closed: bool,
+    /// Per-stage wall times of the landmarks, ms (all `None` and 0 for a recorded sample).
     pub times: StageTimes,
     /// Features, reading and filter, ms.
     pub classify_ms: f64,
 }
 
-/// Landmarks, features and (with a profile) actions, frame after frame.
+/// Landmarks, features and (with a profile) actions, frame after frame, for one source.
 pub struct GazePipeline {
-    /// The landmark tracker.
-    pub tracker: FaceTracker,
+    tracker: Option<FaceTracker>,
     classifier: Option<Classifier>,
+    classifier_tuning: ClassifierTuning,
+    filter_tuning: FilterTuning,
     filter: ActionFilter,
 }
 
 impl GazePipeline {
-    /// A pipeline; without a classifier it measures features but reads no actions.
-    pub fn new(tracker: FaceTracker, classifier: Option<Classifier>, filter: FilterConfig) -> Self {
+    /// A pipeline running `tracker` on frames, reading actions with `profile` (without one it
+    /// measures features but reads no actions), with the classifier and filter of `tuning`.
+    pub fn new(tracker: FaceTracker, profile: Option<Profile>, tuning: &Tuning) -> Self {
+        Self::build(Some(tracker), profile, tuning)
+    }
+
+    /// A pipeline for recorded sample streams: no landmark model, so only
+    /// [`GazePipeline::process_features`] works ([`GazePipeline::process`] is an error).
+    pub fn recorded(profile: Option<Profile>, tuning: &Tuning) -> Self {
+        Self::build(None, profile, tuning)
+    }
+
+    fn build(tracker: Option<FaceTracker>, profile: Option<Profile>, tuning: &Tuning) -> Self {
         Self {
             tracker,
-            classifier,
-            filter: ActionFilter::new(filter),
+            classifier: profile.map(|p| Classifier::new(p, tuning.classifier)),
+            classifier_tuning: tuning.classifier,
+            filter_tuning: tuning.filter,
+            filter: ActionFilter::new(tuning.filter),
         }
     }
 
@@ -48,22 +77,126 @@ impl GazePipeline {
         self.classifier.as_ref()
     }
 
-    /// Processes the frame captured at `t_s`.
-    pub fn process(&mut self, frame: &RgbFrame, t_s: f64) -> Result<GazeSample, GazeError> {
-        let (face, times) = self.tracker.process(frame)?;
+    /// The landmark engine in use, one line; `None` for a recorded-stream pipeline.
+    pub fn engine(&self) -> Option<String> {
+        self.tracker.as_ref().map(FaceTracker::engine)
+    }
+
+    /// Reads actions with `profile` from now on (`None`: features only), starting the filter
+    /// afresh at `center`.
+    pub fn set_profile(&mut self, profile: Option<Profile>) {
+        self.classifier = profile.map(|p| Classifier::new(p, self.classifier_tuning));
+        self.filter = ActionFilter::new(self.filter_tuning);
+    }
+
+    /// Forgets the tracked face and the filter's state, keeping the profile: for a source
+    /// (re)opened, whose clock starts again.
+    pub fn restart(&mut self) {
+        if let Some(t) = self.tracker.as_mut() {
+            t.reset();
+        }
+        self.filter = ActionFilter::new(self.filter_tuning);
+    }
+
+    /// Processes one frame; the filter is timed by its capture stamp `frame.t_s`.
+    pub fn process(&mut self, frame: &TimedFrame) -> Result<GazeSample, GazeError> {
+        let tracker = self.tracker.as_mut().ok_or_else(|| {
+            GazeError::Engine(
+                "this pipeline reads recorded features: it has no face tracker".into(),
+            )
+        })?;
+        let (face, times) = tracker.process(&frame.frame)?;
         let t = Instant::now();
         let features = face.as_ref().map(Features::of);
-        let action = self
+        let mut sample = self.classify(frame.t_s, features);
+        sample.face = face;
+        sample.times = times;
+        sample.classify_ms = t.elapsed().as_secs_f64() * 1e3;
+        Ok(sample)
+    }
+
+    /// Processes one recorded sample: the features of a frame captured at `t_s` (`None` = no
+    /// face), through the same classifier and filter as [`GazePipeline::process`].
+    pub fn process_features(&mut self, t_s: f64, features: Option<Features>) -> GazeSample {
+        let t = Instant::now();
+        let mut sample = self.classify(t_s, features);
+        sample.classify_ms = t.elapsed().as_secs_f64() * 1e3;
+        sample
+    }
+
+    fn classify(&mut self, t_s: f64, features: Option<Features>) -> GazeSample {
+        let out = self
             .classifier
             .as_ref()
             .map(|c| self.filter.update(t_s, features.as_ref(), c));
-        Ok(GazeSample {
+        GazeSample {
             t_s,
-            face,
+            face: None,
             features,
+            action: out.and_then(|o| o.action),
+            raw: out.and_then(|o| o.raw),
+            eyes_closed: out.is_some_and(|o| o.eyes_closed),
+            times: StageTimes::default(),
+            classify_ms: 0.0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gaze::calibrate::{ActionStats, PROFILE_VERSION};
+
+    fn feature(h: f32, open: f32) -> Features {
+        Features {
+            r_horizontal: h,
+            r_vertical: 0.5,
+            horizontal: h,
+            vertical: 0.0,
+            openness: open,
+            brow: 0.5,
+            head_yaw: 0.0,
+            head_pitch: 0.0,
+            head_roll: 0.0,
+            face_scale_px: 100.0,
+        }
+    }
+
+    fn profile() -> Profile {
+        let s = |action, h| ActionStats {
             action,
-            times,
-            classify_ms: t.elapsed().as_secs_f64() * 1e3,
-        })
+            mean: [h, 0.0, 0.3, 0.5],
+            sd: [0.02, 0.01, 0.02, 0.01],
+            frames: 30,
+        };
+        Profile {
+            version: PROFILE_VERSION,
+            user: "t".into(),
+            features: Vec::new(),
+            actions: vec![s(GazeAction::Center, 0.5), s(GazeAction::Left, 0.62)],
+            neutral_head: [0.0; 3],
+            face_scale_px: 100.0,
+        }
+    }
+
+    #[test]
+    fn recorded_samples_meet_the_classifier_and_the_filter_timed_by_their_stamps() {
+        let mut p = GazePipeline::recorded(Some(profile()), &Tuning::default());
+        let first = p.process_features(0.0, Some(feature(0.62, 0.3)));
+        assert_eq!(first.action, Some(GazeAction::Center), "the dwell first");
+        assert_eq!(first.raw.map(|r| r.action), Some(GazeAction::Left));
+        assert_eq!(
+            p.process_features(0.2, Some(feature(0.62, 0.3))).action,
+            Some(GazeAction::Left)
+        );
+        let shut = p.process_features(0.25, Some(feature(0.5, 0.01)));
+        assert!(shut.eyes_closed && shut.raw.is_none());
+        let none = p.process_features(0.3, None);
+        assert_eq!((none.action, none.raw), (None, None));
+        // A new profile starts the filter again; none reads nothing.
+        p.set_profile(None);
+        let f = p.process_features(0.4, Some(feature(0.62, 0.3)));
+        assert_eq!((f.action, f.raw, f.eyes_closed), (None, None, false));
+        assert!(f.features.is_some());
     }
 }

@@ -1,5 +1,8 @@
-//! Where frames come from: a webcam (nokhwa, on its own thread, frames timestamped at capture)
-//! or files (one image, or a folder of images played at a fixed rate).
+//! Where frames come from: a webcam (nokhwa, on its own thread, frames stamped at capture)
+//! or files (one image, or a folder of images played at a fixed rate, once or looping), and
+//! recorded sample streams (features only). Every frame carries its capture stamp: the time on
+//! its source's own clock (what the filter times actions by) and the wall instant (what
+//! latency is measured from).
 
 use super::GazeError;
 use super::crop::RgbFrame;
@@ -7,13 +10,17 @@ use std::path::{Path, PathBuf};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-/// A frame and its capture time (s since the source opened).
+/// A frame and its capture stamp.
 #[derive(Debug, Clone)]
 pub struct TimedFrame {
     /// The image.
     pub frame: RgbFrame,
-    /// Capture time, s since the source opened.
+    /// Capture time on the source's own clock, s: 0 at its first frame or at its opening, and
+    /// never going back for the source's whole life (a looping file source keeps counting).
     pub t_s: f64,
+    /// The wall instant of capture (a camera's frame arriving, before it is decoded; a file's
+    /// image once read): what capture → command latency is measured from.
+    pub captured: Instant,
 }
 
 /// Frames, one at a time. `None` ends the stream.
@@ -34,12 +41,14 @@ pub fn load_image(path: &Path) -> Result<RgbFrame, GazeError> {
 }
 
 /// Images from files, stamped at a fixed frame rate: one file, or every PNG/JPEG in a folder
-/// (sorted by name).
+/// (sorted by name). Frame `k` is stamped `k / fps` s; a looping source starts again at the
+/// first file when the last is played, and its stamps keep counting.
 pub struct FileSource {
     files: Vec<PathBuf>,
     next: usize,
     fps: f64,
     repeat: usize,
+    looping: bool,
     label: String,
 }
 
@@ -84,7 +93,19 @@ impl FileSource {
             next: 0,
             fps: fps.max(1e-3),
             repeat: repeat.max(1),
+            looping: false,
         })
+    }
+
+    /// Plays the files again and again (`true`) instead of ending after the last one.
+    pub fn looping(mut self, on: bool) -> Self {
+        self.looping = on;
+        self
+    }
+
+    /// The frame rate the files are stamped at, frames/s.
+    pub fn fps(&self) -> f64 {
+        self.fps
     }
 }
 
@@ -95,11 +116,17 @@ impl FrameSource for FileSource {
 
     fn next_frame(&mut self) -> Option<Result<TimedFrame, GazeError>> {
         let k = self.next;
-        let file = self.files.get(k / self.repeat)?;
+        let mut i = k / self.repeat;
+        if self.looping {
+            i %= self.files.len();
+        }
+        let file = self.files.get(i)?;
         self.next += 1;
+        // A file's frame is "captured" once it is read into memory.
         Some(load_image(file).map(|frame| TimedFrame {
             frame,
             t_s: k as f64 / self.fps,
+            captured: Instant::now(),
         }))
     }
 }
@@ -142,8 +169,9 @@ pub fn list_cameras() -> Result<Vec<(u32, String)>, GazeError> {
         .collect())
 }
 
-/// A webcam read on its own thread. Frames are decoded (MJPEG or YUYV) to RGB there and
-/// stamped when they arrive; the newest frame wins when the reader falls behind.
+/// A webcam read on its own thread. Frames are stamped when they arrive (its clock starts when
+/// the stream opens) and decoded (MJPEG or YUYV) to RGB there; when the reader falls behind,
+/// frames that do not fit the two-frame queue are dropped.
 pub struct CameraSource {
     rx: mpsc::Receiver<Result<TimedFrame, GazeError>>,
     label: String,
@@ -206,7 +234,8 @@ impl CameraSource {
                     let item = cam
                         .frame()
                         .and_then(|buf| {
-                            let t_s = start.elapsed().as_secs_f64();
+                            let captured = Instant::now();
+                            let t_s = captured.duration_since(start).as_secs_f64();
                             let img = buf.decode_image::<RgbFormat>()?;
                             Ok(TimedFrame {
                                 frame: RgbFrame {
@@ -215,6 +244,7 @@ impl CameraSource {
                                     data: img.into_raw(),
                                 },
                                 t_s,
+                                captured,
                             })
                         })
                         .map_err(|e| {

@@ -1,0 +1,513 @@
+//! The gaze thread: frames from a camera, image files or a recorded sample stream go through
+//! one [`GazePipeline`] on a thread of their own, and each comes back to the caller as an
+//! [`EyeMessage`] stamped with its frame's capture instant. A source that will not open, or a
+//! camera that stops, is reported as a typed [`LinkProblem`] and retried every 2 s; the link
+//! never gives up on its own and never blocks the caller.
+
+use super::pipeline::{GazePipeline, GazeSample};
+use super::source::{
+    CameraRequest, CameraSource, FileSource, FrameSource, StreamSample, TimedFrame, load_stream,
+};
+use super::{
+    EngineChoice, FaceTracker, Features, GazeError, ModelSet, Profile, Reading, RgbFrame,
+    mean_brightness, open_engine, overlay,
+};
+use crate::control::GazeAction;
+use crate::tuning::Tuning;
+use std::path::PathBuf;
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+/// Where the gaze thread reads from.
+#[derive(Debug, Clone)]
+pub enum GazeSourceSpec {
+    /// A webcam.
+    Camera(CameraRequest),
+    /// An image or a folder of images, played looping at a frame rate, frames/s.
+    Images(PathBuf, f64),
+    /// A recorded sample stream (features only), played once in real time.
+    Stream(PathBuf),
+}
+
+impl GazeSourceSpec {
+    /// `.json` → a sample stream, anything else → images at 30 frames/s.
+    pub fn from_path(path: PathBuf) -> Self {
+        if path.extension().is_some_and(|x| x == "json") {
+            Self::Stream(path)
+        } else {
+            Self::Images(path, 30.0)
+        }
+    }
+}
+
+/// A small RGBA picture of the camera view with the landmarks drawn on it.
+#[derive(Debug, Clone)]
+pub struct Thumbnail {
+    /// Width, px.
+    pub width: u32,
+    /// Height, px.
+    pub height: u32,
+    /// RGBA bytes, row by row.
+    pub rgba: Vec<u8>,
+}
+
+impl Thumbnail {
+    /// Frames between thumbnails.
+    pub const EVERY: u64 = 3;
+    /// Largest thumbnail width, px.
+    pub const WIDTH: u32 = 240;
+
+    /// `frame` scaled down (nearest pixel) to at most [`Thumbnail::WIDTH`] wide.
+    pub fn of(frame: &RgbFrame) -> Self {
+        let scale = (frame.width as f32 / Self::WIDTH as f32).max(1.0);
+        let (w, h) = (
+            (frame.width as f32 / scale) as u32,
+            (frame.height as f32 / scale) as u32,
+        );
+        let mut rgba = Vec::with_capacity((w * h * 4) as usize);
+        for y in 0..h {
+            for x in 0..w {
+                let (sx, sy) = ((x as f32 * scale) as u32, (y as f32 * scale) as u32);
+                let i = ((sy.min(frame.height - 1) * frame.width + sx.min(frame.width - 1)) * 3)
+                    as usize;
+                rgba.extend_from_slice(&[frame.data[i], frame.data[i + 1], frame.data[i + 2], 255]);
+            }
+        }
+        Self {
+            width: w,
+            height: h,
+            rgba,
+        }
+    }
+
+    /// Mean brightness of the picture, 0..255 (for the "too dark" set-up hint).
+    pub fn mean_brightness(&self) -> f32 {
+        mean_brightness(&self.rgba, 4)
+    }
+}
+
+/// Why the link has no reading for the moment. It keeps trying in every case but a recorded
+/// stream that would not load. Displayed as the message, with what the link does about it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum LinkProblem {
+    /// The source would not open (no camera, permission, a missing file); `retrying`: the
+    /// link tries again every 2 s.
+    Open {
+        /// What went wrong.
+        message: String,
+        /// Whether the link tries again.
+        retrying: bool,
+    },
+    /// The source failed while reading (a camera unplugged): the link reopens it.
+    Frame {
+        /// What went wrong.
+        message: String,
+    },
+    /// A frame could not be processed (an inference error); the next frame is tried.
+    Pipeline {
+        /// What went wrong.
+        message: String,
+    },
+}
+
+impl LinkProblem {
+    /// What went wrong, without what the link does about it.
+    pub fn message(&self) -> &str {
+        match self {
+            LinkProblem::Open { message, .. }
+            | LinkProblem::Frame { message }
+            | LinkProblem::Pipeline { message } => message,
+        }
+    }
+}
+
+impl std::fmt::Display for LinkProblem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.message())?;
+        match self {
+            LinkProblem::Open { retrying: true, .. } => f.write_str(" — retrying"),
+            LinkProblem::Frame { .. } => f.write_str(" — reconnecting"),
+            _ => Ok(()),
+        }
+    }
+}
+
+impl std::error::Error for LinkProblem {}
+
+/// What the gaze thread reports for each frame (or problem).
+#[derive(Debug, Clone)]
+pub struct EyeMessage {
+    /// When the frame was captured (read, for files; played, for a recorded stream); for a
+    /// problem, when it was seen.
+    pub captured: Instant,
+    /// The frame's capture time on its source's clock, s (what the filter was timed by).
+    pub t_s: f64,
+    /// The frame's features, `None` when there is no face.
+    pub features: Option<Features>,
+    /// The filtered action (with a profile), `None` when there is no face or no profile.
+    pub action: Option<GazeAction>,
+    /// The frame's own reading before filtering (with a profile, a face and open eyes).
+    pub raw: Option<Reading>,
+    /// True while the eyes are closed (with a profile).
+    pub eyes_closed: bool,
+    /// The camera view with the landmarks drawn on it, every [`Thumbnail::EVERY`] frames.
+    pub thumbnail: Option<Thumbnail>,
+    /// A source or pipeline problem (this message then carries no reading).
+    pub error: Option<LinkProblem>,
+    /// Landmarks + iris + classify time of this frame, ms.
+    pub process_ms: f64,
+}
+
+impl EyeMessage {
+    fn of(sample: &GazeSample, captured: Instant, thumbnail: Option<Thumbnail>) -> Self {
+        Self {
+            captured,
+            t_s: sample.t_s,
+            features: sample.features,
+            action: sample.action,
+            raw: sample.raw,
+            eyes_closed: sample.eyes_closed,
+            thumbnail,
+            error: None,
+            process_ms: sample.times.total_ms + sample.classify_ms,
+        }
+    }
+
+    fn problem(problem: LinkProblem) -> Self {
+        Self {
+            captured: Instant::now(),
+            t_s: f64::NAN,
+            features: None,
+            action: None,
+            raw: None,
+            eyes_closed: false,
+            thumbnail: None,
+            error: Some(problem),
+            process_ms: 0.0,
+        }
+    }
+}
+
+enum Control {
+    Profile(Option<Box<Profile>>),
+}
+
+/// How long the link waits before opening a source again.
+const RETRY: Duration = Duration::from_secs(2);
+
+/// The caller's end of the gaze thread.
+pub struct EyeLink {
+    rx: Option<mpsc::Receiver<EyeMessage>>,
+    thread: Option<std::thread::JoinHandle<()>>,
+    control: mpsc::Sender<Control>,
+    /// The engine in use (or, for a recorded stream, that none runs).
+    pub engine: String,
+    /// The source, described.
+    pub source: String,
+}
+
+impl EyeLink {
+    /// Starts the gaze thread on `spec`, reading actions with `profile` (none: features only,
+    /// for calibration) and the classifier and filter of `tuning`. Returns once the engine is
+    /// loaded (an error if it cannot be); the source opens on the thread.
+    pub fn start(
+        spec: GazeSourceSpec,
+        profile: Option<Profile>,
+        engine: EngineChoice,
+        tuning: Tuning,
+    ) -> Result<Self, GazeError> {
+        let (tx, rx) = mpsc::sync_channel(8);
+        let (control, control_rx) = mpsc::channel();
+        let (ready_tx, ready_rx) = mpsc::channel();
+        let label = match &spec {
+            GazeSourceSpec::Camera(r) => format!("camera {}", r.index),
+            GazeSourceSpec::Images(p, _) | GazeSourceSpec::Stream(p) => p.display().to_string(),
+        };
+        let thread = std::thread::Builder::new()
+            .name("gaze".into())
+            .spawn(move || {
+                let pipeline = if let GazeSourceSpec::Stream(_) = spec {
+                    let _ = ready_tx.send(Ok("recorded features (no inference)".to_string()));
+                    GazePipeline::recorded(profile, &tuning)
+                } else {
+                    match open_engine(engine, &ModelSet::builtin()) {
+                        Ok((e, note)) => {
+                            let d = e.describe();
+                            let _ = ready_tx.send(Ok(match note {
+                                Some(n) => format!("{d} — {n}"),
+                                None => d,
+                            }));
+                            GazePipeline::new(FaceTracker::new(e), profile, &tuning)
+                        }
+                        Err(e) => {
+                            let _ = ready_tx.send(Err(e));
+                            return;
+                        }
+                    }
+                };
+                let mut thread = GazeThread {
+                    pipeline,
+                    tx,
+                    control: control_rx,
+                };
+                match spec {
+                    GazeSourceSpec::Stream(path) => thread.play_stream(&path),
+                    GazeSourceSpec::Camera(req) => thread
+                        .run_frames(|| CameraSource::open(req).map(|c| Box::new(c) as _), None),
+                    GazeSourceSpec::Images(path, fps) => thread.run_frames(
+                        || FileSource::open(&path, fps, 1).map(|s| Box::new(s.looping(true)) as _),
+                        Some(fps),
+                    ),
+                }
+            })
+            .map_err(|e| GazeError::Engine(e.to_string()))?;
+        let engine = ready_rx
+            .recv_timeout(Duration::from_secs(120))
+            .map_err(|_| GazeError::Engine("the gaze thread did not start".into()))??;
+        Ok(Self {
+            rx: Some(rx),
+            thread: Some(thread),
+            control,
+            engine,
+            source: label,
+        })
+    }
+
+    /// Every message since the last call, oldest first (never blocks).
+    pub fn drain(&self) -> Vec<EyeMessage> {
+        self.rx
+            .as_ref()
+            .map(|rx| rx.try_iter().collect())
+            .unwrap_or_default()
+    }
+
+    /// Switches the profile the thread reads actions with (`None`: features only); the filter
+    /// starts afresh from the next frame.
+    pub fn set_profile(&self, profile: Option<Profile>) {
+        let _ = self.control.send(Control::Profile(profile.map(Box::new)));
+    }
+}
+
+impl Drop for EyeLink {
+    /// Closes the channel and waits for the thread to notice (it stops at its next frame), so
+    /// no inference is running when the program exits.
+    fn drop(&mut self) {
+        self.rx.take();
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+/// The thread's side: the pipeline, where its messages go, and the caller's requests.
+struct GazeThread {
+    pipeline: GazePipeline,
+    tx: mpsc::SyncSender<EyeMessage>,
+    control: mpsc::Receiver<Control>,
+}
+
+impl GazeThread {
+    /// Sends a message (dropped when the caller is behind); false once the caller is gone.
+    fn send(&self, m: EyeMessage) -> bool {
+        match self.tx.try_send(m) {
+            Ok(()) | Err(mpsc::TrySendError::Full(_)) => true,
+            Err(mpsc::TrySendError::Disconnected(_)) => false,
+        }
+    }
+
+    /// Applies the caller's requests.
+    fn apply(&mut self) {
+        while let Ok(c) = self.control.try_recv() {
+            match c {
+                Control::Profile(p) => self.pipeline.set_profile(p.map(|p| *p)),
+            }
+        }
+    }
+
+    /// Plays a recorded stream in real time: each sample is due at its `t_s` after the start.
+    fn play_stream(&mut self, path: &std::path::Path) {
+        let samples: Vec<StreamSample> = match load_stream(path) {
+            Ok(s) => s,
+            Err(e) => {
+                self.send(EyeMessage::problem(LinkProblem::Open {
+                    message: e.to_string(),
+                    retrying: false,
+                }));
+                return;
+            }
+        };
+        let start = Instant::now();
+        for s in samples {
+            let due = start + Duration::from_secs_f64(s.t_s.max(0.0));
+            if let Some(wait) = due.checked_duration_since(Instant::now()) {
+                std::thread::sleep(wait);
+            }
+            self.apply();
+            let captured = Instant::now();
+            let sample = self.pipeline.process_features(s.t_s, s.features);
+            if !self.send(EyeMessage::of(&sample, captured, None)) {
+                return;
+            }
+        }
+    }
+
+    /// Runs frames from the source `open` makes, reopening it after an error; files (`fps`
+    /// given) are paced at their frame rate, not as fast as inference goes.
+    fn run_frames(
+        &mut self,
+        open: impl Fn() -> Result<Box<dyn FrameSource>, GazeError>,
+        fps: Option<f64>,
+    ) {
+        let mut source: Option<Box<dyn FrameSource>> = None;
+        let mut n = 0u64;
+        loop {
+            self.apply();
+            let Some(src) = source.as_mut() else {
+                match open() {
+                    Ok(s) => {
+                        // A new source, a new clock: the filter starts again.
+                        self.pipeline.restart();
+                        source = Some(s);
+                    }
+                    Err(e) => {
+                        // Hold and try again: the message keeps the pilot informed.
+                        let p = LinkProblem::Open {
+                            message: e.to_string(),
+                            retrying: true,
+                        };
+                        if !self.send(EyeMessage::problem(p)) {
+                            return;
+                        }
+                        std::thread::sleep(RETRY);
+                    }
+                }
+                continue;
+            };
+            let frame = match src.next_frame() {
+                Some(Ok(f)) => f,
+                Some(Err(e)) => {
+                    source = None;
+                    let p = LinkProblem::Frame {
+                        message: e.to_string(),
+                    };
+                    if !self.send(EyeMessage::problem(p)) {
+                        return;
+                    }
+                    continue;
+                }
+                None => {
+                    source = None; // the source ended: open it again
+                    continue;
+                }
+            };
+            n += 1;
+            if !self.frame(&frame, n.is_multiple_of(Thumbnail::EVERY)) {
+                return;
+            }
+            if let Some(fps) = fps {
+                let due = frame.captured + Duration::from_secs_f64(1.0 / fps.max(1.0));
+                if let Some(wait) = due.checked_duration_since(Instant::now()) {
+                    std::thread::sleep(wait);
+                }
+            }
+        }
+    }
+
+    /// One frame through the pipeline, reported; false once the caller is gone.
+    fn frame(&mut self, frame: &TimedFrame, with_thumbnail: bool) -> bool {
+        let sample = match self.pipeline.process(frame) {
+            Ok(s) => s,
+            Err(e) => {
+                return self.send(EyeMessage::problem(LinkProblem::Pipeline {
+                    message: e.to_string(),
+                }));
+            }
+        };
+        let thumb = with_thumbnail.then(|| {
+            let mut f = frame.frame.clone();
+            overlay::draw(&mut f, sample.face.as_ref(), sample.features.as_ref());
+            Thumbnail::of(&f)
+        });
+        self.send(EyeMessage::of(&sample, frame.captured, thumb))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn problems_read_as_before_and_compare_as_values() {
+        let open = LinkProblem::Open {
+            message: "no camera found".into(),
+            retrying: true,
+        };
+        assert_eq!(open.to_string(), "no camera found — retrying");
+        let stream = LinkProblem::Open {
+            message: "s.json: line 1".into(),
+            retrying: false,
+        };
+        assert_eq!(stream.to_string(), "s.json: line 1");
+        let frame = LinkProblem::Frame {
+            message: "camera disconnected: x".into(),
+        };
+        assert_eq!(frame.to_string(), "camera disconnected: x — reconnecting");
+        assert_ne!(open, stream);
+        assert_eq!(open.clone(), open);
+    }
+
+    #[test]
+    fn a_recorded_stream_plays_through_the_pipeline_and_a_broken_one_says_so() {
+        let dir = std::env::temp_dir().join(format!("gazerace-link-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let good = dir.join("stream.json");
+        std::fs::write(
+            &good,
+            r#"[{"t_s": 0.0, "features": null}, {"t_s": 0.02, "features": null}]"#,
+        )
+        .unwrap();
+        let link = EyeLink::start(
+            GazeSourceSpec::from_path(good),
+            None,
+            EngineChoice::Auto,
+            Tuning::default(),
+        )
+        .unwrap();
+        assert_eq!(link.engine, "recorded features (no inference)");
+        let mut got = Vec::new();
+        let until = Instant::now() + Duration::from_secs(5);
+        while got.len() < 2 && Instant::now() < until {
+            got.extend(link.drain());
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        assert_eq!(got.len(), 2);
+        assert_eq!(got[1].t_s, 0.02, "stamped with the recording's time");
+        assert!(
+            got.iter()
+                .all(|m| m.error.is_none() && m.features.is_none())
+        );
+        drop(link);
+        let bad = dir.join("broken.json");
+        std::fs::write(&bad, "[{").unwrap();
+        let link = EyeLink::start(
+            GazeSourceSpec::Stream(bad),
+            None,
+            EngineChoice::Auto,
+            Tuning::default(),
+        )
+        .unwrap();
+        let until = Instant::now() + Duration::from_secs(5);
+        let mut got = Vec::new();
+        while got.is_empty() && Instant::now() < until {
+            got.extend(link.drain());
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        assert!(matches!(
+            got[0].error,
+            Some(LinkProblem::Open {
+                retrying: false,
+                ..
+            })
+        ));
+    }
+}
