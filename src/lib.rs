@@ -51,4 +51,5 @@ pub mod settings;
 pub mod sim;
 pub mod study;
 pub mod track;
+pub mod tuning;
 pub mod virtual_pilot;
