@@ -63,6 +63,11 @@ pub fn run(a: CalibrateArgs) -> Result<ExitCode, CliError> {
     // No profile: the pipeline measures features, and the calibration takes them.
     let mut pipe = GazePipeline::new(open_tracker(a.source.engine, false)?, None, &tuning);
     let mut cal = Calibration::of(redo, cal_tuning);
+    if let CalibrationStep::Settle { action, .. } | CalibrationStep::Capture { action, .. } =
+        cal.step(0.0)
+    {
+        source.prompt(action);
+    }
     let mut shown = None;
     let mut hinted = Vec::new();
     let mut no_face = 0usize;
@@ -93,7 +98,13 @@ pub fn run(a: CalibrateArgs) -> Result<ExitCode, CliError> {
             }
             hinted = hints;
         }
-        match cal.feed(s.t_s, f.as_ref()) {
+        let step = cal.feed(s.t_s, f.as_ref());
+        if let CalibrationStep::Settle { action, .. } | CalibrationStep::Capture { action, .. } =
+            step
+        {
+            source.prompt(action); // a virtual pilot does what it is asked
+        }
+        match step {
             CalibrationStep::Settle { action, .. } | CalibrationStep::Capture { action, .. }
                 if shown != Some(action) =>
             {

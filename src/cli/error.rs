@@ -29,6 +29,15 @@ pub enum CliError {
     /// A confusion matrix file could not be used.
     #[error(transparent)]
     Confusion(#[from] gazerace::control::ConfusionError),
+    /// The virtual pilot's face could not be built.
+    #[error(transparent)]
+    Face(#[from] gazerace::virtual_pilot::FaceError),
+    /// A virtual-pilot evaluation failed.
+    #[error(transparent)]
+    Eval(#[from] gazerace::virtual_pilot::eval::EvalError),
+    /// A figure could not be written.
+    #[error(transparent)]
+    Figure(#[from] gazerace::figure::FigureError),
     /// A pilot named on the command line cannot fly here.
     #[error(transparent)]
     Pilot(#[from] gazerace::pilot::RecipeError),

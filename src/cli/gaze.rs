@@ -10,7 +10,11 @@ use std::process::ExitCode;
 
 /// The arguments of `gaze`.
 #[derive(Args)]
+#[command(args_conflicts_with_subcommands = true)]
 pub struct GazeArgs {
+    /// `eval`: measure the pipeline on virtual pilots instead.
+    #[command(subcommand)]
+    command: Option<GazeCmd>,
     #[command(flatten)]
     source: GazeSourceArgs,
     /// A calibration profile: with it, actions are read.
@@ -33,8 +37,19 @@ pub struct GazeArgs {
     both_eyes: bool,
 }
 
+/// What `gaze` can do besides reading a source.
+#[derive(clap::Subcommand)]
+pub enum GazeCmd {
+    /// Measure the pipeline on virtual pilots: a virtual calibration, then a labelled test set;
+    /// confusion matrices, recall, precision and false raises, raw and filtered.
+    Eval(super::gaze_eval::EvalArgs),
+}
+
 /// Lists the cameras, or runs the pipeline and prints a line per frame.
 pub fn run(a: GazeArgs) -> Result<ExitCode, CliError> {
+    if let Some(GazeCmd::Eval(e)) = a.command {
+        return super::gaze_eval::run(e);
+    }
     if a.list_cameras {
         let cams = gazerace::gaze::source::list_cameras()?;
         if cams.is_empty() {

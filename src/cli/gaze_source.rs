@@ -7,6 +7,7 @@ use gazerace::gaze::source::{CameraRequest, CameraSource, FileSource, FrameSourc
 use gazerace::gaze::{EngineChoice, FaceTracker, ModelSet, open_engine};
 use gazerace::settings::Settings;
 use gazerace::tuning::Tuning;
+use gazerace::virtual_pilot::source::{VirtualSource, parse_virtual};
 use glam::UVec2;
 use std::path::PathBuf;
 
@@ -16,7 +17,8 @@ pub struct GazeSourceArgs {
     /// Camera index (see --list-cameras).
     #[arg(long, conflicts_with = "input")]
     camera: Option<u32>,
-    /// An image, or a folder of images (played at --fps), instead of a camera.
+    /// An image, or a folder of images (played at --fps), or `virtual[:SEED]` (a rendered
+    /// virtual pilot), instead of a camera.
     #[arg(long)]
     input: Option<PathBuf>,
     /// Frame rate of file input, or the rate asked of the camera, frames/s.
@@ -32,6 +34,15 @@ pub struct GazeSourceArgs {
 
 /// Opens the image files given, or else the camera (index 0 unless one was given).
 pub fn open_source(a: &GazeSourceArgs) -> Result<Box<dyn FrameSource>, CliError> {
+    let virtual_seed = a
+        .input
+        .as_ref()
+        .filter(|p| !p.exists())
+        .and_then(|p| p.to_str())
+        .and_then(parse_virtual);
+    if let Some(seed) = virtual_seed {
+        return Ok(Box::new(VirtualSource::new(seed, None)?));
+    }
     match (&a.input, a.camera) {
         (Some(path), _) => Ok(Box::new(FileSource::open(path, a.fps, 1)?)),
         (None, camera) => {

@@ -5,6 +5,7 @@ mod calibrate;
 mod common;
 mod error;
 mod gaze;
+mod gaze_eval;
 mod gaze_source;
 mod play;
 mod render;

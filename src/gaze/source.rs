@@ -29,6 +29,9 @@ pub trait FrameSource: Send {
     fn describe(&self) -> String;
     /// The next frame (waiting for a camera), an error, or `None` at the end.
     fn next_frame(&mut self) -> Option<Result<TimedFrame, GazeError>>;
+    /// What the person in front of the camera is being asked to do now (the calibration's
+    /// prompt). A real camera ignores it; the virtual pilot does as it is told.
+    fn prompt(&mut self, _action: crate::control::GazeAction) {}
 }
 
 /// Reads an image file as RGB.

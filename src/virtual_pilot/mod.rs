@@ -6,7 +6,12 @@
 //!   blinks, head sway.
 //! - [`camera`] — a [`VirtualCamera`]: a person in front of a webcam, filmed on a given clock,
 //!   each frame with its ground truth.
+//! - [`eval`] — virtual calibration and the labelled test set, scored frame by frame.
 //! - [`face`] — the face as geometry: mesh, identity, [`Expression`], posing.
+//! - [`source`] — the virtual pilot as a frame source (`--input virtual[:SEED]`).
+//! - [`eye_bot`] — the closed loop: the gaze bot's decisions performed by the face and read by
+//!   the real pipeline (`bench --pilot eye-bot`).
+//! - [`report`] — the evaluation's tables and confusion-matrix picture.
 //! - [`raster`] — the CPU rasteriser: a frame of the posed face through a [`Webcam`], and the
 //!   [`Truth`] of where its irises and eye corners are.
 //!
@@ -14,8 +19,12 @@
 
 pub mod actor;
 pub mod camera;
+pub mod eval;
+pub mod eye_bot;
 pub mod face;
 pub mod raster;
+pub mod report;
+pub mod source;
 
 pub use actor::{Actor, Person};
 pub use camera::{VIRTUAL_FPS, VirtualCamera, VirtualFrame};

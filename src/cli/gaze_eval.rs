@@ -1,0 +1,85 @@
+//! `gazerace gaze eval`: the gaze pipeline measured on virtual pilots — each calibrates, then
+//! performs a labelled test set; prints and writes the confusion matrices, recall, precision
+//! and false raises, raw per frame and filtered.
+
+use super::CliError;
+use super::common::write_json;
+use super::gaze_source::user_tuning;
+use clap::Args;
+use gazerace::gaze::EngineChoice;
+use gazerace::virtual_pilot::eval::{EvalPlan, evaluate};
+use gazerace::virtual_pilot::report::{matrices_svg, table};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// The arguments of `gaze eval`.
+#[derive(Args)]
+pub struct EvalArgs {
+    /// Virtual persons (seeds FIRST..FIRST+N).
+    #[arg(long, default_value_t = 5)]
+    persons: u64,
+    /// Seed of the first person.
+    #[arg(long, default_value_t = 1)]
+    first_seed: u64,
+    /// Frontal blocks per person (each holds every action once, 1.2 s each).
+    #[arg(long, default_value_t = 3)]
+    frontal_blocks: usize,
+    /// Also test with nuisance: head yaw/pitch/roll within ±10°, 35–70 cm, light and noise
+    /// varied; reported separately from the frontal blocks.
+    #[arg(long)]
+    nuisance: bool,
+    /// Blocks with nuisance per person (with --nuisance).
+    #[arg(long, default_value_t = 6)]
+    posed_blocks: usize,
+    /// Inference engine: auto | ort | tract.
+    #[arg(long, default_value = "auto")]
+    engine: EngineChoice,
+    /// Write the evaluation (matrices and counts) as JSON here; `bench --confusion` reads it.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Write the four confusion matrices as a PNG picture here.
+    #[arg(long)]
+    png: Option<PathBuf>,
+}
+
+/// Runs the evaluation and reports it.
+pub fn run(a: EvalArgs) -> Result<ExitCode, CliError> {
+    let persons: Vec<u64> = (a.first_seed..a.first_seed + a.persons.max(1)).collect();
+    let plan = EvalPlan {
+        frontal_blocks: a.frontal_blocks,
+        posed_blocks: if a.nuisance { a.posed_blocks } else { 0 },
+    };
+    let t0 = std::time::Instant::now();
+    let e = evaluate(&persons, &user_tuning(), a.engine, plan)?;
+    println!("{}", table(&e));
+    eprintln!(
+        "{} frames in {:.1} s",
+        e.all().frames,
+        t0.elapsed().as_secs_f64()
+    );
+    if let Some(path) = &a.json {
+        let all = e.all();
+        write_json(
+            path,
+            &serde_json::json!({
+                "persons": e.persons,
+                "frontal": e.frontal,
+                "posed": e.posed,
+                "raw": all.raw,
+                "filtered": all.filtered,
+                "accuracy": {
+                    "frontal_raw": e.frontal.raw.accuracy(),
+                    "frontal_filtered": e.frontal.filtered.accuracy(),
+                    "posed_raw": e.posed.raw.accuracy(),
+                    "posed_filtered": e.posed.filtered.accuracy(),
+                },
+                "filtered_false_raises": all.filtered_false_raises,
+            }),
+        )?;
+    }
+    if let Some(path) = &a.png {
+        gazerace::figure::svg_to_png(&matrices_svg(&e), path)?;
+        eprintln!("confusion matrices written to {}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,328 @@
+//! Measuring the gaze pipeline on virtual pilots: each person calibrates the way the
+//! calibration screen asks (the paper's Algorithm 1: settle, then capture, per action), then
+//! performs a labelled test set — every action held, in a seeded order, with transitions and
+//! spontaneous blinks, frontal and with the head turned, tilted and moved within ±10° and
+//! 35–70 cm, under varied light and noise. Every frame's raw reading and filtered action are
+//! scored against what the person meant.
+
+use super::camera::{VIRTUAL_FPS, VirtualCamera};
+use super::face::FaceError;
+use crate::control::{Confusion, GazeAction};
+use crate::gaze::source::TimedFrame;
+use crate::gaze::{
+    Calibration, CalibrationStep, EngineChoice, FaceTracker, GazeError, ModelSet, Profile,
+    open_engine, pipeline::GazePipeline,
+};
+use crate::rng::Rng;
+use crate::tuning::{CalibrationTuning, Tuning};
+use serde::Serialize;
+use std::time::Instant;
+
+/// Runs one virtual frame through the pipeline.
+fn process(
+    pipe: &mut GazePipeline,
+    camera: &mut VirtualCamera,
+    t_s: f64,
+    intent: GazeAction,
+) -> Result<(crate::gaze::pipeline::GazeSample, bool), GazeError> {
+    let vf = camera.capture(t_s, intent);
+    let frame = TimedFrame {
+        frame: vf.frame,
+        t_s,
+        captured: Instant::now(),
+    };
+    Ok((pipe.process(&frame)?, vf.blinking))
+}
+
+/// Calibrates the person in `camera` from `t0_s` on, as the calibration screen asks: the
+/// frames go through `pipe` (its profile is ignored: features only) and feed
+/// [`Calibration`]. Returns the profile and the time the calibration ended.
+pub fn calibrate(
+    camera: &mut VirtualCamera,
+    pipe: &mut GazePipeline,
+    tuning: CalibrationTuning,
+    user: &str,
+    t0_s: f64,
+) -> Result<(Profile, f64), GazeError> {
+    pipe.set_profile(None);
+    let mut cal = Calibration::of(None, tuning);
+    let dt = 1.0 / VIRTUAL_FPS;
+    let mut t = t0_s;
+    // At most twice the time the procedure needs, in case faces are lost.
+    let limit = t0_s
+        + 2.0
+            * GazeAction::ALL.len() as f64
+            * (tuning.settle_s + tuning.frames_per_action as f64 * dt)
+        + 10.0;
+    loop {
+        let intent = match cal.step(t - t0_s) {
+            CalibrationStep::Settle { action, .. } | CalibrationStep::Capture { action, .. } => {
+                action
+            }
+            CalibrationStep::Done => break,
+        };
+        let (s, _) = process(pipe, camera, t, intent)?;
+        if cal.feed(t - t0_s, s.features.as_ref()) == CalibrationStep::Done {
+            break;
+        }
+        t += dt;
+        if t > limit {
+            return Err(GazeError::Engine(format!(
+                "virtual calibration of {user} did not finish: the face was not tracked"
+            )));
+        }
+    }
+    let profile = cal
+        .profile(user)
+        .ok_or_else(|| GazeError::Engine("the calibration gave no profile".into()))?;
+    Ok((profile, t + dt))
+}
+
+/// Nuisance of one block of the test set.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Nuisance {
+    /// Resting head yaw, pitch, roll, deg.
+    pub head_deg: [f32; 3],
+    /// Distance to the camera, m.
+    pub distance_m: f32,
+    /// Diffuse light strength.
+    pub light: f32,
+    /// Sensor noise, 8-bit levels.
+    pub noise_sd: f32,
+}
+
+impl Nuisance {
+    /// The person's own frontal pose in the default room.
+    pub fn frontal(distance_m: f32) -> Self {
+        Self {
+            head_deg: [0.0; 3],
+            distance_m,
+            light: 0.75,
+            noise_sd: 2.0,
+        }
+    }
+
+    /// A pose within ±10°, 35–70 cm, and light and noise drawn from `rng`.
+    pub fn draw(rng: &mut Rng) -> Self {
+        Self {
+            head_deg: [
+                rng.range(-10.0, 10.0),
+                rng.range(-10.0, 10.0),
+                rng.range(-10.0, 10.0),
+            ],
+            distance_m: rng.range(0.35, 0.7),
+            light: rng.range(0.5, 1.0),
+            noise_sd: rng.range(1.0, 5.0),
+        }
+    }
+
+    /// True for the frontal pose.
+    pub fn is_frontal(&self) -> bool {
+        self.head_deg == [0.0; 3]
+    }
+}
+
+/// One block of the test set: every action held once, in a seeded order, under one nuisance.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Block {
+    /// The pose, light and noise.
+    pub nuisance: Nuisance,
+    /// Actions in order, each held for `hold_s`.
+    pub actions: Vec<GazeAction>,
+    /// How long each action is held, s.
+    pub hold_s: f64,
+}
+
+/// The test set of one person: `frontal` frontal blocks then `posed` blocks with nuisance.
+pub fn test_set(seed: u64, distance_m: f32, frontal: usize, posed: usize) -> Vec<Block> {
+    let mut rng = Rng::fork(seed, "virtual test set");
+    (0..frontal + posed)
+        .map(|b| {
+            let mut actions = GazeAction::ALL.to_vec();
+            for i in (1..actions.len()).rev() {
+                actions.swap(i, rng.below(i as u32 + 1) as usize);
+            }
+            Block {
+                nuisance: if b < frontal {
+                    Nuisance::frontal(distance_m)
+                } else {
+                    Nuisance::draw(&mut rng)
+                },
+                actions,
+                hold_s: 1.2,
+            }
+        })
+        .collect()
+}
+
+/// Frames after an intent changes that are not scored for the filtered action, s: the
+/// saccade, the dwell and a margin; `raise` must be held longer before it counts.
+const SETTLE_S: f64 = 0.35;
+const RAISE_SETTLE_S: f64 = 0.9;
+
+/// Scores of one group of frames.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Scores {
+    /// Frames scored.
+    pub frames: u64,
+    /// Each frame's own reading against the intent (eyes-closed and no-face frames count as
+    /// no reading).
+    pub raw: Confusion,
+    /// The filtered action against the intent, on held frames (after [`SETTLE_S`]).
+    pub filtered: Confusion,
+    /// Frames whose raw reading was `raise` although it was not meant.
+    pub raw_false_raises: u64,
+    /// Filtered `raise` onsets that were not meant: each would toggle arming.
+    pub filtered_false_raises: u64,
+}
+
+impl Scores {
+    fn merge(&mut self, o: &Scores) {
+        self.frames += o.frames;
+        self.raw.merge(&o.raw);
+        self.filtered.merge(&o.filtered);
+        self.raw_false_raises += o.raw_false_raises;
+        self.filtered_false_raises += o.filtered_false_raises;
+    }
+}
+
+/// What an evaluation measured.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Evaluation {
+    /// Persons evaluated (seeds).
+    pub persons: Vec<u64>,
+    /// The frontal blocks.
+    pub frontal: Scores,
+    /// The blocks with head pose, distance, light and noise.
+    pub posed: Scores,
+}
+
+impl Evaluation {
+    /// Frontal and posed together.
+    pub fn all(&self) -> Scores {
+        let mut s = self.frontal.clone();
+        s.merge(&self.posed);
+        s
+    }
+}
+
+/// Performs `blocks` with the person in `camera` from `t0_s` on, reading with the pipeline's
+/// profile, and scores every frame.
+pub fn perform(
+    camera: &mut VirtualCamera,
+    pipe: &mut GazePipeline,
+    blocks: &[Block],
+    t0_s: f64,
+) -> Result<(Scores, Scores), GazeError> {
+    let (mut frontal, mut posed) = (Scores::default(), Scores::default());
+    let dt = 1.0 / VIRTUAL_FPS;
+    let mut t = t0_s;
+    let mut last_filtered = None;
+    let rest = camera.person().rest_head_deg;
+    for b in blocks {
+        let n = b.nuisance;
+        let head = [0, 1, 2].map(|k| rest[k] + n.head_deg[k]);
+        camera.set_pose(head, n.distance_m);
+        camera.look.light = n.light;
+        camera.look.noise_sd = n.noise_sd;
+        let scores = if n.is_frontal() {
+            &mut frontal
+        } else {
+            &mut posed
+        };
+        for &intent in &b.actions {
+            let start = t;
+            while t < start + b.hold_s {
+                let (s, blinking) = process(pipe, camera, t, intent)?;
+                scores.frames += 1;
+                let raw = if blinking || s.eyes_closed {
+                    None
+                } else {
+                    s.raw.map(|r| r.action)
+                };
+                scores.raw.add(intent, raw);
+                if raw == Some(GazeAction::Raise) && intent != GazeAction::Raise {
+                    scores.raw_false_raises += 1;
+                }
+                let settle = if intent == GazeAction::Raise {
+                    RAISE_SETTLE_S
+                } else {
+                    SETTLE_S
+                };
+                if t - start >= settle {
+                    scores.filtered.add(intent, s.action);
+                }
+                if s.action == Some(GazeAction::Raise)
+                    && last_filtered != Some(GazeAction::Raise)
+                    && intent != GazeAction::Raise
+                {
+                    scores.filtered_false_raises += 1;
+                }
+                last_filtered = s.action;
+                t += dt;
+            }
+        }
+    }
+    Ok((frontal, posed))
+}
+
+/// What can stop an evaluation.
+#[derive(Debug, thiserror::Error)]
+pub enum EvalError {
+    /// The virtual face could not be built.
+    #[error(transparent)]
+    Face(#[from] FaceError),
+    /// The gaze pipeline failed.
+    #[error(transparent)]
+    Gaze(#[from] GazeError),
+}
+
+/// How big an evaluation is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EvalPlan {
+    /// Frontal blocks per person (each: every action held once).
+    pub frontal_blocks: usize,
+    /// Blocks with pose, distance, light and noise per person.
+    pub posed_blocks: usize,
+}
+
+impl Default for EvalPlan {
+    /// 3 frontal and 6 posed blocks: about 3,900 frames per person at 30 frames/s.
+    fn default() -> Self {
+        Self {
+            frontal_blocks: 3,
+            posed_blocks: 6,
+        }
+    }
+}
+
+/// Calibrates and tests each person of `persons` (seeds) through the real pipeline on
+/// `engine`, with `tuning`'s classifier, filter and calibration timing.
+pub fn evaluate(
+    persons: &[u64],
+    tuning: &Tuning,
+    engine: EngineChoice,
+    plan: EvalPlan,
+) -> Result<Evaluation, EvalError> {
+    let (engine, _) = open_engine(engine, &ModelSet::builtin())?;
+    let mut pipe = GazePipeline::new(FaceTracker::new(engine), None, tuning);
+    let mut out = Evaluation::default();
+    for &seed in persons {
+        let mut camera = VirtualCamera::new(seed)?;
+        pipe.restart();
+        let user = format!("virtual-{seed}");
+        let (profile, t) = calibrate(&mut camera, &mut pipe, tuning.calibration, &user, 0.0)?;
+        pipe.set_profile(Some(profile));
+        let blocks = test_set(
+            seed,
+            camera.person().distance_m,
+            plan.frontal_blocks,
+            plan.posed_blocks,
+        );
+        let (f, p) = perform(&mut camera, &mut pipe, &blocks, t + 1.0)?;
+        out.frontal.merge(&f);
+        out.posed.merge(&p);
+        out.persons.push(seed);
+    }
+    Ok(out)
+}
