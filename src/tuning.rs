@@ -146,4 +146,41 @@ mod tests {
         assert_eq!(t.calibration, CalibrationTuning::default());
         assert!(ron::from_str::<Tuning>("(filter: (dwel_s: 0.2))").is_err());
     }
+
+    #[test]
+    fn the_defaults_are_todays_values_and_round_trip() {
+        let t = Tuning::default();
+        assert_eq!(
+            (
+                t.classifier.reject_distance_sd,
+                t.classifier.ambiguity_ratio,
+                t.classifier.max_head_turn_deg
+            ),
+            (6.0, 1.15, 15.0)
+        );
+        assert_eq!(
+            (
+                t.filter.dwell_s,
+                t.filter.raise_hold_s,
+                t.filter.blink_max_s
+            ),
+            (0.15, 0.7, 0.4)
+        );
+        assert_eq!(
+            (
+                t.failsafe.land_after_s,
+                t.failsafe.stale_after_s,
+                t.failsafe.takeover_deflection,
+                t.failsafe.takeover_hold_s
+            ),
+            (3.0, 0.5, 0.2, 2.0)
+        );
+        assert_eq!(
+            (t.calibration.settle_s, t.calibration.frames_per_action),
+            (2.0, 30)
+        );
+        assert_eq!(t.actions, ActionMagnitudes::default());
+        let text = ron::ser::to_string_pretty(&t, ron::ser::PrettyConfig::default()).unwrap();
+        assert_eq!(ron::from_str::<Tuning>(&text).unwrap(), t);
+    }
 }

@@ -456,58 +456,33 @@ mod tests {
         assert_eq!(open.clone(), open);
     }
 
-    #[test]
-    fn a_recorded_stream_plays_through_the_pipeline_and_a_broken_one_says_so() {
+    /// Starts a link on the stream file `name` holding `text`, and waits for `n` messages.
+    fn play(name: &str, text: &str, n: usize) -> (EyeLink, Vec<EyeMessage>) {
         let dir = std::env::temp_dir().join(format!("gazerace-link-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let good = dir.join("stream.json");
-        std::fs::write(
-            &good,
-            r#"[{"t_s": 0.0, "features": null}, {"t_s": 0.02, "features": null}]"#,
-        )
-        .unwrap();
-        let link = EyeLink::start(
-            GazeSourceSpec::from_path(good),
-            None,
-            EngineChoice::Auto,
-            Tuning::default(),
-        )
-        .unwrap();
-        assert_eq!(link.engine, "recorded features (no inference)");
-        let mut got = Vec::new();
-        let until = Instant::now() + Duration::from_secs(5);
-        while got.len() < 2 && Instant::now() < until {
+        std::fs::write(dir.join(name), text).unwrap();
+        let spec = GazeSourceSpec::from_path(dir.join(name));
+        let link = EyeLink::start(spec, None, EngineChoice::Auto, Tuning::default()).unwrap();
+        let (mut got, until) = (Vec::new(), Instant::now() + Duration::from_secs(5));
+        while got.len() < n && Instant::now() < until {
             got.extend(link.drain());
             std::thread::sleep(Duration::from_millis(5));
         }
+        (link, got)
+    }
+
+    #[test]
+    fn a_recorded_stream_plays_through_the_pipeline_and_a_broken_one_says_so() {
+        let samples = r#"[{"t_s": 0.0, "features": null}, {"t_s": 0.02, "features": null}]"#;
+        let (link, got) = play("stream.json", samples, 2);
+        assert_eq!(link.engine, "recorded features (no inference)");
         assert_eq!(got.len(), 2);
         assert_eq!(got[1].t_s, 0.02, "stamped with the recording's time");
         assert!(
             got.iter()
                 .all(|m| m.error.is_none() && m.features.is_none())
         );
-        drop(link);
-        let bad = dir.join("broken.json");
-        std::fs::write(&bad, "[{").unwrap();
-        let link = EyeLink::start(
-            GazeSourceSpec::Stream(bad),
-            None,
-            EngineChoice::Auto,
-            Tuning::default(),
-        )
-        .unwrap();
-        let until = Instant::now() + Duration::from_secs(5);
-        let mut got = Vec::new();
-        while got.is_empty() && Instant::now() < until {
-            got.extend(link.drain());
-            std::thread::sleep(Duration::from_millis(5));
-        }
-        assert!(matches!(
-            got[0].error,
-            Some(LinkProblem::Open {
-                retrying: false,
-                ..
-            })
-        ));
+        let (_, got) = play("broken.json", "[{", 1);
+        assert!(matches!(got[0].error, Some(LinkProblem::Open { retrying, .. }) if !retrying));
     }
 }
