@@ -3,11 +3,13 @@
 
 use crate::airframe::Airframe;
 use crate::hash::TrajectoryHash;
-use crate::pilot::PilotRecipe;
-use crate::race::LapMetrics;
+use crate::pilot::{Pilot, PilotRecipe};
+use crate::race::{LapMetrics, Replay};
 use crate::run::{RunConfig, RunOutcome, fly};
 use crate::sim::CrashReason;
 use crate::track::Track;
+use crate::virtual_pilot::eval::EvalError;
+use crate::virtual_pilot::eye_bot::{EyeBot, EyeBotParams};
 use serde::Serialize;
 use std::io::{IsTerminal, Write};
 use std::time::Instant;
@@ -35,9 +37,96 @@ pub struct BenchRun {
     pub crash: Option<CrashReason>,
     /// Race events (gates, misses, collisions), in order.
     pub events: Vec<crate::race::RaceEvent>,
+    /// For the eye bot: what its camera saw and the pipeline read.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub eye: Option<EyeSummary>,
     /// Everything else the run produced (not serialised).
     #[serde(skip)]
     pub outcome: RunOutcome,
+}
+
+/// A pilot the bench flies: a simulated or recorded one, or the closed-loop eye bot (which
+/// the core cannot build: it needs the gaze pipeline and the virtual face).
+#[derive(Debug, Clone)]
+pub enum BenchPilot {
+    /// A bot or a replay.
+    Recipe(PilotRecipe),
+    /// The eye bot.
+    EyeBot(Box<EyeBotParams>),
+}
+
+impl BenchPilot {
+    /// The name used in tables.
+    pub fn name(&self) -> String {
+        match self {
+            BenchPilot::Recipe(r) => r.name(),
+            BenchPilot::EyeBot(_) => "eye-bot".into(),
+        }
+    }
+
+    /// The replay, for a recorded run.
+    pub fn replay(&self) -> Option<&Replay> {
+        match self {
+            BenchPilot::Recipe(r) => r.replay(),
+            BenchPilot::EyeBot(_) => None,
+        }
+    }
+
+    /// A fresh pilot for one seed (the eye bot calibrates its virtual person first).
+    pub fn build(
+        &self,
+        track: &Track,
+        airframe: &Airframe,
+        seed: u64,
+    ) -> Result<Box<dyn Pilot>, EvalError> {
+        Ok(match self {
+            BenchPilot::Recipe(r) => r.build(track, airframe, seed),
+            BenchPilot::EyeBot(p) => Box::new(EyeBot::new(track, airframe, p, seed)?),
+        })
+    }
+}
+
+/// Flies one run of `pilot` with seed `seed`.
+fn fly_one(
+    track: &Track,
+    airframe: &Airframe,
+    pilot: &BenchPilot,
+    mut cfg: RunConfig,
+    seed: u64,
+) -> Result<BenchRun, EvalError> {
+    cfg.sim.seed = seed;
+    let t0 = Instant::now();
+    let (outcome, eye) = match pilot {
+        BenchPilot::Recipe(r) => (
+            fly(
+                track,
+                airframe,
+                r.build(track, airframe, seed).as_mut(),
+                cfg,
+            ),
+            None,
+        ),
+        BenchPilot::EyeBot(p) => {
+            let mut bot = EyeBot::new(track, airframe, p, seed)?;
+            let outcome = fly(track, airframe, &mut bot, cfg);
+            (outcome, Some(EyeSummary::of(bot.log(), p.latency_s)))
+        }
+    };
+    let wall = t0.elapsed().as_secs_f64();
+    Ok(BenchRun {
+        seed,
+        pilot: pilot.name(),
+        laps: outcome.laps.clone(),
+        trajectory_hash: outcome.trajectory_hash,
+        sim_seconds: outcome.sim_seconds,
+        wall_seconds: wall,
+        realtime_factor: outcome.sim_seconds / wall.max(1e-9),
+        steps: outcome.steps,
+        crash: outcome.crash,
+        events: outcome.events.clone(),
+        eye,
+        outcome,
+    })
 }
 
 /// Runs one run per seed of `seeds` on up to `threads` threads, in seed order. `progress`
@@ -45,38 +134,17 @@ pub struct BenchRun {
 pub fn run_batch(
     track: &Track,
     airframe: &Airframe,
-    pilot: &PilotRecipe,
+    pilot: &BenchPilot,
     cfg: RunConfig,
     seeds: &[u64],
     threads: usize,
     progress: bool,
-) -> Vec<BenchRun> {
+) -> Result<Vec<BenchRun>, EvalError> {
     let show = progress && std::io::stderr().is_terminal();
-    let name = pilot.name();
     let runs = crate::parallel::map_in_order(
         seeds,
         threads,
-        |&seed| {
-            let mut p = pilot.build(track, airframe, seed);
-            let mut c = cfg;
-            c.sim.seed = seed;
-            let t0 = Instant::now();
-            let outcome = fly(track, airframe, p.as_mut(), c);
-            let wall = t0.elapsed().as_secs_f64();
-            BenchRun {
-                seed,
-                pilot: name.clone(),
-                laps: outcome.laps.clone(),
-                trajectory_hash: outcome.trajectory_hash,
-                sim_seconds: outcome.sim_seconds,
-                wall_seconds: wall,
-                realtime_factor: outcome.sim_seconds / wall.max(1e-9),
-                steps: outcome.steps,
-                crash: outcome.crash,
-                events: outcome.events.clone(),
-                outcome,
-            }
-        },
+        |&seed| fly_one(track, airframe, pilot, cfg, seed),
         |n| {
             if show {
                 draw_progress(n, seeds.len());
@@ -86,7 +154,7 @@ pub fn run_batch(
     if show {
         eprintln!();
     }
-    runs
+    runs.into_iter().collect()
 }
 
 fn draw_progress(done: usize, total: usize) {
@@ -167,3 +235,6 @@ pub use render::{RenderBenchRow, render_table, render_throughput, write_frames};
 
 mod gaze;
 pub use gaze::{GazeBenchRow, gaze_bench, gaze_table};
+
+mod eye;
+pub use eye::{EyeSummary, eye_table};

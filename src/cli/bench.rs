@@ -2,15 +2,20 @@
 
 use super::CliError;
 use super::common::{check_replay, load_airframe, parse_size, threads_or_all, write_json};
+use super::gaze_source::user_tuning;
 use clap::Args;
-use gazerace::bench::{render_table, render_throughput, run_batch, table, write_frames};
+use gazerace::bench::{
+    BenchPilot, eye_table, render_table, render_throughput, run_batch, table, write_frames,
+};
 use gazerace::control::{Confusion, FlightMode};
+use gazerace::gaze::EngineChoice;
 use gazerace::pilot::{BotParams, GazeBotParams, PilotKind, PilotRecipe};
 use gazerace::race::write_trajectory_csv;
 use gazerace::render::Shooter;
 use gazerace::run::RunConfig;
 use gazerace::sim::SimConfig;
 use gazerace::track::Track;
+use gazerace::virtual_pilot::eye_bot::EyeBotParams;
 use glam::UVec2;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -21,7 +26,8 @@ pub struct BenchArgs {
     /// The track file.
     #[arg(long, default_value = "tracks/gazerace.ron")]
     track: PathBuf,
-    /// gaze-bot | stick-bot | replay:FILE (repeat for several pilots).
+    /// gaze-bot | stick-bot | eye-bot | replay:FILE (repeat for several pilots). The eye bot
+    /// flies the gaze bot's decisions through a rendered face and the real gaze pipeline.
     #[arg(long, required_unless_present_any = ["render", "gaze"])]
     pilot: Vec<PilotKind>,
     /// Laps per run.
@@ -51,6 +57,13 @@ pub struct BenchArgs {
     /// Gaze bot: probability that an action is misrecognised.
     #[arg(long, default_value_t = GazeBotParams::default().misclassification_rate)]
     misclassification: f32,
+    /// Eye bot: the pipeline's processing time carried from a frame's capture to its action
+    /// reaching the sim, ms (fixed, so runs stay deterministic; `bench --gaze` measures it).
+    #[arg(long, default_value_t = 8.0)]
+    eye_latency_ms: f64,
+    /// Eye bot: the inference engine, auto | ort | tract.
+    #[arg(long, default_value = "auto")]
+    engine: EngineChoice,
     /// Gaze bot: misread actions at the rates of this confusion matrix (the JSON written by
     /// `gazerace gaze eval`) instead of --misclassification.
     #[arg(long)]
@@ -101,11 +114,22 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
     };
     let mut specs = Vec::new();
     for kind in &args.pilot {
+        if *kind == PilotKind::EyeBot {
+            let mut tuning = user_tuning();
+            tuning.actions = bots.gaze.magnitudes;
+            specs.push(BenchPilot::EyeBot(Box::new(EyeBotParams {
+                latency_s: args.eye_latency_ms / 1e3,
+                tuning,
+                engine: args.engine,
+                ..EyeBotParams::default()
+            })));
+            continue;
+        }
         let recipe = PilotRecipe::new(kind, &bots)?;
         if let (Some(r), PilotKind::Replay(path)) = (recipe.replay(), kind) {
             check_replay(path, r, &track, &airframe)?;
         }
-        specs.push(recipe);
+        specs.push(BenchPilot::Recipe(recipe));
     }
     if let Some(dir) = &args.csv {
         std::fs::create_dir_all(dir).map_err(|source| CliError::Io {
@@ -134,9 +158,12 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
             None => (1..=args.seeds).collect(),
         };
         let t0 = std::time::Instant::now();
-        let runs = run_batch(&track, &airframe, spec, cfg, &seeds, threads, true);
+        let runs = run_batch(&track, &airframe, spec, cfg, &seeds, threads, true)?;
         let wall = t0.elapsed().as_secs_f64();
         println!("{}", table(&spec.name(), &runs));
+        if runs.iter().any(|r| r.eye.is_some()) {
+            println!("{}", eye_table(&runs));
+        }
         let sim: f64 = runs.iter().map(|r| r.sim_seconds).sum();
         println!(
             "batch: {} runs on {threads} threads in {wall:.2} s wall: {:.0}× real time overall\n",
@@ -181,7 +208,7 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
             };
             for r in &runs {
                 let stem = format!("{}-seed{}", spec.name().replace([':', '/'], "_"), r.seed);
-                let mut pilot = spec.build(&track, &airframe, r.seed);
+                let mut pilot = spec.build(&track, &airframe, r.seed)?;
                 let run_cfg = RunConfig {
                     sim: SimConfig {
                         seed: r.seed,

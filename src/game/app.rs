@@ -566,6 +566,10 @@ impl App {
                 )))
             }
             (None, PilotKind::Keyboard | PilotKind::Gamepad) => Driver::Human,
+            (None, PilotKind::EyeBot) => {
+                self.toast("the eye bot flies in the bench (bench --pilot eye-bot)");
+                return;
+            }
             (None, PilotKind::Replay(_)) => {
                 self.toast("a replay is watched from the recordings");
                 return;

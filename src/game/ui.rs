@@ -247,7 +247,7 @@ fn menu(ctx: &egui::Context, app: &mut App, out: &mut UiOut) {
                                 PilotKind::GazeBot => {
                                     (true, "watch the simulated eye-control pilot".into())
                                 }
-                                PilotKind::Replay(_) => continue,
+                                PilotKind::Replay(_) | PilotKind::EyeBot => continue,
                             };
                             ui.horizontal(|ui| {
                                 let r = ui.add_enabled(

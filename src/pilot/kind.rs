@@ -23,6 +23,9 @@ pub enum PilotKind {
     StickBot,
     /// The simulated eye-control pilot.
     GazeBot,
+    /// The gaze bot's decisions performed by a rendered face and read by the real gaze
+    /// pipeline: eye control flown closed loop (built outside the core, by the bench).
+    EyeBot,
     /// A recorded run flown again, command for command, from its replay file.
     Replay(PathBuf),
 }
@@ -46,6 +49,7 @@ impl PilotKind {
             PilotKind::Eye => "eye",
             PilotKind::StickBot => "stick-bot",
             PilotKind::GazeBot => "gaze-bot",
+            PilotKind::EyeBot => "eye-bot",
             PilotKind::Replay(_) => "replay",
         }
     }
@@ -60,7 +64,10 @@ impl PilotKind {
 
     /// True for the simulated pilots.
     pub fn is_bot(&self) -> bool {
-        matches!(self, PilotKind::StickBot | PilotKind::GazeBot)
+        matches!(
+            self,
+            PilotKind::StickBot | PilotKind::GazeBot | PilotKind::EyeBot
+        )
     }
 }
 
@@ -75,7 +82,9 @@ impl std::fmt::Display for PilotKind {
 
 /// A pilot name that is not one of [`PilotKind`]'s.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown pilot `{0}` (keyboard | gamepad | eye | stick-bot | gaze-bot | replay:FILE)")]
+#[error(
+    "unknown pilot `{0}` (keyboard | gamepad | eye | stick-bot | gaze-bot | eye-bot | replay:FILE)"
+)]
 pub struct UnknownPilot(pub String);
 
 impl std::str::FromStr for PilotKind {
@@ -86,6 +95,7 @@ impl std::str::FromStr for PilotKind {
         }
         PilotKind::MENU
             .into_iter()
+            .chain([PilotKind::EyeBot])
             .find(|k| k.name() == s)
             .ok_or_else(|| UnknownPilot(s.to_owned()))
     }
@@ -97,6 +107,9 @@ pub enum RecipeError {
     /// A person's input has nobody at it in a headless run.
     #[error("`{0}` is a person's input: headless runs fly stick-bot, gaze-bot or replay:FILE")]
     Human(&'static str),
+    /// The eye bot needs the gaze pipeline and the virtual face, which the core does not know.
+    #[error("`eye-bot` flies through the gaze pipeline: the bench builds it, not the core")]
+    NeedsGaze,
     /// The replay file could not be read.
     #[error(transparent)]
     Replay(#[from] RecordError),
@@ -130,6 +143,7 @@ impl PilotRecipe {
             PilotKind::StickBot => PilotRecipe::StickBot(bots.stick),
             PilotKind::GazeBot => PilotRecipe::GazeBot(bots.gaze.clone()),
             PilotKind::Replay(path) => PilotRecipe::Replay(Box::new(Replay::load(path)?)),
+            PilotKind::EyeBot => return Err(RecipeError::NeedsGaze),
             human => return Err(RecipeError::Human(human.name())),
         })
     }
@@ -175,6 +189,7 @@ mod tests {
             Ok(PilotKind::Replay("runs/a.json".into()))
         );
         assert!("replay:".parse::<PilotKind>().is_err());
+        assert_eq!("eye-bot".parse::<PilotKind>(), Ok(PilotKind::EyeBot));
         assert!("mouse".parse::<PilotKind>().is_err());
         assert!(matches!(
             PilotRecipe::new(&PilotKind::Eye, &BotParams::default()),

@@ -1,0 +1,71 @@
+//! What the bench reports of an eye-bot run: frames filmed, how the pipeline read them against
+//! what the virtual person meant, false raises, and how long an intent took to be flown.
+
+use crate::control::{Confusion, GazeAction};
+use crate::virtual_pilot::eye_bot::EyeBotLog;
+use serde::Serialize;
+
+/// An eye-bot run's recognition figures.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EyeSummary {
+    /// Frames filmed and read.
+    pub frames: u64,
+    /// Raw per-frame readings that matched the intent.
+    pub raw_accuracy: f64,
+    /// Filtered actions that matched the intent.
+    pub filtered_accuracy: f64,
+    /// Filtered `raise` onsets that were not meant.
+    pub false_raises: u64,
+    /// Intent → filtered action, median and 95th percentile, s (`None` with no change seen).
+    pub decision_latency_s: (Option<f64>, Option<f64>),
+    /// Capture → sim latency carried for every frame, s (the pipeline's time, fixed).
+    pub pipeline_latency_s: f64,
+    /// Intended against raw reading.
+    pub raw: Confusion,
+    /// Intended against filtered action.
+    pub filtered: Confusion,
+    /// Per frame: sim time (s), intended, raw and filtered action.
+    pub per_frame: Vec<(f64, GazeAction, Option<GazeAction>, Option<GazeAction>)>,
+}
+
+impl EyeSummary {
+    /// The summary of an eye bot's log; `latency_s` is the latency it carried.
+    pub fn of(log: &EyeBotLog, latency_s: f64) -> Self {
+        let mut d = log.decision_latency_s.clone();
+        d.sort_by(f64::total_cmp);
+        let q = |p: f64| (!d.is_empty()).then(|| d[((d.len() - 1) as f64 * p).round() as usize]);
+        Self {
+            frames: log.frames,
+            raw_accuracy: log.raw.accuracy(),
+            filtered_accuracy: log.filtered.accuracy(),
+            false_raises: log.false_raises,
+            decision_latency_s: (q(0.5), q(0.95)),
+            pipeline_latency_s: latency_s,
+            raw: log.raw.clone(),
+            filtered: log.filtered.clone(),
+            per_frame: log.per_frame.clone(),
+        }
+    }
+}
+
+/// One line per eye-bot run: frames, accuracies, false raises, decision latency.
+pub fn eye_table(runs: &[super::BenchRun]) -> String {
+    let mut s = String::from(
+        "| seed | frames | raw | filtered | false raises | decision latency p50 / p95, s |\n|---|---|---|---|---|---|\n",
+    );
+    for r in runs {
+        let Some(e) = &r.eye else { continue };
+        let f = |v: Option<f64>| v.map(|x| format!("{x:.2}")).unwrap_or_else(|| "-".into());
+        s += &format!(
+            "| {} | {} | {:.1} % | {:.1} % | {} | {} / {} |\n",
+            r.seed,
+            e.frames,
+            100.0 * e.raw_accuracy,
+            100.0 * e.filtered_accuracy,
+            e.false_raises,
+            f(e.decision_latency_s.0),
+            f(e.decision_latency_s.1)
+        );
+    }
+    s
+}
