@@ -37,6 +37,9 @@ pub struct EvalArgs {
     /// Write the evaluation (matrices and counts) as JSON here; `bench --confusion` reads it.
     #[arg(long)]
     json: Option<PathBuf>,
+    /// Persons evaluated at once (default: all cores), each with its own pipeline.
+    #[arg(long)]
+    threads: Option<usize>,
     /// Write the four confusion matrices as a PNG picture here.
     #[arg(long)]
     png: Option<PathBuf>,
@@ -50,7 +53,10 @@ pub fn run(a: EvalArgs) -> Result<ExitCode, CliError> {
         posed_blocks: if a.nuisance { a.posed_blocks } else { 0 },
     };
     let t0 = std::time::Instant::now();
-    let e = evaluate(&persons, &user_tuning(), a.engine, plan)?;
+    let threads = a
+        .threads
+        .unwrap_or_else(gazerace::parallel::default_threads);
+    let e = evaluate(&persons, &user_tuning(), a.engine, plan, threads)?;
     println!("{}", table(&e));
     eprintln!(
         "{} frames in {:.1} s",

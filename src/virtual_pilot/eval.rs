@@ -297,32 +297,50 @@ impl Default for EvalPlan {
 }
 
 /// Calibrates and tests each person of `persons` (seeds) through the real pipeline on
-/// `engine`, with `tuning`'s classifier, filter and calibration timing.
+/// `engine`, with `tuning`'s classifier, filter and calibration timing; persons run in
+/// parallel on up to `threads` threads (one pipeline each), and the result does not depend on
+/// how many.
 pub fn evaluate(
     persons: &[u64],
     tuning: &Tuning,
     engine: EngineChoice,
     plan: EvalPlan,
+    threads: usize,
 ) -> Result<Evaluation, EvalError> {
-    let (engine, _) = open_engine(engine, &ModelSet::builtin())?;
-    let mut pipe = GazePipeline::new(FaceTracker::new(engine), None, tuning);
+    let per_person = crate::parallel::map_in_order(
+        persons,
+        threads,
+        |&seed| evaluate_person(seed, tuning, engine, plan),
+        |_| {},
+    );
     let mut out = Evaluation::default();
-    for &seed in persons {
-        let mut camera = VirtualCamera::new(seed)?;
-        pipe.restart();
-        let user = format!("virtual-{seed}");
-        let (profile, t) = calibrate(&mut camera, &mut pipe, tuning.calibration, &user, 0.0)?;
-        pipe.set_profile(Some(profile));
-        let blocks = test_set(
-            seed,
-            camera.person().distance_m,
-            plan.frontal_blocks,
-            plan.posed_blocks,
-        );
-        let (f, p) = perform(&mut camera, &mut pipe, &blocks, t + 1.0)?;
+    for (seed, r) in persons.iter().zip(per_person) {
+        let (f, p) = r?;
         out.frontal.merge(&f);
         out.posed.merge(&p);
-        out.persons.push(seed);
+        out.persons.push(*seed);
     }
     Ok(out)
+}
+
+/// One person: a pipeline of their own, the virtual calibration, then the test set.
+fn evaluate_person(
+    seed: u64,
+    tuning: &Tuning,
+    engine: EngineChoice,
+    plan: EvalPlan,
+) -> Result<(Scores, Scores), EvalError> {
+    let (engine, _) = open_engine(engine, &ModelSet::builtin())?;
+    let mut pipe = GazePipeline::new(FaceTracker::new(engine), None, tuning);
+    let mut camera = VirtualCamera::new(seed)?;
+    let user = format!("virtual-{seed}");
+    let (profile, t) = calibrate(&mut camera, &mut pipe, tuning.calibration, &user, 0.0)?;
+    pipe.set_profile(Some(profile));
+    let blocks = test_set(
+        seed,
+        camera.person().distance_m,
+        plan.frontal_blocks,
+        plan.posed_blocks,
+    );
+    Ok(perform(&mut camera, &mut pipe, &blocks, t + 1.0)?)
 }
