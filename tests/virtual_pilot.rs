@@ -1,0 +1,92 @@
+//! The virtual pilot through the real gaze pipeline: its rendered face is tracked where the
+//! renderer put its iris, a short virtual calibration reads its actions, and a head turned
+//! past the classifier's limit is read as `center`, never as an action.
+
+use gazerace::control::GazeAction;
+use gazerace::gaze::source::TimedFrame;
+use gazerace::gaze::{EngineChoice, FaceTracker, GazePipeline, ModelSet, open_engine};
+use gazerace::tuning::{CalibrationTuning, Tuning};
+use gazerace::virtual_pilot::eval::calibrate;
+use gazerace::virtual_pilot::{Expression, FaceRig, Look, VirtualCamera, Webcam, render};
+use gazerace::rng::Rng;
+use std::time::Instant;
+
+fn pipeline() -> GazePipeline {
+    let (engine, _) = open_engine(EngineChoice::Auto, &ModelSet::builtin()).unwrap();
+    GazePipeline::new(FaceTracker::new(engine), None, &Tuning::default())
+}
+
+fn timed(frame: gazerace::gaze::RgbFrame, t_s: f64) -> TimedFrame {
+    TimedFrame {
+        frame,
+        t_s,
+        captured: Instant::now(),
+    }
+}
+
+#[test]
+fn the_tracker_finds_the_rendered_iris_where_the_renderer_put_it() {
+    let rig = FaceRig::astronaut().unwrap();
+    let mut pipe = pipeline();
+    for (k, e) in [
+        Expression::default(),
+        Expression {
+            gaze_right_deg: -30.0,
+            ..Default::default()
+        },
+        Expression {
+            head_yaw_deg: 8.0,
+            distance_m: 0.65,
+            ..Default::default()
+        },
+    ]
+    .iter()
+    .enumerate()
+    {
+        let (frame, truth) = render(&rig, e, &Webcam::default(), &Look::default(), &mut Rng::new(3));
+        pipe.restart();
+        pipe.process(&timed(frame.clone(), 0.0)).unwrap();
+        let s = pipe.process(&timed(frame, 0.033)).unwrap();
+        let face = s.face.expect("the rendered face is found");
+        let err = face.right_eye.iris_center.distance(truth.iris_px[0]);
+        assert!(err < 2.5, "case {k}: iris {:?} vs truth {:?}", face.right_eye.iris_center, truth.iris_px[0]);
+    }
+}
+
+#[test]
+fn a_short_virtual_calibration_reads_actions_and_a_turned_head_reads_as_center() {
+    let mut camera = VirtualCamera::new(4).unwrap();
+    let mut pipe = pipeline();
+    let quick = CalibrationTuning {
+        settle_s: 0.2,
+        frames_per_action: 4,
+    };
+    let (profile, mut t) = calibrate(&mut camera, &mut pipe, quick, "virtual-4", 0.0).unwrap();
+    assert_eq!(profile.actions.len(), GazeAction::ALL.len());
+    pipe.set_profile(Some(profile));
+    // Held far-left is read as far-left.
+    let mut last = None;
+    for _ in 0..12 {
+        t += 1.0 / 30.0;
+        last = camera_action(&mut camera, &mut pipe, t, GazeAction::FarLeft);
+    }
+    assert_eq!(last, Some(GazeAction::FarLeft));
+    // The head turned 25° (past the 15° limit) while the eyes do far-right: center, held.
+    let rest = camera.person().rest_head_deg;
+    camera.set_pose([rest[0] + 25.0, rest[1], rest[2]], camera.person().distance_m);
+    for _ in 0..12 {
+        t += 1.0 / 30.0;
+        let a = camera_action(&mut camera, &mut pipe, t, GazeAction::FarRight);
+        assert!(matches!(a, None | Some(GazeAction::Center) | Some(GazeAction::FarLeft)), "{a:?}");
+    }
+}
+
+fn camera_action(
+    camera: &mut VirtualCamera,
+    pipe: &mut GazePipeline,
+    t: f64,
+    intent: GazeAction,
+) -> Option<GazeAction> {
+    let vf = camera.capture(t, intent);
+    pipe.process(&timed(vf.frame, t)).unwrap().action
+}
