@@ -4,10 +4,10 @@
 mod common;
 
 use gazerace::airframe::Airframe;
-use gazerace::control::Sticks;
 use gazerace::files::DataDir;
 use gazerace::game::records::{self, AttemptEnd, AttemptRecord};
-use gazerace::game::session::{Driver, Session, Stage};
+use gazerace::game::session::{Session, Stage};
+use gazerace::input::{HumanPilot, LiveControls};
 use gazerace::pilot::PilotKind;
 use gazerace::pilot::{StickBot, StickBotParams};
 use gazerace::run::RunConfig;
@@ -37,13 +37,13 @@ fn session_lap(dt_s: f64) -> (Session, usize) {
         &t,
         &a,
         RunConfig::default(),
-        Driver::Pilot(Box::new(bot)),
+        Box::new(bot),
         "bot",
         true,
     );
     let mut frames = 0;
     while !matches!(s.stage(), Stage::Finished | Stage::Crashed(_)) && frames < 200_000 {
-        s.advance(dt_s, Sticks::CENTER);
+        s.advance(dt_s);
         frames += 1;
     }
     (s, frames)
@@ -65,7 +65,7 @@ fn the_frame_rate_changes_when_steps_run_never_what_they_compute() {
     // A frame that took far too long advances at most a quarter second of sim time.
     let (mut s, _) = session_lap(1.0 / 60.0);
     let t0 = s.run().sim().time_s();
-    s.advance(10.0, Sticks::CENTER);
+    s.advance(10.0);
     assert_eq!(s.run().sim().time_s(), t0, "a finished attempt stays put");
 }
 
@@ -73,21 +73,35 @@ fn the_frame_rate_changes_when_steps_run_never_what_they_compute() {
 fn a_human_session_counts_down_then_takes_off_on_the_arm_toggle() {
     let a = Airframe::default_iris();
     let t = gazerace_track(&a);
-    let mut s = Session::new(&t, &a, RunConfig::default(), Driver::Human, "me", true);
-    s.toggle_arm(); // ignored during the countdown
-    s.advance(1.0, Sticks::CENTER);
+    let live = LiveControls::new();
+    let pilot = HumanPilot::new(live.clone(), "keyboard");
+    let mut s = Session::new(&t, &a, RunConfig::default(), Box::new(pilot), "me", true);
+    assert!(!s.is_racing(), "a press now would be ignored: the game only presses while racing");
+    s.advance(1.0);
     assert!(matches!(s.stage(), Stage::Countdown { .. }));
     assert_eq!(s.run().sim().step_index(), 0, "no sim during the countdown");
     for _ in 0..3 {
-        s.advance(1.0, Sticks::CENTER);
+        s.advance(1.0);
     }
     assert_eq!(s.stage(), &Stage::Racing);
+    assert!(s.is_racing());
     assert!(!s.run().race().started());
-    s.toggle_arm();
+    live.press_arm();
     for _ in 0..120 {
-        s.advance(1.0 / 60.0, Sticks::CENTER);
+        s.advance(1.0 / 60.0);
     }
     assert!(s.run().race().started(), "take-off starts the lap timer");
+    assert_eq!(
+        s.outcome()
+            .replay
+            .expect("a replay")
+            .commands
+            .iter()
+            .filter(|(_, c)| c.toggle_arm)
+            .count(),
+        1,
+        "the press toggled on one step only"
+    );
     let st = s.interpolated_state();
     assert!(st.position.z > 0.3, "{st:?}");
 }

@@ -1,18 +1,31 @@
 //! The game: a window, menus, the race flow with its HUD, recordings and replays, the
-//! keyboard and gamepad baseline. Built on the core (sessions of [`crate::run::Run`]) and the
-//! renderer; nothing in the core knows about it.
+//! keyboard, gamepad and eye pilots. Built on the core (sessions of [`crate::run::Run`]) and
+//! the renderer; nothing in the core knows about it.
 //!
 //! - [`session`] — one attempt without a window (countdown, fixed steps, interpolation, end).
 //! - [`records`] — the data folders, attempt recordings, best laps.
 //! - [`eye`] — the gaze thread, eye-control failsafes and latency.
-//! - `app` — the winit/wgpu/egui shell: window, surface, input devices, screens, screenshots.
-//! - `ui` — the egui screens: menu, HUD, pause, results.
+//! - `app` — the game's state and the `intent`s applied to it (`race_flow`, `study_run`,
+//!   `tracks`, `eye_input` and `notices` hold its parts).
+//! - `screen` — which screen is on, with its state; `screens` — the egui views, one per screen.
+//! - `shell` and `gfx` — the winit window, the wgpu surface, egui, the frame, screenshots.
 
 mod app;
 pub mod eye;
+mod eye_input;
+mod gfx;
+mod intent;
+mod notices;
+mod options;
+mod race_flow;
 pub mod records;
+mod screen;
+mod screens;
 pub mod session;
-mod ui;
+mod shell;
+mod study_run;
+mod tracks;
 mod watch;
 
-pub use app::{GameError, PlayOptions, play};
+pub use options::{GameError, PlayOptions};
+pub use shell::play;

@@ -1,10 +1,12 @@
 //! One race attempt as the game runs it, with no window: the countdown, the fixed-step sim
-//! decoupled from the frame rate (an accumulator, and interpolation for drawing), the driver
-//! (a human's sticks or a pilot), and the end (finished or crashed). Deterministic given the
-//! commands: the frame rate changes when steps happen, never what they compute.
+//! decoupled from the frame rate (an accumulator, and interpolation for drawing), the pilot
+//! asked for a command on every step (a bot, a replay, or a person through
+//! [`crate::input::HumanPilot`] and the eye pilot), and the end (finished or crashed).
+//! Deterministic given the commands: the frame rate changes when steps happen, never what they
+//! compute.
 
 use crate::airframe::Airframe;
-use crate::control::{Command, DroneState, FlightPhase, Sticks};
+use crate::control::{Command, DroneState, FlightPhase};
 use crate::pilot::Pilot;
 use crate::race::RaceEvent;
 use crate::run::{Run, RunConfig, RunOutcome};
@@ -18,14 +20,6 @@ pub const COUNTDOWN_S: f64 = 3.0;
 /// At most this much sim time is stepped per frame; a slower frame makes the game run slow
 /// rather than spiral (each step costs wall time).
 pub const MAX_STEP_PER_FRAME_S: f64 = 0.25;
-
-/// Who flies this attempt.
-pub enum Driver {
-    /// A person: sticks and arm toggles come from [`Session::advance`].
-    Human,
-    /// A simulated or recorded pilot.
-    Pilot(Box<dyn Pilot>),
-}
 
 /// Where the attempt is.
 #[derive(Debug, Clone, PartialEq)]
@@ -46,7 +40,7 @@ pub enum Stage {
 /// One attempt.
 pub struct Session {
     run: Run,
-    driver: Driver,
+    pilot: Box<dyn Pilot>,
     stage: Stage,
     accumulator_s: f64,
     previous: DroneState,
@@ -55,19 +49,19 @@ pub struct Session {
     max_thrust_n: f32,
     looks: Vec<GateLook>,
     trail: Vec<Vec3>,
-    pending_toggle: bool,
     last_command: Command,
     events_seen: usize,
     pilot_name: String,
 }
 
 impl Session {
-    /// A new attempt on `track` starting with the countdown (`countdown: false` skips it).
+    /// A new attempt on `track` flown by `pilot`, starting with the countdown (`countdown:
+    /// false` skips it). `pilot_name` is the person's name the run is recorded under.
     pub fn new(
         track: &Track,
         airframe: &Airframe,
         cfg: RunConfig,
-        driver: Driver,
+        pilot: Box<dyn Pilot>,
         pilot_name: &str,
         countdown: bool,
     ) -> Self {
@@ -77,7 +71,7 @@ impl Session {
         gate_looks(track, run.race(), &mut looks);
         Self {
             run,
-            driver,
+            pilot,
             stage: if countdown {
                 Stage::Countdown {
                     left_s: COUNTDOWN_S,
@@ -92,40 +86,16 @@ impl Session {
             max_thrust_n: airframe.max_thrust_per_rotor_n,
             looks,
             trail: Vec::new(),
-            pending_toggle: false,
             last_command: Command::HOLD,
             events_seen: 0,
             pilot_name: pilot_name.to_owned(),
         }
     }
 
-    /// Asks for arm + take-off or land + disarm on the next step (human drivers).
-    pub fn toggle_arm(&mut self) {
-        if self.stage == Stage::Racing {
-            self.pending_toggle = true;
-        }
-    }
-
     /// Advances by `dt_s` of game time (wall time × time scale): counts down, then runs as
-    /// many fixed sim steps as fit. `sticks` is the human's input for these steps (ignored for
-    /// a pilot driver). Returns the race events that happened.
-    pub fn advance(&mut self, dt_s: f64, sticks: Sticks) -> Vec<RaceEvent> {
-        self.advance_command(
-            dt_s,
-            Command {
-                sticks,
-                ..Command::HOLD
-            },
-        )
-    }
-
-    /// Like [`Session::advance`] with a whole command for a human driver: its sticks and eye
-    /// action hold for every step; its arm toggle (like [`Session::toggle_arm`]) fires on the
-    /// first step only. Returns the race events that happened.
-    pub fn advance_command(&mut self, dt_s: f64, cmd: Command) -> Vec<RaceEvent> {
-        if cmd.toggle_arm {
-            self.toggle_arm();
-        }
+    /// many fixed sim steps as fit, asking the pilot for each step's command. Returns the race
+    /// events that happened. The pilot is never asked during the countdown or after the end.
+    pub fn advance(&mut self, dt_s: f64) -> Vec<RaceEvent> {
         match &mut self.stage {
             Stage::Countdown { left_s } => {
                 *left_s -= dt_s.max(0.0);
@@ -141,13 +111,7 @@ impl Session {
         self.accumulator_s += dt_s.clamp(0.0, MAX_STEP_PER_FRAME_S);
         while self.accumulator_s >= step_s && self.stage == Stage::Racing {
             self.accumulator_s -= step_s;
-            let cmd = match &mut self.driver {
-                Driver::Human => Command {
-                    toggle_arm: std::mem::take(&mut self.pending_toggle),
-                    ..cmd
-                },
-                Driver::Pilot(p) => p.command(&self.run.observation()),
-            };
+            let cmd = self.pilot.command(&self.run.observation());
             self.step(cmd);
         }
         let events = self.run.race().events()[self.events_seen..].to_vec();
@@ -224,9 +188,10 @@ impl Session {
     pub fn last_command(&self) -> Command {
         self.last_command
     }
-    /// True when a person flies.
-    pub fn is_human(&self) -> bool {
-        matches!(self.driver, Driver::Human)
+    /// True while the drone may fly (after the countdown, before the end): the only stage in
+    /// which a person's arm press counts.
+    pub fn is_racing(&self) -> bool {
+        self.stage == Stage::Racing
     }
     /// Completed laps so far.
     pub fn laps_done(&self) -> usize {

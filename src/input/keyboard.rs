@@ -1,6 +1,7 @@
 //! The keyboard as a stick: Mode 2 on two hands, with a ramp so taps are gentle and holds reach
 //! the set deflection.
 
+use super::UiAction;
 use crate::control::Sticks;
 use serde::{Deserialize, Serialize};
 use winit::keyboard::KeyCode;
@@ -18,6 +19,19 @@ pub const KEY_HELP: [(&str, &str); 10] = [
     ("R", "restart the attempt"),
     ("F11", "fullscreen"),
 ];
+
+/// The button a key stands for, as [`KEY_HELP`] lists them (Space arm, Esc / P pause, R
+/// restart, C camera); `None` for the stick keys and the rest. F11 (fullscreen) belongs to the
+/// window, not to the game.
+pub fn key_action(code: KeyCode) -> Option<UiAction> {
+    match code {
+        KeyCode::Space => Some(UiAction::ToggleArm),
+        KeyCode::Escape | KeyCode::KeyP => Some(UiAction::Pause),
+        KeyCode::KeyR => Some(UiAction::Reset),
+        KeyCode::KeyC => Some(UiAction::NextCamera),
+        _ => None,
+    }
+}
 
 /// Keyboard stick feel.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

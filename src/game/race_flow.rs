@@ -1,0 +1,309 @@
+//! Attempts, from start to record: who flies ([`PilotKind`] → a [`Pilot`]: a person through
+//! [`LiveControls`], the eyes, a bot or a replay), starting one on the selected track, leaving
+//! it (recording it once, counting it for a study), the next attempt, and the track file
+//! changing under an attempt (it reloads when the attempt is not racing).
+
+use super::app::App;
+use super::records::{self, AttemptEnd};
+use super::screen::{RaceView, Screen};
+use super::session::{Session, Stage};
+use super::study_run::{StudyAttempt, StudyRun};
+use super::tracks;
+use crate::input::{HumanPilot, LiveControls};
+use crate::pilot::{BotParams, Pilot, PilotKind, PilotRecipe};
+use crate::run::{RunConfig, RunOutcome};
+use crate::sim::SimConfig;
+use crate::study::Interface;
+use crate::track::Track;
+use std::path::{Path, PathBuf};
+use std::time::SystemTime;
+
+/// A pilot ready to fly an attempt: the pilot, the run's settings, the person's controls.
+struct Seat {
+    pilot: Box<dyn Pilot>,
+    cfg: RunConfig,
+    controls: Option<LiveControls>,
+}
+
+impl App {
+    /// Starts an attempt on the selected track flown by `kind` (a replay:
+    /// `Replay(<attempt>/replay.json)`), the settings' number of laps.
+    pub(super) fn start_race(&mut self, kind: PilotKind) {
+        self.start_attempt(kind, self.settings.laps, None);
+    }
+
+    /// Starts a race with a live pilot (the menu's Race, `--input`); replays are watched from
+    /// the recordings instead.
+    pub(super) fn start_live_race(&mut self, kind: PilotKind) {
+        if matches!(kind, PilotKind::Replay(_)) {
+            self.toast("a replay is watched from the recordings");
+            return;
+        }
+        self.start_race(kind);
+    }
+
+    /// Starts a study attempt with `iface`: practice or a counted flight, one lap.
+    pub(super) fn start_study_attempt(&mut self, kind: StudyAttempt, iface: Interface) {
+        let input = StudyRun::input_for(iface, self.gamepads.active_name().is_some());
+        self.start_attempt(input, 1, Some((kind, iface)));
+    }
+
+    /// Starts `laps` laps on the selected track flown by `kind`; says why in a toast when it
+    /// cannot (the track did not load, no eye profile, an outdated recording).
+    fn start_attempt(
+        &mut self,
+        kind: PilotKind,
+        laps: u32,
+        study: Option<(StudyAttempt, Interface)>,
+    ) {
+        let (Some(track), Some(track_path)) = (
+            self.tracks.selected().cloned(),
+            self.tracks.selected_path().map(Path::to_owned),
+        ) else {
+            self.toast("this track did not load; pick another");
+            return;
+        };
+        let cfg = RunConfig {
+            sim: SimConfig {
+                flight_mode: self.settings.flight_mode,
+                seed: self.seed,
+                ..SimConfig::default()
+            },
+            laps: laps.max(1),
+            ..RunConfig::default()
+        };
+        let seat = match self.seat(&kind, &track, cfg) {
+            Ok(s) => s,
+            Err(msg) => {
+                self.toast(msg);
+                return;
+            }
+        };
+        self.seed += 1;
+        let best = records::best_laps(&self.data, &track.name, &self.settings.pilot_name, 5);
+        let ghost = if self.settings.show_ghost {
+            best.first().map(records::lap_positions).unwrap_or_default()
+        } else {
+            Vec::new()
+        };
+        let countdown = !kind.is_bot() || self.opts.exit_after_laps.is_none();
+        let session = Session::new(
+            &track,
+            &self.airframe,
+            seat.cfg,
+            seat.pilot,
+            &self.settings.pilot_name,
+            countdown,
+        );
+        self.settings.last_track = Some(track_path.clone());
+        self.tracks.watch(&track_path);
+        self.screens.show(Screen::Race(Box::new(RaceView {
+            session,
+            track_path,
+            pilot: kind,
+            controls: seat.controls,
+            arm_pressed: false,
+            ghost,
+            camera: self.settings.camera,
+            paused: false,
+            started: SystemTime::now(),
+            saved: None,
+            best,
+            study,
+        })));
+    }
+
+    /// The pilot for `kind` on `track` and the run's settings (`cfg`, or the replay's own).
+    fn seat(&mut self, kind: &PilotKind, track: &Track, cfg: RunConfig) -> Result<Seat, String> {
+        match kind {
+            PilotKind::Keyboard | PilotKind::Gamepad => {
+                let controls = LiveControls::new();
+                Ok(Seat {
+                    pilot: Box::new(HumanPilot::new(controls.clone(), kind.name())),
+                    cfg,
+                    controls: Some(controls),
+                })
+            }
+            PilotKind::Eye => Ok(Seat {
+                pilot: self.eye.pilot()?,
+                cfg,
+                controls: None,
+            }),
+            PilotKind::StickBot | PilotKind::GazeBot | PilotKind::Replay(_) => {
+                let recipe = PilotRecipe::new(kind, &BotParams::default())
+                    .map_err(|e| format!("cannot replay: {e}"))?;
+                let cfg = match recipe.replay() {
+                    Some(r) if r.check_flyable_on(track, &self.airframe).is_err() => {
+                        return Err(
+                            "that recording was flown on an earlier version of this track".into(),
+                        );
+                    }
+                    Some(r) => RunConfig::of_replay(r),
+                    None => cfg,
+                };
+                Ok(Seat {
+                    pilot: recipe.build(track, &self.airframe, self.seed),
+                    cfg,
+                    controls: None,
+                })
+            }
+        }
+    }
+
+    /// Records the attempt on screen (once), as it stands: for a finished or crashed one.
+    pub(super) fn record(&mut self, end: AttemptEnd) {
+        let Some(race) = self.screens.current().race() else {
+            return;
+        };
+        if race.saved.is_some() {
+            return;
+        }
+        let outcome = race.session.outcome();
+        let (path, pilot, started) = (race.track_path.clone(), race.pilot.clone(), race.started);
+        let saved = self.save_outcome(&path, &pilot, started, end, &outcome);
+        if let Some(r) = self.screens.current_mut().race_mut() {
+            r.saved = saved;
+        }
+    }
+
+    /// Writes an attempt's folder; replays and attempts that never stepped are not recorded.
+    fn save_outcome(
+        &mut self,
+        track_path: &Path,
+        pilot: &PilotKind,
+        started: SystemTime,
+        end: AttemptEnd,
+        outcome: &RunOutcome,
+    ) -> Option<PathBuf> {
+        if matches!(pilot, PilotKind::Replay(_)) || outcome.steps == 0 {
+            return None;
+        }
+        let latency = if *pilot == PilotKind::Eye {
+            self.eye.latency_json()
+        } else {
+            None
+        };
+        let saved = records::save_attempt(
+            &self.data,
+            outcome,
+            records::AttemptInfo {
+                track_file: track_path,
+                pilot: &self.settings.pilot_name,
+                input: pilot.name(),
+                started,
+                end,
+                latency_ms: latency,
+            },
+        );
+        match saved {
+            Ok(dir) => {
+                eprintln!("gazerace: attempt recorded in {}", dir.display());
+                Some(dir)
+            }
+            Err(e) => {
+                let msg = format!("could not record the attempt: {e}");
+                eprintln!("{msg}");
+                self.show_problem(msg);
+                None
+            }
+        }
+    }
+
+    /// Leaves the attempt on screen, recording it if it was not (an unfinished lap is kept as
+    /// not completed) and counting it for a study, then goes home (the menu or the study
+    /// screen). Installs a track edit that waited, and saves the settings.
+    pub(super) fn leave_race(&mut self) {
+        if self.screens.current().race().is_some()
+            && let Screen::Race(race) = self.screens.home()
+        {
+            let RaceView {
+                session,
+                track_path,
+                pilot,
+                started,
+                saved,
+                study,
+                ..
+            } = *race;
+            let end = match session.stage() {
+                Stage::Finished => AttemptEnd::Finished,
+                Stage::Crashed(_) => AttemptEnd::Crashed,
+                _ => AttemptEnd::Abandoned,
+            };
+            let outcome = session.finish();
+            if saved.is_none() {
+                self.save_outcome(&track_path, &pilot, started, end, &outcome);
+            }
+            if let (Some((kind, iface)), Some(run)) = (study, self.study.as_mut())
+                && let Err(e) = run.count_attempt(kind, iface, &outcome, started)
+            {
+                self.show_problem(format!("study not updated: {e}"));
+            }
+        }
+        if let Some(path) = self.tracks.take_deferred_reload() {
+            match Track::load(&path, self.airframe.span_m()) {
+                Ok(track) => self.install_track(&path, track),
+                Err(e) => self.show_problem(format!("{e}\n(keeping the last good version)")),
+            }
+        }
+        self.save_settings();
+    }
+
+    /// Records the attempt on screen and starts the next one with the same pilot (in a study
+    /// the study screen says what comes next instead).
+    pub(super) fn next_attempt(&mut self) {
+        let Some(race) = self.screens.current().race() else {
+            return;
+        };
+        let again = race.study.is_none().then(|| race.pilot.clone());
+        self.leave_race();
+        if let Some(kind) = again {
+            self.start_race(kind);
+        }
+    }
+
+    /// Looks at the watched track file: a broken edit shows its error, a good one is installed
+    /// at once unless an attempt is racing on it (then when the attempt ends).
+    pub(super) fn poll_track_file(&mut self) {
+        match self.tracks.poll(self.airframe.span_m()) {
+            None => {}
+            Some((_, Err(e))) => self.show_problem(format!("{e}\n(keeping the last good version)")),
+            Some((path, Ok(track))) => {
+                let racing = self
+                    .screens
+                    .current()
+                    .race()
+                    .is_some_and(|r| r.session.is_racing() && r.replay_of().is_none());
+                if racing {
+                    self.tracks.defer_reload();
+                    self.toast("the track file changed: it reloads when this attempt ends");
+                } else {
+                    self.install_track(&path, track);
+                }
+            }
+        }
+    }
+
+    /// Installs a new version of the track in `path`: the menu's entry, the scene, and an
+    /// attempt still counting down restarts on it.
+    fn install_track(&mut self, path: &Path, track: Track) {
+        self.tracks.install(path, track.clone(), &self.airframe);
+        if let Err(e) = tracks::drawable(&track) {
+            self.show_problem(e.to_string());
+            return;
+        }
+        self.scene_track = Some(track);
+        self.notices.banner = None;
+        self.toast(format!("track reloaded: {}", path.display()));
+        if let Some(race) = self.screens.current().race()
+            && matches!(race.session.stage(), Stage::Countdown { .. })
+        {
+            let (kind, laps, study) = (
+                race.pilot.clone(),
+                race.session.run().config().laps,
+                race.study,
+            );
+            self.start_attempt(kind, laps, study);
+        }
+    }
+}

@@ -1,0 +1,159 @@
+//! The study screen: who is flying, the order and progress per interface, and the
+//! participant's next step (practice, a counted flight, the NASA-TLX and UEQ questionnaires,
+//! or the report).
+
+use super::super::intent::{Intent, Question};
+use super::super::screen::StudyView;
+use super::super::study_run::StudyAttempt;
+use super::GameView;
+use super::widgets::panel;
+use crate::study::questionnaire::{TLX_SCALES, UEQ_ITEMS};
+use crate::study::{Interface, NextStep};
+use egui::{Align2, RichText};
+
+/// Draws the study screen (nothing outside a study).
+pub fn view(ctx: &egui::Context, game: &GameView, form: &StudyView, out: &mut Vec<Intent>) {
+    let Some(run) = game.study else {
+        return;
+    };
+    let cfg = &run.study.config;
+    let Some(p) = run.record() else {
+        return;
+    };
+    let step = p.next_step(cfg);
+    egui::Window::new("Study")
+        .anchor(Align2::CENTER_CENTER, [0.0, 0.0])
+        .collapsible(false)
+        .resizable(false)
+        .frame(panel())
+        .show(ctx, |ui| {
+            ui.heading(RichText::new(format!("{} — participant {}", cfg.name, p.id)).strong());
+            ui.label(format!(
+                "order: {} then {}; {} flights each, best {} kept",
+                p.order[0].label(),
+                p.order[1].label(),
+                cfg.flights_per_interface,
+                cfg.keep_best
+            ));
+            for iface in p.order {
+                let fam = p.familiarised(iface);
+                ui.label(format!(
+                    "{}: practice {:.0}/{:.0} min, flights {}/{}, questionnaires {}",
+                    iface.label(),
+                    fam / 60.0,
+                    cfg.familiarisation_s / 60.0,
+                    p.flights_with(iface).len(),
+                    cfg.flights_per_interface,
+                    if p.answers_for(iface).is_some() {
+                        "done"
+                    } else {
+                        "to do"
+                    }
+                ));
+            }
+            ui.separator();
+            match step {
+                NextStep::Familiarise(iface) => {
+                    ui.label(
+                        RichText::new(format!(
+                            "Practice with the {}",
+                            iface.label().to_lowercase()
+                        ))
+                        .size(20.0),
+                    );
+                    if iface == Interface::Eye && !game.eye.calibrated {
+                        ui.label("calibrate first:");
+                        if ui.button("Calibrate eyes").clicked() {
+                            out.push(Intent::OpenCalibration { redo: None });
+                        }
+                    }
+                    ui.horizontal(|ui| {
+                        if ui.button("Practice flight").clicked() {
+                            out.push(Intent::StudyAttempt(StudyAttempt::Practice, iface));
+                        }
+                        if ui.button("Practice is done").clicked() {
+                            out.push(Intent::PracticeDone(iface));
+                        }
+                    });
+                }
+                NextStep::Fly(iface, k) => {
+                    ui.label(
+                        RichText::new(format!(
+                            "Flight {k} of {} with the {}",
+                            cfg.flights_per_interface,
+                            iface.label().to_lowercase()
+                        ))
+                        .size(20.0),
+                    );
+                    if ui
+                        .button(RichText::new("Fly").strong().size(18.0))
+                        .clicked()
+                    {
+                        out.push(Intent::StudyAttempt(StudyAttempt::Flight, iface));
+                    }
+                }
+                NextStep::Questionnaires(iface) => questionnaires(ui, form, iface, out),
+                NextStep::Done => {
+                    ui.label(RichText::new("All done — thank you!").size(20.0));
+                    if ui.button("Write the report").clicked() {
+                        out.push(Intent::WriteStudyReport);
+                    }
+                    if let Some(r) = &run.report {
+                        ui.label(format!("report: {}", r.display()));
+                    }
+                }
+            }
+            if ui.button("Quit").clicked() {
+                out.push(Intent::Quit);
+            }
+        });
+}
+
+/// The NASA-TLX sliders and the UEQ scales about `iface`, and Submit.
+fn questionnaires(ui: &mut egui::Ui, form: &StudyView, iface: Interface, out: &mut Vec<Intent>) {
+    ui.label(RichText::new(format!("About the {}", iface.label().to_lowercase())).size(20.0));
+    egui::ScrollArea::vertical()
+        .max_height(420.0)
+        .show(ui, |ui| {
+            ui.label(RichText::new("NASA-TLX: how much…").strong());
+            for (k, name) in TLX_SCALES.iter().enumerate() {
+                let ends = if k == 3 {
+                    "perfect … failure"
+                } else {
+                    "very low … very high"
+                };
+                ui.horizontal(|ui| {
+                    ui.label(format!("{name:>16}"));
+                    let mut v = form.tlx[k];
+                    ui.add(egui::Slider::new(&mut v, 0..=20).show_value(false));
+                    if v != form.tlx[k] {
+                        out.push(Intent::SetAnswer {
+                            question: Question::Tlx(k),
+                            value: v,
+                        });
+                    }
+                    ui.label(RichText::new(format!("{} ({ends})", v as u32 * 5)).weak());
+                });
+            }
+            ui.separator();
+            ui.label(RichText::new("UEQ: pick the point between each pair that fits").strong());
+            egui::Grid::new("ueq").num_columns(9).show(ui, |ui| {
+                for (i, (left, right)) in UEQ_ITEMS.iter().enumerate() {
+                    ui.label(*left);
+                    for v in 1..=7u8 {
+                        if ui.radio(form.ueq[i] == v, "").clicked() && form.ueq[i] != v {
+                            out.push(Intent::SetAnswer {
+                                question: Question::Ueq(i),
+                                value: v,
+                            });
+                        }
+                    }
+                    ui.label(*right);
+                    ui.end_row();
+                }
+            });
+        });
+    if ui.button(RichText::new("Submit").strong()).clicked() {
+        out.push(Intent::SubmitAnswers(iface));
+    }
+}
