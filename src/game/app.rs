@@ -1,25 +1,21 @@
 //! The game's state, with no window: options, data folders, settings, airframe, tracks, the
 //! screen on show, the input devices, the eye side, the notices and the study run.
 //! [`App::apply`] is the one place that changes it in response to a person (an [`Intent`]);
-//! [`App::update`] runs a frame's input and the attempt. The window shell
-//! ([`super::shell`]) draws what [`App::scene`] and [`App::view`] give it, and takes the
+//! [`App::update`] (in `update.rs`) runs a frame's input and the attempt. The window shell
+//! (`shell`) draws what [`App::scene`] and [`App::view`] give it, and takes the
 //! renderer's new track from [`App::take_scene_track`].
 
 use super::eye_input::{EyeInput, EyeSource};
 use super::intent::{Intent, Question};
 use super::notices::Notices;
 use super::options::{GameError, PlayOptions};
-use super::records::AttemptEnd;
-use super::screen::{CalibrationView, RaceView, Screen, Screens};
-use super::screens::widgets::{crash_text, event_text};
+use super::screen::{RaceView, Screen, Screens};
 use super::screens::{GameView, PadStatus};
-use super::session::Stage;
 use super::study_run::StudyRun;
 use super::tracks::{self, Tracks};
 use crate::airframe::Airframe;
-use crate::control::{GazeAction, Sticks};
 use crate::files::DataDir;
-use crate::input::{GamepadEvent, Gamepads, KeyboardSticks};
+use crate::input::{Gamepads, KeyboardSticks};
 use crate::pilot::PilotKind;
 use crate::scene::Moment;
 use crate::settings::Settings;
@@ -40,21 +36,33 @@ pub enum Scene<'a> {
 
 /// The game.
 pub struct App {
+    /// How the game was started.
     pub(super) opts: PlayOptions,
+    /// Where settings, recordings and profiles live.
     pub(super) data: DataDir,
+    /// The settings in use (saved on every edit).
     pub(super) settings: Settings,
+    /// The airframe every attempt flies.
     pub(super) airframe: Airframe,
+    /// The menu's tracks, the selection, the watched file and the backdrop.
     pub(super) tracks: Tracks,
+    /// The screen on show, with its state.
     pub(super) screens: Screens,
+    /// The gamepads.
     pub(super) gamepads: Gamepads,
+    /// The keys held and the ramped sticks they give.
+    pub(super) keyboard: KeyboardSticks,
+    /// Eye input: the gaze link, the profile, the eye pilot's feed.
     pub(super) eye: EyeInput,
+    /// Toasts and the banner.
     pub(super) notices: Notices,
+    /// The study run, with `--study`.
     pub(super) study: Option<StudyRun>,
     /// The seed of the next attempt.
     pub(super) seed: u64,
-    keyboard: KeyboardSticks,
-    opened: Instant,
+    /// The track the renderer should switch to, until the shell takes it.
     pub(super) scene_track: Option<Track>,
+    opened: Instant,
     settings_changed: bool,
     exit: Option<Result<(), GameError>>,
 }
@@ -372,91 +380,6 @@ impl App {
         }
     }
 
-    /// One frame's input and simulation: the gamepads (their buttons as intents), the track
-    /// file, the eye link; then the people's controls go to the attempt's pilot and the
-    /// attempt advances by `dt_s` of wall time (× the time scale) unless it is paused.
-    pub fn update(&mut self, dt_s: f64) {
-        for ev in self.gamepads.poll(&self.settings.gamepad) {
-            match ev {
-                GamepadEvent::Connected(n) => self.toast(format!("gamepad connected: {n}")),
-                GamepadEvent::Disconnected(n) => {
-                    self.toast(format!("gamepad disconnected: {n}: holding position"))
-                }
-                GamepadEvent::Action(a) => self.apply(Intent::from(a)),
-            }
-        }
-        self.poll_track_file();
-        self.drain_eye();
-        let keyboard = self.keyboard.update(dt_s as f32, &self.settings.keyboard);
-        let pad = self.gamepads.sticks(&self.settings.gamepad);
-        let Some(race) = self.screens.current_mut().race_mut() else {
-            return;
-        };
-        match race.pilot {
-            PilotKind::Keyboard => race.hand_over(keyboard),
-            // A pad that disappears centres the sticks: position hold.
-            PilotKind::Gamepad => race.hand_over(pad.unwrap_or(Sticks::CENTER)),
-            // The eyes fly; a gamepad can take over as safety pilot.
-            PilotKind::Eye => {
-                let arm = race.take_arm_press();
-                self.eye.set_safety_pilot(pad, arm);
-            }
-            _ => race.arm_pressed = false,
-        }
-        if race.paused {
-            return;
-        }
-        let before = race.session.stage().clone();
-        let events = race.session.advance(dt_s * self.opts.time_scale);
-        let track = race.session.run().track();
-        let said: Vec<String> = events.iter().filter_map(|e| event_text(e, track)).collect();
-        let after = race.session.stage().clone();
-        let track_name = track.name.clone();
-        for msg in said {
-            self.toast(msg);
-        }
-        if before != after {
-            match &after {
-                Stage::Finished => self.record(AttemptEnd::Finished),
-                Stage::Crashed(reason) => {
-                    self.toast(format!("crashed: {}", crash_text(reason)));
-                    self.record(AttemptEnd::Crashed);
-                }
-                _ => {}
-            }
-            let best = super::records::best_laps(
-                &self.data,
-                &track_name,
-                &self.settings.pilot_name,
-                5,
-            );
-            if let Some(r) = self.screens.current_mut().race_mut() {
-                r.best = best;
-            }
-        }
-    }
-
-    /// Whether a scripted run (`--exit-after-seconds`, `--exit-after-laps`) is over, and how.
-    pub fn script_result(&self) -> Option<Result<(), GameError>> {
-        if self.opts.exit_after_s.is_some_and(|s| self.now_s() >= s) {
-            return Some(Ok(()));
-        }
-        let n = self.opts.exit_after_laps?;
-        let race = self.screens.current().race()?;
-        match race.session.stage() {
-            Stage::Finished if race.session.laps_done() >= n as usize => Some(Ok(())),
-            Stage::Finished => Some(Err(GameError::Script(format!(
-                "the race ended with {} of {n} laps completed",
-                race.session.laps_done()
-            )))),
-            Stage::Crashed(r) => Some(Err(GameError::Script(format!(
-                "crashed: {}",
-                crash_text(r)
-            )))),
-            _ => None,
-        }
-    }
-
     /// Saves the settings, except in a scripted run on the user's own folders.
     pub(super) fn save_settings(&mut self) {
         if self.opts.data_dir.is_none() && self.opts.exit_after_laps.is_some() {
@@ -464,54 +387,6 @@ impl App {
         }
         if let Err(e) = self.settings.save(&self.data.settings_file) {
             self.show_problem(format!("settings not saved: {e}"));
-        }
-    }
-
-    /// The eye link's messages: problems as toasts, features into an open calibration.
-    fn drain_eye(&mut self) {
-        let now = self.now_s();
-        let drained = self.eye.drain(now);
-        for p in drained.problems {
-            self.toast(p);
-        }
-        if let Some(view) = self.screens.current_mut().calibration_mut() {
-            for f in &drained.features {
-                view.feed(now, f.as_ref(), &self.settings.pilot_name);
-            }
-        }
-    }
-
-    /// Opens the calibration screen (`redo`: just that action, into the existing profile).
-    fn open_calibration(&mut self, redo: Option<GazeAction>) {
-        if self.screens.current().race().is_some() {
-            return; // an attempt on screen ends first
-        }
-        match self.eye.calibration(redo) {
-            Ok(cal) => {
-                let view = CalibrationView::new(cal, self.now_s(), self.screens.parked_redo());
-                self.screens.show(Screen::Calibration(view));
-            }
-            Err(msg) => self.toast(msg),
-        }
-    }
-
-    /// Saves a finished calibration as the pilot's profile and switches to its test mode.
-    fn save_calibration(&mut self) {
-        let Some(view) = self.screens.current_mut().calibration_mut() else {
-            return;
-        };
-        let Some(fresh) = view.result.clone() else {
-            return;
-        };
-        view.test_mode = true;
-        let path = self
-            .opts
-            .profile
-            .clone()
-            .unwrap_or_else(|| self.data.profile_file(&self.settings.pilot_name));
-        match self.eye.save_profile(fresh, &path) {
-            Ok(()) => self.toast(format!("profile saved: {}", path.display())),
-            Err(e) => self.show_problem(e),
         }
     }
 

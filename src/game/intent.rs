@@ -1,7 +1,6 @@
 //! What a person can ask the game for, as values: the screens return them, the keyboard and
-//! the gamepad's buttons map onto them, and [`super::app::App::apply`] is the one place that
-//! acts on them. An intent that does not fit the screen on show (camera on the menu, say) does
-//! nothing.
+//! the gamepad's buttons map onto them, and `App::apply` is the one place that acts on them.
+//! An intent that does not fit the screen on show (camera on the menu, say) does nothing.
 
 use super::study_run::StudyAttempt;
 use crate::control::GazeAction;

@@ -11,6 +11,9 @@
 //! - `shell` and `gfx` — the winit window, the wgpu surface, egui, the frame, screenshots.
 
 mod app;
+#[cfg(test)]
+mod app_tests;
+mod calibration_flow;
 pub mod eye;
 mod eye_input;
 mod gfx;
@@ -25,6 +28,7 @@ pub mod session;
 mod shell;
 mod study_run;
 mod tracks;
+mod update;
 mod watch;
 
 pub use options::{GameError, PlayOptions};

@@ -171,7 +171,7 @@ pub fn save_attempt(
         laps: outcome.laps.clone(),
         lap_start_s: lap_starts(outcome),
         events: outcome.events.clone(),
-        trajectory_hash: outcome.trajectory_hash.clone(),
+        trajectory_hash: outcome.trajectory_hash,
         latency_ms,
     };
     let path = dir.join("metrics.json");

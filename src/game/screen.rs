@@ -2,7 +2,7 @@
 //! an attempt (its countdown, flight, pause and results told apart by the session's stage and
 //! the paused flag), or the study screen. [`Screens`] is the small state machine that switches
 //! between them and keeps what a screen wants back when it returns (the menu's open panels,
-//! the calibration's redo pick). No egui here: the views in [`super::screens`] draw these.
+//! the calibration's redo pick). No egui here: the views in `screens` draw these.
 
 use super::records::BestLap;
 use super::session::{Session, Stage};
@@ -22,7 +22,7 @@ pub enum Screen {
     /// The main menu.
     Menu(MenuState),
     /// The eye calibration (over the menu's backdrop).
-    Calibration(CalibrationView),
+    Calibration(Box<CalibrationView>),
     /// An attempt: countdown, flight, paused, results.
     Race(Box<RaceView>),
     /// The study screen: what the participant does next, and the questionnaires.
@@ -275,7 +275,7 @@ mod tests {
         };
         m.show_controls = true;
         let cal = CalibrationView::new(Calibration::of(None, 2.0, 30), 0.0, None);
-        assert!(matches!(s.show(Screen::Calibration(cal)), Screen::Menu(_)));
+        assert!(matches!(s.show(Screen::Calibration(Box::new(cal))), Screen::Menu(_)));
         if let Some(c) = s.current_mut().calibration_mut() {
             c.redo = Some(GazeAction::Wide);
         }

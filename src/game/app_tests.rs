@@ -1,0 +1,143 @@
+//! [`App::apply`] and the screen it leads to, without a window: intents in, screens and
+//! recordings out.
+
+use super::app::App;
+use super::intent::Intent;
+use super::options::PlayOptions;
+use super::records;
+use super::screen::Screen;
+use super::session::Stage;
+use crate::control::FlightPhase;
+use crate::files::DataDir;
+use crate::pilot::PilotKind;
+use std::path::PathBuf;
+
+fn app(name: &str) -> (App, PathBuf) {
+    let dir = std::env::temp_dir().join(format!("gazerace-app-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let opts = PlayOptions {
+        track: Some("tracks/gazerace.ron".into()),
+        data_dir: Some(dir.clone()),
+        // Files instead of a camera: no camera is looked for.
+        gaze_input: Some(dir.join("no-such-stream.json")),
+        ..PlayOptions::default()
+    };
+    (App::new(opts), dir)
+}
+
+fn stage(app: &App) -> Option<Stage> {
+    app.screen().race().map(|r| r.session.stage().clone())
+}
+
+fn toasts(app: &App) -> Vec<String> {
+    app.notices.toasts().map(str::to_owned).collect()
+}
+
+#[test]
+fn a_race_pauses_resumes_and_goes_home_recorded_with_the_menu_as_it_was_left() {
+    let (mut app, dir) = app("race");
+    assert!(matches!(app.screen(), Screen::Menu(m) if !m.show_controls));
+    app.apply(Intent::ToggleControls);
+    app.apply(Intent::NextCamera); // no race: nothing
+    app.apply(Intent::StartRace(PilotKind::StickBot));
+    assert!(matches!(stage(&app), Some(Stage::Countdown { .. })));
+    for _ in 0..4 {
+        app.update(1.0);
+    }
+    assert_eq!(stage(&app), Some(Stage::Racing));
+    for _ in 0..40 {
+        app.update(0.05);
+    }
+    let steps = |app: &App| app.screen().race().map(|r| r.session.steps()).unwrap();
+    let flown = steps(&app);
+    assert!(flown > 0);
+    app.apply(Intent::TogglePause);
+    app.update(0.5);
+    assert_eq!(steps(&app), flown, "paused: the sim waits");
+    app.apply(Intent::Resume);
+    app.update(0.05);
+    assert!(steps(&app) > flown);
+    let camera = app.screen().race().unwrap().camera;
+    app.apply(Intent::NextCamera);
+    assert_eq!(app.settings().camera, camera.next(), "kept in the settings");
+
+    app.apply(Intent::BackToMenu);
+    assert!(matches!(app.screen(), Screen::Menu(m) if m.show_controls), "as left");
+    let attempts = records::attempts(&DataDir::at(&dir), "GazeRace");
+    assert_eq!(attempts.len(), 1);
+    assert_eq!(attempts[0].1.end, records::AttemptEnd::Abandoned);
+    assert_eq!(attempts[0].1.input, "stick-bot");
+}
+
+#[test]
+fn an_arm_press_counts_while_racing_only() {
+    let (mut app, _) = app("arm");
+    app.apply(Intent::StartRace(PilotKind::Keyboard));
+    app.apply(Intent::ToggleArm); // during the countdown: ignored
+    for _ in 0..4 {
+        app.update(1.0);
+    }
+    app.update(0.1);
+    let phase = |app: &App| app.screen().race().map(|r| r.session.phase()).unwrap();
+    assert_eq!(phase(&app), FlightPhase::Disarmed, "the countdown's press did nothing");
+    app.apply(Intent::TogglePause);
+    app.apply(Intent::ToggleArm); // paused: ignored
+    app.apply(Intent::TogglePause);
+    app.update(0.1);
+    assert_eq!(phase(&app), FlightPhase::Disarmed);
+    app.apply(Intent::ToggleArm);
+    app.update(0.1);
+    assert_eq!(phase(&app), FlightPhase::TakingOff);
+}
+
+#[test]
+fn what_cannot_start_says_why_and_stays_home() {
+    let (mut app, dir) = app("refused");
+    app.apply(Intent::StartRace(PilotKind::Eye));
+    assert!(matches!(app.screen(), Screen::Menu(_)));
+    assert!(toasts(&app).iter().any(|t| t.starts_with("calibrate first")));
+    app.apply(Intent::Watch(dir.join("no-such-attempt")));
+    assert!(matches!(app.screen(), Screen::Menu(_)));
+    assert!(toasts(&app).iter().any(|t| t.starts_with("cannot replay")));
+    app.apply(Intent::StartRace(PilotKind::Replay("x.json".into())));
+    assert!(toasts(&app).iter().any(|t| t == "a replay is watched from the recordings"));
+}
+
+#[test]
+fn a_finished_attempt_is_recorded_once_and_its_replay_watched() {
+    let (mut app, dir) = app("replay");
+    app.apply(Intent::StartRace(PilotKind::StickBot));
+    let mut frames = 0;
+    while !app.screen().race().is_some_and(|r| r.over()) && frames < 2000 {
+        app.update(0.25);
+        frames += 1;
+    }
+    let saved = app.screen().race().and_then(|r| r.saved.clone());
+    let saved = saved.expect("recorded when it finished");
+    app.apply(Intent::Watch(saved.clone()));
+    let race = app.screen().race().expect("watching");
+    assert_eq!(race.pilot, PilotKind::Replay(saved.join("replay.json")));
+    assert_eq!(race.replay_of(), Some(saved.as_path()));
+    app.apply(Intent::Quit);
+    assert!(app.exit_requested());
+    assert_eq!(
+        records::attempts(&DataDir::at(&dir), "GazeRace").len(),
+        1,
+        "the finished attempt once, the replay never"
+    );
+}
+
+#[test]
+fn settings_edits_are_saved_and_a_typed_name_is_not_until_the_field_lets_go() {
+    let (mut app, dir) = app("settings");
+    let file = DataDir::at(&dir).settings_file;
+    app.apply(Intent::TypePilotName("Ana".into()));
+    assert_eq!(app.settings().pilot_name, "Ana");
+    assert!(!file.exists());
+    let mut s = app.settings().clone();
+    s.laps = 3;
+    app.apply(Intent::EditSettings(Box::new(s.clone())));
+    assert!(app.take_settings_change());
+    let (back, _) = crate::settings::Settings::load_or_default(&file);
+    assert_eq!(back, s);
+}

@@ -1,0 +1,114 @@
+//! One frame of the game without a window: the gamepads (their buttons become intents), the
+//! watched track file, the eye link's messages, then the people's controls handed to the
+//! attempt's pilot and the attempt advanced; and whether a scripted run is over.
+
+use super::app::App;
+use super::intent::Intent;
+use super::options::GameError;
+use super::records::{self, AttemptEnd};
+use super::screens::widgets::{crash_text, event_text};
+use super::session::Stage;
+use crate::control::Sticks;
+use crate::input::GamepadEvent;
+use crate::pilot::PilotKind;
+
+impl App {
+    /// One frame's input and simulation: the gamepads (their buttons as intents), the track
+    /// file, the eye link; then the people's controls go to the attempt's pilot and the
+    /// attempt advances by `dt_s` of wall time (× the time scale) unless it is paused.
+    pub fn update(&mut self, dt_s: f64) {
+        for ev in self.gamepads.poll(&self.settings.gamepad) {
+            match ev {
+                GamepadEvent::Connected(n) => self.toast(format!("gamepad connected: {n}")),
+                GamepadEvent::Disconnected(n) => {
+                    self.toast(format!("gamepad disconnected: {n}: holding position"))
+                }
+                GamepadEvent::Action(a) => self.apply(Intent::from(a)),
+            }
+        }
+        self.poll_track_file();
+        self.drain_eye();
+        let keyboard = self.keyboard.update(dt_s as f32, &self.settings.keyboard);
+        let pad = self.gamepads.sticks(&self.settings.gamepad);
+        let Some(race) = self.screens.current_mut().race_mut() else {
+            return;
+        };
+        match race.pilot {
+            PilotKind::Keyboard => race.hand_over(keyboard),
+            // A pad that disappears centres the sticks: position hold.
+            PilotKind::Gamepad => race.hand_over(pad.unwrap_or(Sticks::CENTER)),
+            // The eyes fly; a gamepad can take over as safety pilot.
+            PilotKind::Eye => {
+                let arm = race.take_arm_press();
+                self.eye.set_safety_pilot(pad, arm);
+            }
+            _ => race.arm_pressed = false,
+        }
+        if race.paused {
+            return;
+        }
+        let before = race.session.stage().clone();
+        let events = race.session.advance(dt_s * self.opts.time_scale);
+        let track = race.session.run().track();
+        let said: Vec<String> = events.iter().filter_map(|e| event_text(e, track)).collect();
+        let after = race.session.stage().clone();
+        let track_name = track.name.clone();
+        for msg in said {
+            self.toast(msg);
+        }
+        if before != after {
+            match &after {
+                Stage::Finished => self.record(AttemptEnd::Finished),
+                Stage::Crashed(reason) => {
+                    self.toast(format!("crashed: {}", crash_text(reason)));
+                    self.record(AttemptEnd::Crashed);
+                }
+                _ => {}
+            }
+            let best = records::best_laps(
+                &self.data,
+                &track_name,
+                &self.settings.pilot_name,
+                5,
+            );
+            if let Some(r) = self.screens.current_mut().race_mut() {
+                r.best = best;
+            }
+        }
+    }
+
+    /// Whether a scripted run (`--exit-after-seconds`, `--exit-after-laps`) is over, and how.
+    pub fn script_result(&self) -> Option<Result<(), GameError>> {
+        if self.opts.exit_after_s.is_some_and(|s| self.now_s() >= s) {
+            return Some(Ok(()));
+        }
+        let n = self.opts.exit_after_laps?;
+        let race = self.screens.current().race()?;
+        match race.session.stage() {
+            Stage::Finished if race.session.laps_done() >= n as usize => Some(Ok(())),
+            Stage::Finished => Some(Err(GameError::Script(format!(
+                "the race ended with {} of {n} laps completed",
+                race.session.laps_done()
+            )))),
+            Stage::Crashed(r) => Some(Err(GameError::Script(format!(
+                "crashed: {}",
+                crash_text(r)
+            )))),
+            _ => None,
+        }
+    }
+
+    /// The eye link's messages: problems as toasts, features into an open calibration.
+    pub(super) fn drain_eye(&mut self) {
+        let now = self.now_s();
+        let drained = self.eye.drain(now);
+        for p in drained.problems {
+            self.toast(p);
+        }
+        if let Some(view) = self.screens.current_mut().calibration_mut() {
+            for f in &drained.features {
+                view.feed(now, f.as_ref(), &self.settings.pilot_name);
+            }
+        }
+    }
+}
