@@ -33,14 +33,7 @@ fn session_lap(dt_s: f64) -> (Session, usize) {
     let a = Airframe::default_iris();
     let t = gazerace_track(&a);
     let bot = StickBot::new(&t, &a, StickBotParams::default(), 3);
-    let mut s = Session::new(
-        &t,
-        &a,
-        RunConfig::default(),
-        Box::new(bot),
-        "bot",
-        true,
-    );
+    let mut s = Session::new(&t, &a, RunConfig::default(), Box::new(bot), "bot", true);
     let mut frames = 0;
     while !matches!(s.stage(), Stage::Finished | Stage::Crashed(_)) && frames < 200_000 {
         s.advance(dt_s);
@@ -76,7 +69,10 @@ fn a_human_session_counts_down_then_takes_off_on_the_arm_toggle() {
     let live = LiveControls::new();
     let pilot = HumanPilot::new(live.clone(), "keyboard");
     let mut s = Session::new(&t, &a, RunConfig::default(), Box::new(pilot), "me", true);
-    assert!(!s.is_racing(), "a press now would be ignored: the game only presses while racing");
+    assert!(
+        !s.is_racing(),
+        "a press now would be ignored: the game only presses while racing"
+    );
     s.advance(1.0);
     assert!(matches!(s.stage(), Stage::Countdown { .. }));
     assert_eq!(s.run().sim().step_index(), 0, "no sim during the countdown");

@@ -106,7 +106,10 @@ impl App {
             &airframe,
         );
         let study = opts.study.as_ref().and_then(|(dir, id)| {
-            let track = tracks.selected_path().map(Path::to_owned).unwrap_or_default();
+            let track = tracks
+                .selected_path()
+                .map(Path::to_owned)
+                .unwrap_or_default();
             StudyRun::open(dir, id, track)
                 .map_err(|e| eprintln!("gazerace: study {}: {e}", dir.display()))
                 .ok()

@@ -62,7 +62,10 @@ fn a_race_pauses_resumes_and_goes_home_recorded_with_the_menu_as_it_was_left() {
     assert_eq!(app.settings().camera, camera.next(), "kept in the settings");
 
     app.apply(Intent::BackToMenu);
-    assert!(matches!(app.screen(), Screen::Menu(m) if m.show_controls), "as left");
+    assert!(
+        matches!(app.screen(), Screen::Menu(m) if m.show_controls),
+        "as left"
+    );
     let attempts = records::attempts(&DataDir::at(&dir), "GazeRace");
     assert_eq!(attempts.len(), 1);
     assert_eq!(attempts[0].1.end, records::AttemptEnd::Abandoned);
@@ -79,7 +82,11 @@ fn an_arm_press_counts_while_racing_only() {
     }
     app.update(0.1);
     let phase = |app: &App| app.screen().race().map(|r| r.session.phase()).unwrap();
-    assert_eq!(phase(&app), FlightPhase::Disarmed, "the countdown's press did nothing");
+    assert_eq!(
+        phase(&app),
+        FlightPhase::Disarmed,
+        "the countdown's press did nothing"
+    );
     app.apply(Intent::TogglePause);
     app.apply(Intent::ToggleArm); // paused: ignored
     app.apply(Intent::TogglePause);
@@ -95,12 +102,20 @@ fn what_cannot_start_says_why_and_stays_home() {
     let (mut app, dir) = app("refused");
     app.apply(Intent::StartRace(PilotKind::Eye));
     assert!(matches!(app.screen(), Screen::Menu(_)));
-    assert!(toasts(&app).iter().any(|t| t.starts_with("calibrate first")));
+    assert!(
+        toasts(&app)
+            .iter()
+            .any(|t| t.starts_with("calibrate first"))
+    );
     app.apply(Intent::Watch(dir.join("no-such-attempt")));
     assert!(matches!(app.screen(), Screen::Menu(_)));
     assert!(toasts(&app).iter().any(|t| t.starts_with("cannot replay")));
     app.apply(Intent::StartRace(PilotKind::Replay("x.json".into())));
-    assert!(toasts(&app).iter().any(|t| t == "a replay is watched from the recordings"));
+    assert!(
+        toasts(&app)
+            .iter()
+            .any(|t| t == "a replay is watched from the recordings")
+    );
 }
 
 #[test]

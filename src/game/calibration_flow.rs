@@ -1,6 +1,6 @@
 //! The calibration screen's flow: opening it (every action, or one to redo into the existing
-//! profile) with the gaze link reading features only, and saving its result as the pilot's
-//! profile before its test mode.
+//! profile; timed by `settings.tuning.calibration`) with the gaze link reading features only,
+//! and saving its result as the pilot's profile before its test mode.
 
 use super::app::App;
 use super::screen::{CalibrationView, Screen};
@@ -12,7 +12,7 @@ impl App {
         if self.screens.current().race().is_some() {
             return; // an attempt on screen ends first
         }
-        match self.eye.calibration(redo) {
+        match self.eye.calibration(redo, self.settings.tuning) {
             Ok(cal) => {
                 let view = CalibrationView::new(cal, self.now_s(), self.screens.parked_redo());
                 self.screens.show(Screen::Calibration(Box::new(view)));

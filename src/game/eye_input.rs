@@ -2,21 +2,20 @@
 //! draining its messages into the HUD's status and the calibration, the pilot's profile
 //! (loading, saving a calibration), and the eyes as a [`Pilot`] for an attempt.
 //!
-//! The eye pilot reads an [`EyeFeed`] the window fills once per frame (the link's messages, the
-//! gamepad as safety pilot) and asks the failsafes for every sim step's command.
+//! The eye pilot ([`EyePilot`]) reads an [`EyeFeed`] the window fills once per frame (the
+//! link's messages, the gamepad as safety pilot) and asks the failsafes for every sim step's
+//! command, on sim time. Every number comes from the settings' [`Tuning`].
 
-pub use super::eye::EyeState;
-use super::eye::{
-    EyeControl, EyeLink, EyeMessage, FailsafeConfig, GazeSourceSpec, Latency, Thumbnail,
-};
-use crate::control::{ActionMagnitudes, Command, GazeAction, Sticks};
+use crate::control::{GazeAction, Sticks};
+pub use crate::gaze::EyeState;
 use crate::gaze::source::{CameraRequest, list_cameras};
-use crate::gaze::{Calibration, EngineChoice, Features, GazeError, Profile};
-use crate::pilot::{Observation, Pilot};
-use std::cell::RefCell;
+use crate::gaze::{
+    Calibration, EngineChoice, EyeFeed, EyeLink, EyeMessage, EyePilot, Features, GazeError,
+    GazeSourceSpec, Profile, Thumbnail,
+};
+use crate::pilot::Pilot;
+use crate::tuning::Tuning;
 use std::path::{Path, PathBuf};
-use std::rc::Rc;
-use std::time::Instant;
 
 /// Where eye input comes from (the command line's choices).
 #[derive(Debug, Clone)]
@@ -39,7 +38,7 @@ pub struct EyeInput {
     feed: EyeFeed,
     last: Option<EyeMessage>,
     picture: Option<(Thumbnail, bool)>,
-    brightness: Option<f64>,
+    brightness: Option<f32>,
     cameras: Vec<(u32, String)>,
 }
 
@@ -74,7 +73,7 @@ pub struct EyeStatus<'a> {
     /// The latest message's own reading's confidence, 0 without one.
     pub confidence: f32,
     /// The camera picture's mean brightness (0..255), once there is a picture.
-    pub mean_brightness: Option<f64>,
+    pub mean_brightness: Option<f32>,
     /// Why the eyes fly or not (the failsafes).
     pub state: EyeState,
     /// Capture → command latency of this attempt, ms: (p50, p95), once measured.
@@ -112,7 +111,7 @@ impl EyeInput {
             link: None,
             error: None,
             profile,
-            feed: EyeFeed::default(),
+            feed: EyeFeed::new(),
             last: None,
             picture: None,
             brightness: None,
@@ -120,8 +119,9 @@ impl EyeInput {
         }
     }
 
-    /// Starts the gaze thread if it is not running; the reason in words when it cannot.
-    pub fn ensure_link(&mut self) -> Result<(), String> {
+    /// Starts the gaze thread (with `tuning`'s classifier and filter) if it is not running;
+    /// the reason in words when it cannot.
+    pub fn ensure_link(&mut self, tuning: Tuning) -> Result<(), String> {
         if self.link.is_some() {
             return Ok(());
         }
@@ -132,7 +132,7 @@ impl EyeInput {
                 ..CameraRequest::default()
             }),
         };
-        match EyeLink::start(spec, self.profile.clone(), self.source.engine) {
+        match EyeLink::start(spec, self.profile.clone(), self.source.engine, tuning) {
             Ok(l) => {
                 eprintln!("gazerace: eye input from {} on {}", l.source, l.engine);
                 self.link = Some(l);
@@ -147,45 +147,50 @@ impl EyeInput {
         }
     }
 
-    /// The eyes as the pilot of a new attempt, with fresh failsafes and latency figures; the
-    /// reason in words when they cannot fly (no profile, no link).
-    pub fn pilot(&mut self) -> Result<Box<dyn Pilot>, String> {
+    /// The eyes as the pilot of a new attempt, with `tuning`'s failsafes and action
+    /// magnitudes and fresh latency figures; the reason in words when they cannot fly (no
+    /// profile, no link).
+    pub fn pilot(&mut self, tuning: Tuning) -> Result<Box<dyn Pilot>, String> {
         let Some(profile) = self.profile.clone() else {
             return Err("calibrate first: eye control needs your profile".into());
         };
-        self.ensure_link()?;
+        self.ensure_link(tuning)?;
         if let Some(l) = &self.link {
             l.set_profile(Some(profile));
         }
-        self.feed = EyeFeed::default();
-        Ok(Box::new(EyePilot {
-            feed: self.feed.clone(),
-        }))
+        self.feed = EyeFeed::new();
+        Ok(Box::new(EyePilot::new(
+            self.feed.clone(),
+            tuning.failsafe,
+            tuning.actions,
+        )))
     }
 
-    /// Starts a calibration of every action, or only `redo`: the link reads features without
-    /// a profile meanwhile. The reason in words when the link cannot start.
-    pub fn calibration(&mut self, redo: Option<GazeAction>) -> Result<Calibration, String> {
-        self.ensure_link()?;
+    /// Starts a calibration of every action, or only `redo`, timed by `tuning`'s calibration
+    /// part: the link reads features without a profile meanwhile. The reason in words when the
+    /// link cannot start.
+    pub fn calibration(
+        &mut self,
+        redo: Option<GazeAction>,
+        tuning: Tuning,
+    ) -> Result<Calibration, String> {
+        self.ensure_link(tuning)?;
         if let Some(l) = &self.link {
             l.set_profile(None);
         }
-        Ok(Calibration::of(redo, 2.0, 30))
+        Ok(Calibration::of(redo, tuning.calibration))
     }
 
     /// Makes a finished calibration the pilot's profile (a redone action goes into the
     /// existing profile), gives it to the link and saves it in `path`; the save's error in
     /// words, the profile is in use either way.
     pub fn save_profile(&mut self, fresh: Profile, path: &Path) -> Result<(), String> {
-        let profile = match (&self.profile, fresh.actions.len()) {
-            (Some(old), n) if n < GazeAction::ALL.len() => {
-                let mut p = old.clone();
-                for s in fresh.actions {
-                    p.redo(s);
-                }
+        let profile = match self.profile.clone() {
+            Some(mut p) => {
+                p.merge(fresh);
                 p
             }
-            _ => fresh,
+            None => fresh,
         };
         let saved = profile.save(path).map_err(|e| e.to_string());
         if let Some(l) = &self.link {
@@ -195,26 +200,25 @@ impl EyeInput {
         saved
     }
 
-    /// Takes the link's messages since the last frame: they go to the eye pilot's feed (at
-    /// `now_s`, the game's wall clock) and become the latest status; returns the new problems
-    /// and the features for a calibration.
-    pub fn drain(&mut self, now_s: f64) -> Drained {
+    /// Takes the link's messages since the last frame: they go to the eye pilot's feed (which
+    /// stamps them with sim time on its next step) and become the latest status; returns the
+    /// new problems and the features for a calibration.
+    pub fn drain(&mut self) -> Drained {
         let mut out = Drained::default();
-        self.feed.0.borrow_mut().now_s = now_s;
         let Some(link) = &self.link else {
             return out;
         };
         for m in link.drain() {
             if let Some(e) = &m.error {
                 if self.last.as_ref().and_then(|l| l.error.as_ref()) != Some(e) {
-                    out.problems.push(e.clone());
+                    out.problems.push(e.to_string());
                 }
             } else {
-                self.feed.push(now_s, &m);
                 out.features.push(m.features);
             }
+            self.feed.push(&m);
             if let Some(t) = &m.thumbnail {
-                self.brightness = Some(mean_brightness(t));
+                self.brightness = Some(t.mean_brightness());
                 self.picture = Some((t.clone(), true));
             }
             self.last = Some(m);
@@ -243,14 +247,13 @@ impl EyeInput {
     /// The latency figures of the attempt flown with the eyes, for its recording (`None`
     /// before any was measured).
     pub fn latency_json(&self) -> Option<serde_json::Value> {
-        let inner = self.feed.0.borrow();
-        (!inner.latency.is_empty()).then(|| inner.latency.to_json())
+        let l = self.feed.latency();
+        (!l.is_empty()).then(|| l.to_json())
     }
 
     /// What the screens show.
     pub fn status(&self) -> EyeStatus<'_> {
-        let inner = self.feed.0.borrow();
-        let l = &inner.latency;
+        let l = self.feed.latency();
         EyeStatus {
             error: self.error.as_deref(),
             first_camera: self.cameras.first(),
@@ -267,87 +270,11 @@ impl EyeInput {
                 .last
                 .as_ref()
                 .and_then(|m| m.raw)
-                .map(|r| r.1)
+                .map(|r| r.confidence)
                 .unwrap_or(0.0),
             mean_brightness: self.brightness,
-            state: inner.control.state(),
+            state: self.feed.state(),
             latency_ms: l.percentile(0.5).zip(l.percentile(0.95)),
         }
-    }
-}
-
-/// The mean of a picture's red, green and blue, 0..255.
-fn mean_brightness(t: &Thumbnail) -> f64 {
-    let n = (t.rgba.len() / 4).max(1) as f64;
-    t.rgba
-        .chunks_exact(4)
-        .map(|p| (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0)
-        .sum::<f64>()
-        / n
-}
-
-/// The window's end of the eye pilot: the failsafes fed with the link's messages, the safety
-/// pilot's input, the latency figures. Cheap to clone; the game is single-threaded.
-#[derive(Clone)]
-struct EyeFeed(Rc<RefCell<FeedState>>);
-
-struct FeedState {
-    control: EyeControl,
-    /// The wall time of this frame, s: the failsafes' clock.
-    now_s: f64,
-    pad: Option<Sticks>,
-    pad_arm: bool,
-    /// The newest message's capture instant, until a step has flown its command.
-    pending: Option<Instant>,
-    latency: Latency,
-}
-
-impl Default for EyeFeed {
-    fn default() -> Self {
-        Self(Rc::new(RefCell::new(FeedState {
-            control: EyeControl::new(FailsafeConfig::default(), ActionMagnitudes::default()),
-            now_s: 0.0,
-            pad: None,
-            pad_arm: false,
-            pending: None,
-            latency: Latency::default(),
-        })))
-    }
-}
-
-impl EyeFeed {
-    fn push(&self, now_s: f64, m: &EyeMessage) {
-        let mut s = self.0.borrow_mut();
-        s.control.message(now_s, m.action);
-        s.pending = Some(m.captured);
-    }
-
-    fn set_safety_pilot(&self, pad: Option<Sticks>, arm_pressed: bool) {
-        let mut s = self.0.borrow_mut();
-        s.pad = pad;
-        s.pad_arm |= arm_pressed;
-    }
-}
-
-/// The eyes flying: on each step, the failsafes' command for the feed's latest messages (a
-/// safety pilot's sticks win), and the latency of the newest message once its command flies.
-struct EyePilot {
-    feed: EyeFeed,
-}
-
-impl Pilot for EyePilot {
-    fn name(&self) -> &str {
-        "eye"
-    }
-
-    fn command(&mut self, obs: &Observation) -> Command {
-        let mut s = self.feed.0.borrow_mut();
-        let s = &mut *s;
-        let arm = std::mem::take(&mut s.pad_arm);
-        let cmd = s.control.command(s.now_s, obs.phase, s.pad, arm);
-        if let Some(captured) = s.pending.take() {
-            s.latency.push(captured.elapsed().as_secs_f64() * 1e3);
-        }
-        cmd
     }
 }

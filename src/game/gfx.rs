@@ -215,7 +215,13 @@ impl Gfx {
             &ui.jobs,
             &ui.screen,
         );
-        egui_pass(&self.egui_renderer, &mut encoder, view, &ui.jobs, &ui.screen);
+        egui_pass(
+            &self.egui_renderer,
+            &mut encoder,
+            view,
+            &ui.jobs,
+            &ui.screen,
+        );
         buffers.push(encoder.finish());
         buffers
     }

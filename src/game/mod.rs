@@ -4,7 +4,9 @@
 //!
 //! - [`session`] — one attempt without a window (countdown, fixed steps, interpolation, end).
 //! - [`records`] — the data folders, attempt recordings, best laps.
-//! - [`eye`] — the gaze thread, eye-control failsafes and latency.
+//! - eye input comes from [`crate::gaze`]: the gaze thread ([`crate::gaze::EyeLink`]) and the
+//!   eye pilot ([`crate::gaze::EyePilot`]) with its failsafes and latency; `eye_input` is the
+//!   game's glue to them.
 //! - `app` — the game's state and the `intent`s applied to it (`race_flow`, `study_run`,
 //!   `tracks`, `eye_input` and `notices` hold its parts).
 //! - `screen` — which screen is on, with its state; `screens` — the egui views, one per screen.
@@ -14,7 +16,6 @@ mod app;
 #[cfg(test)]
 mod app_tests;
 mod calibration_flow;
-pub mod eye;
 mod eye_input;
 mod gfx;
 mod intent;

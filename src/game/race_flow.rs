@@ -125,7 +125,7 @@ impl App {
                 })
             }
             PilotKind::Eye => Ok(Seat {
-                pilot: self.eye.pilot()?,
+                pilot: self.eye.pilot(self.settings.tuning)?,
                 cfg,
                 controls: None,
             }),

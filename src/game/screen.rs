@@ -266,6 +266,7 @@ fn home(study: bool, parked: Parked) -> Screen {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::tuning::CalibrationTuning;
 
     #[test]
     fn the_menu_comes_back_as_it_was_left_and_a_study_goes_home_to_its_screen() {
@@ -274,8 +275,11 @@ mod tests {
             panic!("starts at the menu")
         };
         m.show_controls = true;
-        let cal = CalibrationView::new(Calibration::of(None, 2.0, 30), 0.0, None);
-        assert!(matches!(s.show(Screen::Calibration(Box::new(cal))), Screen::Menu(_)));
+        let cal = CalibrationView::new(Calibration::standard(), 0.0, None);
+        assert!(matches!(
+            s.show(Screen::Calibration(Box::new(cal))),
+            Screen::Menu(_)
+        ));
         if let Some(c) = s.current_mut().calibration_mut() {
             c.redo = Some(GazeAction::Wide);
         }
@@ -284,7 +288,11 @@ mod tests {
             panic!("home is the menu")
         };
         assert!(m.show_controls && !m.show_gamepad, "panels as left");
-        assert_eq!(s.parked_redo(), Some(GazeAction::Wide), "the redo pick kept");
+        assert_eq!(
+            s.parked_redo(),
+            Some(GazeAction::Wide),
+            "the redo pick kept"
+        );
 
         let mut study = Screens::new(true);
         assert!(matches!(study.current(), Screen::Study(_)));
@@ -307,7 +315,15 @@ mod tests {
             head_roll: 0.0,
             face_scale_px: 100.0,
         };
-        let mut c = CalibrationView::new(Calibration::of(Some(GazeAction::Center), 0.5, 3), 10.0, None);
+        let timing = CalibrationTuning {
+            settle_s: 0.5,
+            frames_per_action: 3,
+        };
+        let mut c = CalibrationView::new(
+            Calibration::of(Some(GazeAction::Center), timing),
+            10.0,
+            None,
+        );
         assert!(matches!(c.step(10.0), CalibrationStep::Settle { .. }));
         let mut t = 10.0;
         while c.result.is_none() && t < 20.0 {

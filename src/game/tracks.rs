@@ -30,7 +30,12 @@ pub struct Tracks {
 impl Tracks {
     /// Lists `dir`'s tracks (sorted) and `extra`, selects `want` if it is among them (else
     /// `gazerace.ron`, else the first) and watches the selection.
-    pub fn load(dir: &Path, extra: Option<&Path>, want: Option<&Path>, airframe: &Airframe) -> Self {
+    pub fn load(
+        dir: &Path,
+        extra: Option<&Path>,
+        want: Option<&Path>,
+        airframe: &Airframe,
+    ) -> Self {
         let entries = list_tracks(dir, extra, airframe);
         let selected = want
             .and_then(|w| entries.iter().position(|t| same_file(&t.path, w)))

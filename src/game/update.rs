@@ -65,12 +65,7 @@ impl App {
                 }
                 _ => {}
             }
-            let best = records::best_laps(
-                &self.data,
-                &track_name,
-                &self.settings.pilot_name,
-                5,
-            );
+            let best = records::best_laps(&self.data, &track_name, &self.settings.pilot_name, 5);
             if let Some(r) = self.screens.current_mut().race_mut() {
                 r.best = best;
             }
@@ -101,7 +96,7 @@ impl App {
     /// The eye link's messages: problems as toasts, features into an open calibration.
     pub(super) fn drain_eye(&mut self) {
         let now = self.now_s();
-        let drained = self.eye.drain(now);
+        let drained = self.eye.drain();
         for p in drained.problems {
             self.toast(p);
         }

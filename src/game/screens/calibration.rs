@@ -8,7 +8,7 @@ use super::super::screen::CalibrationView;
 use super::GameView;
 use super::widgets::{gauges, panel};
 use crate::control::GazeAction;
-use crate::gaze::CalibrationStep;
+use crate::gaze::{CalibrationStep, instruction};
 use egui::{Align2, Color32, RichText, Vec2};
 
 /// Height kept free for the calibration panel at the bottom of the screen, px.
@@ -54,12 +54,12 @@ pub fn view(ctx: &egui::Context, game: &GameView, cal: &CalibrationView, out: &m
             match step {
                 CalibrationStep::Settle { action, left_s } => {
                     ui.heading(RichText::new(action.name()).size(26.0).strong());
-                    ui.label(action_hint(action));
+                    ui.label(instruction(action));
                     ui.label(format!("get ready… {:.1} s", left_s.max(0.0)));
                 }
                 CalibrationStep::Capture { action, got, of } => {
                     ui.heading(RichText::new(action.name()).size(26.0).strong());
-                    ui.label(format!("{} — hold it", action_hint(action)));
+                    ui.label(format!("{} — hold it", instruction(action)));
                     ui.add(
                         egui::ProgressBar::new(got as f32 / of.max(1) as f32)
                             .desired_width(360.0)
@@ -111,9 +111,7 @@ fn report(ui: &mut egui::Ui, game: &GameView, cal: &CalibrationView, out: &mut V
     }
     let conf = p.confusable();
     if conf.is_empty() {
-        ui.label(
-            RichText::new("every pair of actions separates well").color(Color32::LIGHT_GREEN),
-        );
+        ui.label(RichText::new("every pair of actions separates well").color(Color32::LIGHT_GREEN));
     }
     for c in conf.iter().take(5) {
         ui.label(
@@ -152,22 +150,6 @@ fn report(ui: &mut egui::Ui, game: &GameView, cal: &CalibrationView, out: &mut V
     });
 }
 
-/// What to do for each action during calibration.
-pub fn action_hint(a: GazeAction) -> &'static str {
-    match a {
-        GazeAction::Center => "look at the dot in the middle, relaxed",
-        GazeAction::Up => "look up at the top dot — eyes only, head still",
-        GazeAction::Down => "look down at the bottom dot",
-        GazeAction::Left => "look at the left dot",
-        GazeAction::Right => "look at the right dot",
-        GazeAction::FarLeft => "look at the far-left dot",
-        GazeAction::FarRight => "look at the far-right dot",
-        GazeAction::Wide => "open your eyes wide",
-        GazeAction::Squint => "squint",
-        GazeAction::Raise => "raise your eyebrows",
-    }
-}
-
 /// Where the calibration target sits (-1..1 across and up), for the gaze actions.
 fn target(a: GazeAction) -> Option<Vec2> {
     Some(match a {
@@ -182,28 +164,14 @@ fn target(a: GazeAction) -> Option<Vec2> {
     })
 }
 
-/// Hints about the set-up from the latest features and picture.
+/// Hints about the set-up from the latest features and picture (waiting for the camera until
+/// a first message arrives).
 fn setup_hints(eye: &EyeStatus) -> Vec<&'static str> {
-    let mut v = Vec::new();
     if !eye.heard {
         return vec!["waiting for the camera…"];
     }
-    match &eye.features {
-        None => v.push("no face: sit in front of the camera, face lit from the front"),
-        Some(f) => {
-            if f.face_scale_px < 50.0 {
-                v.push("too far: move closer (about 40–60 cm)");
-            }
-            if f.face_scale_px > 320.0 {
-                v.push("too close: move back a little");
-            }
-            if f.head_yaw.abs() > 15f32.to_radians() || f.head_pitch.abs() > 15f32.to_radians() {
-                v.push("face the camera: your head is turned");
-            }
-        }
-    }
-    if eye.mean_brightness.is_some_and(|m| m < 45.0) {
-        v.push("too dark: add light in front of you");
-    }
-    v
+    crate::gaze::setup_hints(eye.features.as_ref(), eye.mean_brightness)
+        .into_iter()
+        .map(|h| h.text())
+        .collect()
 }

@@ -304,7 +304,10 @@ mod tests {
         out.clear();
         edited(&now, now.clone(), false, &mut out);
         assert!(out.is_empty(), "nothing changed");
-        let laps = Settings { laps: 3, ..now.clone() };
+        let laps = Settings {
+            laps: 3,
+            ..now.clone()
+        };
         edited(&now, laps.clone(), false, &mut out);
         assert_eq!(out, [Intent::EditSettings(Box::new(laps))]);
     }
