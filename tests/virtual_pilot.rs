@@ -5,10 +5,10 @@
 use gazerace::control::GazeAction;
 use gazerace::gaze::source::TimedFrame;
 use gazerace::gaze::{EngineChoice, FaceTracker, GazePipeline, ModelSet, open_engine};
+use gazerace::rng::Rng;
 use gazerace::tuning::{CalibrationTuning, Tuning};
 use gazerace::virtual_pilot::eval::calibrate;
 use gazerace::virtual_pilot::{Expression, FaceRig, Look, VirtualCamera, Webcam, render};
-use gazerace::rng::Rng;
 use std::time::Instant;
 
 fn pipeline() -> GazePipeline {
@@ -43,13 +43,24 @@ fn the_tracker_finds_the_rendered_iris_where_the_renderer_put_it() {
     .iter()
     .enumerate()
     {
-        let (frame, truth) = render(&rig, e, &Webcam::default(), &Look::default(), &mut Rng::new(3));
+        let (frame, truth) = render(
+            &rig,
+            e,
+            &Webcam::default(),
+            &Look::default(),
+            &mut Rng::new(3),
+        );
         pipe.restart();
         pipe.process(&timed(frame.clone(), 0.0)).unwrap();
         let s = pipe.process(&timed(frame, 0.033)).unwrap();
         let face = s.face.expect("the rendered face is found");
         let err = face.right_eye.iris_center.distance(truth.iris_px[0]);
-        assert!(err < 2.5, "case {k}: iris {:?} vs truth {:?}", face.right_eye.iris_center, truth.iris_px[0]);
+        assert!(
+            err < 2.5,
+            "case {k}: iris {:?} vs truth {:?}",
+            face.right_eye.iris_center,
+            truth.iris_px[0]
+        );
     }
 }
 
@@ -73,11 +84,20 @@ fn a_short_virtual_calibration_reads_actions_and_a_turned_head_reads_as_center()
     assert_eq!(last, Some(GazeAction::FarLeft));
     // The head turned 25° (past the 15° limit) while the eyes do far-right: center, held.
     let rest = camera.person().rest_head_deg;
-    camera.set_pose([rest[0] + 25.0, rest[1], rest[2]], camera.person().distance_m);
+    camera.set_pose(
+        [rest[0] + 25.0, rest[1], rest[2]],
+        camera.person().distance_m,
+    );
     for _ in 0..12 {
         t += 1.0 / 30.0;
         let a = camera_action(&mut camera, &mut pipe, t, GazeAction::FarRight);
-        assert!(matches!(a, None | Some(GazeAction::Center) | Some(GazeAction::FarLeft)), "{a:?}");
+        assert!(
+            matches!(
+                a,
+                None | Some(GazeAction::Center) | Some(GazeAction::FarLeft)
+            ),
+            "{a:?}"
+        );
     }
 }
 
