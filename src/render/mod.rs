@@ -23,7 +23,8 @@ pub use camera::{Camera, CameraKind, CameraSettings};
 pub use gpu::GpuContext;
 pub use mesh::{MeshData, Tag, Vertex, drone_mesh, world_mesh};
 pub use offscreen::{Image, OffscreenTarget, save_png};
-pub use renderer::{Frame, MAX_GATES, MAX_RIBBON_POINTS, RenderTargets, Renderer, gate_color};
+pub use renderer::{Frame, MAX_GATES, RenderTargets, Renderer, gate_color};
+pub use ribbon::MAX_RIBBON_POINTS;
 pub use shoot::Shooter;
 
 use std::path::PathBuf;

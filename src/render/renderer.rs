@@ -5,7 +5,7 @@
 use super::camera::Camera;
 use super::gpu::{DEPTH_FORMAT, GpuContext};
 use super::mesh::{MeshData, Vertex, drone_mesh, srgb, world_mesh};
-use super::ribbon::{RibbonVertex, push_ribbon};
+use super::ribbon::{MAX_RIBBON_POINTS, RibbonVertex, push_ribbon};
 use super::{RenderError, shader_source};
 use crate::airframe::Airframe;
 use crate::scene::{DronePose, GateLook};
@@ -17,8 +17,6 @@ use wgpu::util::DeviceExt;
 /// The most gates a track may have and still get per-gate colours (the uniform palette size;
 /// must match `gate_colors` in `shaders/globals.wgsl`).
 pub const MAX_GATES: usize = 64;
-/// Points per trajectory ribbon; longer trails are drawn decimated.
-pub const MAX_RIBBON_POINTS: usize = 16_384;
 
 /// How a gate's look is drawn: its colour (sRGB, 0–1) and emission (0 = lit only, 1 =
 /// full-bright).

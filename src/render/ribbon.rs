@@ -2,9 +2,11 @@
 //! width (in metres and in pixels), decimated to the ribbon buffer's fixed size.
 
 use super::camera::Camera;
-use super::renderer::MAX_RIBBON_POINTS;
 use glam::Vec3;
 use std::ops::Range;
+
+/// Points per trajectory ribbon; longer trails are drawn decimated.
+pub const MAX_RIBBON_POINTS: usize = 16_384;
 
 /// Ribbon half-width: at least this many metres, and at least this many pixels.
 const RIBBON_MIN_HALF_M: f32 = 0.025;
