@@ -42,9 +42,10 @@ pub struct ClassifierTuning {
     /// The nearest action farther than this, in (floored) standard deviations of its
     /// calibration → `center` ("too far").
     pub reject_distance_sd: f32,
-    /// The second-nearest action closer than this many times the nearest's distance →
-    /// `center` ("ambiguous"); a ratio, ≥ 1.
-    pub ambiguity_ratio: f32,
+    /// The second-nearest action less than this much farther than the nearest → `center`
+    /// ("ambiguous"), in pooled standard deviations. (A ratio of distances, used before,
+    /// rejected most frames: offsets in the other features inflate both distances alike.)
+    pub ambiguity_margin_sd: f32,
     /// Head yaw or pitch further than this from the calibrated pose → no gaze reading
     /// (`center`, "head moved"), degrees.
     pub max_head_turn_deg: f32,
@@ -54,7 +55,7 @@ impl Default for ClassifierTuning {
     fn default() -> Self {
         Self {
             reject_distance_sd: 6.0,
-            ambiguity_ratio: 1.15,
+            ambiguity_margin_sd: 0.5,
             max_head_turn_deg: 15.0,
         }
     }
@@ -72,6 +73,9 @@ pub struct FilterTuning {
     /// Eyes closed for less than this are a blink and change nothing, s; longer, the output
     /// goes to `center`.
     pub blink_max_s: f64,
+    /// The output falls back to `center` when it has not been read for this long, s: readings
+    /// that alternate between other actions never hold an old action (a yaw, say) on.
+    pub fallback_s: f64,
 }
 
 impl Default for FilterTuning {
@@ -80,6 +84,7 @@ impl Default for FilterTuning {
             dwell_s: 0.15,
             raise_hold_s: 0.7,
             blink_max_s: 0.4,
+            fallback_s: 0.5,
         }
     }
 }
@@ -148,23 +153,24 @@ mod tests {
     }
 
     #[test]
-    fn the_defaults_are_todays_values_and_round_trip() {
+    fn the_defaults_are_the_documented_values_and_round_trip() {
         let t = Tuning::default();
         assert_eq!(
             (
                 t.classifier.reject_distance_sd,
-                t.classifier.ambiguity_ratio,
+                t.classifier.ambiguity_margin_sd,
                 t.classifier.max_head_turn_deg
             ),
-            (6.0, 1.15, 15.0)
+            (6.0, 0.5, 15.0)
         );
         assert_eq!(
             (
                 t.filter.dwell_s,
                 t.filter.raise_hold_s,
-                t.filter.blink_max_s
+                t.filter.blink_max_s,
+                t.filter.fallback_s
             ),
-            (0.15, 0.7, 0.4)
+            (0.15, 0.7, 0.4, 0.5)
         );
         assert_eq!(
             (

@@ -490,3 +490,34 @@ fn a_looping_file_source_keeps_its_clock_running() {
     assert!(once.next_frame().is_some() && once.next_frame().is_some());
     assert!(once.next_frame().is_none(), "not looping: it ends");
 }
+
+#[test]
+fn readings_that_alternate_never_hold_an_old_action_on() {
+    let c = Classifier::new(synthetic_profile(), ClassifierTuning::default());
+    let mut f = ActionFilter::new(FilterTuning::default());
+    let dt = 1.0 / 30.0;
+    let mut t = 0.0;
+    let far_left = feature(0.75, 0.0, 0.30, 0.50);
+    let mut last = None;
+    for _ in 0..15 {
+        last = f.update(t, Some(&far_left), &c).action;
+        t += dt;
+    }
+    assert_eq!(last, Some(GazeAction::FarLeft), "a held far-left is flown");
+    // Then the readings flicker between up and down, neither lasting the dwell: the yaw
+    // command must not stay on; after the fall-back time it is center.
+    let (up, down) = (
+        feature(0.5, 0.06, 0.34, 0.52),
+        feature(0.5, -0.06, 0.24, 0.49),
+    );
+    let start = t;
+    for k in 0..30 {
+        let x = if k % 2 == 0 { up } else { down };
+        last = f.update(t, Some(&x), &c).action;
+        if t - start > FilterTuning::default().fallback_s + dt {
+            assert_eq!(last, Some(GazeAction::Center), "at {:.2} s", t - start);
+        }
+        t += dt;
+    }
+    assert_eq!(last, Some(GazeAction::Center));
+}

@@ -94,28 +94,34 @@ impl Profile {
     }
 
     /// Per-feature floor on the spread used when comparing (so that a very steady calibration
-    /// does not make every later frame look far away): 1/8 of the range of the action means,
-    /// and never below the landmarks' own frame-to-frame noise ([`NOISE_FLOOR`]).
+    /// does not make every later frame look far away): the landmarks' own frame-to-frame noise
+    /// ([`NOISE_FLOOR`]). (A floor of 1/8 of the range of the action means, used before,
+    /// was 3–5× the measured spread on `horizontal` and put `left`, `right` and the far
+    /// actions within 2 floored standard deviations of each other.)
     pub fn sd_floor(&self) -> [f32; 4] {
-        let mut floor = NOISE_FLOOR;
-        for (k, f) in floor.iter_mut().enumerate() {
-            let (lo, hi) = self
-                .actions
-                .iter()
-                .fold((f32::MAX, f32::MIN), |(lo, hi), s| {
-                    (lo.min(s.mean[k]), hi.max(s.mean[k]))
-                });
-            *f = f.max((hi - lo) / 8.0);
-        }
-        floor
+        NOISE_FLOOR
     }
 
-    /// How far `v` is from `action`'s calibration, in (floored) standard deviations.
-    pub fn distance(&self, s: &ActionStats, v: [f32; 4]) -> f32 {
+    /// The spread every action is measured in, per feature: the root-mean-square of the
+    /// actions' own standard deviations (the within-action spread, pooled), floored by
+    /// [`Profile::sd_floor`]. One scale for all actions, so distances to different actions
+    /// compare fairly.
+    pub fn pooled_sd(&self) -> [f32; 4] {
         let floor = self.sd_floor();
+        let n = self.actions.len().max(1) as f32;
+        std::array::from_fn(|k| {
+            let ms = self.actions.iter().map(|s| s.sd[k] * s.sd[k]).sum::<f32>() / n;
+            ms.sqrt().max(floor[k])
+        })
+    }
+
+    /// How far `v` is from `action`'s calibration, in pooled standard deviations
+    /// ([`Profile::pooled_sd`]).
+    pub fn distance(&self, s: &ActionStats, v: [f32; 4]) -> f32 {
+        let scale = self.pooled_sd();
         (0..4)
             .map(|k| {
-                let d = (v[k] - s.mean[k]) / s.sd[k].max(floor[k]);
+                let d = (v[k] - s.mean[k]) / scale[k];
                 d * d
             })
             .sum::<f32>()

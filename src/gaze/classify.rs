@@ -98,7 +98,7 @@ impl Classifier {
         if dist > self.tuning.reject_distance_sd {
             return center(Rejection::TooFar, dist);
         }
-        if best != GazeAction::Center && second < dist * self.tuning.ambiguity_ratio {
+        if best != GazeAction::Center && second - dist < self.tuning.ambiguity_margin_sd {
             return center(Rejection::Ambiguous, dist);
         }
         let closeness = (1.0 - dist / self.tuning.reject_distance_sd).clamp(0.0, 1.0);
@@ -142,6 +142,8 @@ pub struct ActionFilter {
     output: GazeAction,
     candidate: Option<(GazeAction, f64)>,
     closed_since: Option<f64>,
+    /// When the output action was last read (or became the output), s.
+    output_seen_s: f64,
 }
 
 impl ActionFilter {
@@ -152,6 +154,7 @@ impl ActionFilter {
             output: GazeAction::Center,
             candidate: None,
             closed_since: None,
+            output_seen_s: f64::NEG_INFINITY,
         }
     }
 
@@ -190,6 +193,7 @@ impl ActionFilter {
         let a = reading.action;
         if a == self.output {
             self.candidate = None;
+            self.output_seen_s = t_s;
         } else {
             let since = match self.candidate {
                 Some((c, since)) if c == a => since,
@@ -206,6 +210,12 @@ impl ActionFilter {
             if t_s - since >= need {
                 self.output = a;
                 self.candidate = None;
+                self.output_seen_s = t_s;
+            } else if self.output != GazeAction::Center
+                && t_s - self.output_seen_s > self.cfg.fallback_s
+            {
+                // Nothing has confirmed the old action for a while: hold, not an old command.
+                self.output = GazeAction::Center;
             }
         }
         FilteredAction {
