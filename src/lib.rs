@@ -50,6 +50,7 @@ pub mod scene;
 pub mod settings;
 pub mod sim;
 pub mod study;
+pub mod summary;
 pub mod track;
 pub mod tuning;
 pub mod virtual_pilot;

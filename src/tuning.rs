@@ -49,6 +49,40 @@ pub struct ClassifierTuning {
     /// Head yaw or pitch further than this from the calibrated pose → no gaze reading
     /// (`center`, "head moved"), degrees.
     pub max_head_turn_deg: f32,
+    /// Gaze relative to the screen is head pose + eye-in-head: how much the features move
+    /// per radian of head yaw and pitch away from the calibrated pose while the eyes stay on
+    /// the same point (they counter-rotate), so that it can be taken out. Measured on the
+    /// virtual pilot (`src/virtual_pilot/`); all zero turns it off.
+    pub pose: PoseCompensation,
+}
+
+/// The feature shifts a head turn causes while the eyes keep looking at the same point, per
+/// radian of the measured head yaw and pitch ([`crate::gaze::Features`]' `head_yaw`,
+/// `head_pitch`) away from the calibrated pose.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PoseCompensation {
+    /// `horizontal` (eye widths) per radian of head yaw.
+    pub horizontal_per_yaw_rad: f32,
+    /// `vertical` (eye widths) per radian of head pitch.
+    pub vertical_per_pitch_rad: f32,
+    /// `brow` (eye-corner distances) per radian of head pitch.
+    pub brow_per_pitch_rad: f32,
+    /// `openness` (eye widths) per radian of head pitch.
+    pub openness_per_pitch_rad: f32,
+}
+
+impl Default for PoseCompensation {
+    /// Measured on the virtual pilot's canonical face: the head turned ±10° and tilted ±10°
+    /// while looking at the screen's centre (`tests/virtual_pilot.rs` checks the sign).
+    fn default() -> Self {
+        Self {
+            horizontal_per_yaw_rad: -0.45,
+            vertical_per_pitch_rad: 0.124,
+            brow_per_pitch_rad: -0.128,
+            openness_per_pitch_rad: 0.06,
+        }
+    }
 }
 
 impl Default for ClassifierTuning {
@@ -57,6 +91,7 @@ impl Default for ClassifierTuning {
             reject_distance_sd: 6.0,
             ambiguity_margin_sd: 0.5,
             max_head_turn_deg: 15.0,
+            pose: PoseCompensation::default(),
         }
     }
 }

@@ -65,6 +65,55 @@ fn the_tracker_finds_the_rendered_iris_where_the_renderer_put_it() {
 }
 
 #[test]
+fn a_turned_head_looking_at_the_same_point_gives_the_same_compensated_features() {
+    use gazerace::gaze::classify::compensate;
+    use gazerace::tuning::PoseCompensation;
+    let rig = FaceRig::astronaut().unwrap();
+    let mut pipe = pipeline();
+    let look = Look {
+        noise_sd: 0.0,
+        ..Look::default()
+    };
+    let mut features = |e: Expression| {
+        let (frame, _) = render(&rig, &e, &Webcam::default(), &look, &mut Rng::new(1));
+        pipe.restart();
+        pipe.process(&timed(frame.clone(), 0.0)).unwrap();
+        pipe.process(&timed(frame, 0.033))
+            .unwrap()
+            .features
+            .unwrap()
+    };
+    let front = features(Expression::default());
+    let c = PoseCompensation::default();
+    let base = compensate(&front, front.head_yaw, front.head_pitch, &c);
+    for e in [
+        Expression {
+            head_yaw_deg: 10.0,
+            gaze_right_deg: -10.0,
+            ..Default::default()
+        },
+        Expression {
+            head_pitch_deg: 10.0,
+            gaze_up_deg: -10.0,
+            ..Default::default()
+        },
+    ] {
+        let f = features(e);
+        let raw = f.vector();
+        let fixed = compensate(&f, front.head_yaw, front.head_pitch, &c);
+        // The turn moves the raw features by several hundredths; compensated, they stay put.
+        let moved = (0..4).map(|k| (raw[k] - base[k]).abs()).fold(0.0, f32::max);
+        let left = (0..4)
+            .map(|k| (fixed[k] - base[k]).abs())
+            .fold(0.0, f32::max);
+        assert!(
+            moved > 0.025 && left < moved / 2.0,
+            "{e:?}: raw off by {moved}, compensated {left}"
+        );
+    }
+}
+
+#[test]
 fn a_short_virtual_calibration_reads_actions_and_a_turned_head_reads_as_center() {
     let mut camera = VirtualCamera::new(4).unwrap();
     let mut pipe = pipeline();

@@ -12,7 +12,8 @@ pub struct EyeSummary {
     pub frames: u64,
     /// Raw per-frame readings that matched the intent.
     pub raw_accuracy: f64,
-    /// Filtered actions that matched the intent.
+    /// Filtered actions that matched the intent, over every frame (transitions included, no
+    /// reading counting as a miss; `gaze eval` scores held frames only, so its figure is higher).
     pub filtered_accuracy: f64,
     /// Filtered `raise` onsets that were not meant.
     pub false_raises: u64,
@@ -31,13 +32,11 @@ pub struct EyeSummary {
 impl EyeSummary {
     /// The summary of an eye bot's log; `latency_s` is the latency it carried.
     pub fn of(log: &EyeBotLog, latency_s: f64) -> Self {
-        let mut d = log.decision_latency_s.clone();
-        d.sort_by(f64::total_cmp);
-        let q = |p: f64| (!d.is_empty()).then(|| d[((d.len() - 1) as f64 * p).round() as usize]);
+        let q = |p| crate::summary::percentile(&log.decision_latency_s, p);
         Self {
             frames: log.frames,
             raw_accuracy: log.raw.accuracy(),
-            filtered_accuracy: log.filtered.accuracy(),
+            filtered_accuracy: log.filtered.hit_rate(),
             false_raises: log.false_raises,
             decision_latency_s: (q(0.5), q(0.95)),
             pipeline_latency_s: latency_s,

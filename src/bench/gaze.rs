@@ -28,12 +28,8 @@ pub struct GazeBenchRow {
     pub frames_per_s: f64,
 }
 
-fn stats(mut v: Vec<f64>) -> (f64, f64) {
-    if v.is_empty() {
-        return (f64::NAN, f64::NAN);
-    }
-    v.sort_by(f64::total_cmp);
-    let q = |p: f64| v[((v.len() - 1) as f64 * p).round() as usize];
+fn stats(v: Vec<f64>) -> (f64, f64) {
+    let q = |p| crate::summary::percentile(&v, p).unwrap_or(f64::NAN);
     (q(0.5), q(0.95))
 }
 

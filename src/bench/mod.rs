@@ -7,6 +7,7 @@ use crate::pilot::{Pilot, PilotRecipe};
 use crate::race::{LapMetrics, Replay};
 use crate::run::{RunConfig, RunOutcome, fly};
 use crate::sim::CrashReason;
+use crate::summary::mean_sd;
 use crate::track::Track;
 use crate::virtual_pilot::eval::EvalError;
 use crate::virtual_pilot::eye_bot::{EyeBot, EyeBotParams};
@@ -168,21 +169,6 @@ fn draw_progress(done: usize, total: usize) {
     let _ = std::io::stderr().flush();
 }
 
-/// Mean and sample standard deviation.
-pub fn mean_sd(xs: &[f64]) -> (f64, f64) {
-    if xs.is_empty() {
-        return (f64::NAN, f64::NAN);
-    }
-    let n = xs.len() as f64;
-    let m = xs.iter().sum::<f64>() / n;
-    let sd = if xs.len() > 1 {
-        (xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
-    } else {
-        0.0
-    };
-    (m, sd)
-}
-
 /// The Table I summary of a batch as text: mean ± sd over completed laps, and the best lap.
 pub fn table(pilot: &str, runs: &[BenchRun]) -> String {
     let laps: Vec<&LapMetrics> = runs
@@ -193,6 +179,10 @@ pub fn table(pilot: &str, runs: &[BenchRun]) -> String {
     let all_laps: usize = runs.iter().map(|r| r.laps.len()).sum();
     let col =
         |f: &dyn Fn(&LapMetrics) -> f64| mean_sd(&laps.iter().map(|l| f(l)).collect::<Vec<_>>());
+    let pm = |v: Option<(f64, f64)>, digits: usize| match v {
+        Some((m, sd)) => format!("{m:.digits$} ± {sd:.digits$}"),
+        None => "no completed laps".into(),
+    };
     let mut s = String::new();
     s += &format!(
         "pilot: {pilot}   runs: {}   laps completed: {}/{}\n",
@@ -211,8 +201,7 @@ pub fn table(pilot: &str, runs: &[BenchRun]) -> String {
         ("Collisions", &|l| l.collisions as f64),
     ];
     for (name, f) in rows {
-        let (m, sd) = col(f);
-        s += &format!("{name:<24}{:>18}\n", format!("{m:.2} ± {sd:.2}"));
+        s += &format!("{name:<24}{:>18}\n", pm(col(f), 2));
     }
     if let Some(best) = laps.iter().min_by(|a, b| a.time_s.total_cmp(&b.time_s)) {
         s += &format!(
@@ -221,11 +210,12 @@ pub fn table(pilot: &str, runs: &[BenchRun]) -> String {
         );
     }
     let crashes = runs.iter().filter(|r| r.crash.is_some()).count();
-    let rtf = mean_sd(&runs.iter().map(|r| r.realtime_factor).collect::<Vec<_>>());
+    let rtf = mean_sd(&runs.iter().map(|r| r.realtime_factor).collect::<Vec<_>>())
+        .map(|(m, sd)| format!("{m:.0}× ± {sd:.0}"))
+        .unwrap_or_else(|| "—".into());
     let sim: f64 = runs.iter().map(|r| r.sim_seconds).sum();
     s += &format!(
-        "crashed runs: {crashes}   sim time: {sim:.1} s   realtime factor per run: {:.0}× ± {:.0}\n",
-        rtf.0, rtf.1
+        "crashed runs: {crashes}   sim time: {sim:.1} s   realtime factor per run: {rtf}\n"
     );
     s
 }

@@ -75,9 +75,9 @@ pub fn run(a: EvalArgs) -> Result<ExitCode, CliError> {
                 "filtered": all.filtered,
                 "accuracy": {
                     "frontal_raw": e.frontal.raw.accuracy(),
-                    "frontal_filtered": e.frontal.filtered.accuracy(),
+                    "frontal_filtered": e.frontal.filtered.hit_rate(),
                     "posed_raw": e.posed.raw.accuracy(),
-                    "posed_filtered": e.posed.filtered.accuracy(),
+                    "posed_filtered": e.posed.filtered.hit_rate(),
                 },
                 "filtered_false_raises": all.filtered_false_raises,
             }),

@@ -67,6 +67,14 @@ impl Confusion {
         right as f64 / self.total().max(1) as f64
     }
 
+    /// Share of all frames read as intended, a frame with no reading counting as a miss: for
+    /// the filtered action, where no reading means the drone holds instead of doing as meant.
+    pub fn hit_rate(&self) -> f64 {
+        let right: u64 = (0..10).map(|i| self.counts[i][i]).sum();
+        let none: u64 = self.none.iter().sum();
+        right as f64 / (self.total() + none).max(1) as f64
+    }
+
     /// Share of `a`'s frames (with a reading) read as `a`.
     pub fn recall(&self, a: GazeAction) -> f64 {
         let i = action_index(a);

@@ -8,7 +8,7 @@
 use super::calibrate::Profile;
 use super::features::Features;
 use crate::control::GazeAction;
-use crate::tuning::{ClassifierTuning, FilterTuning};
+use crate::tuning::{ClassifierTuning, FilterTuning, PoseCompensation};
 use serde::Serialize;
 
 /// One frame's reading.
@@ -46,6 +46,20 @@ impl Rejection {
     }
 }
 
+/// The classifier's features of `f` with the head's turn away from the calibrated pose
+/// (`yaw0`, `pitch0`, rad) taken out: what they would be with the head as calibrated and the
+/// eyes on the same point.
+pub fn compensate(f: &Features, yaw0: f32, pitch0: f32, c: &PoseCompensation) -> [f32; 4] {
+    let (dy, dp) = (f.head_yaw - yaw0, f.head_pitch - pitch0);
+    let [h, v, open, brow] = f.vector();
+    [
+        h - c.horizontal_per_yaw_rad * dy,
+        v - c.vertical_per_pitch_rad * dp,
+        open - c.openness_per_pitch_rad * dp,
+        brow - c.brow_per_pitch_rad * dp,
+    ]
+}
+
 /// The per-frame classifier: a profile and the thresholds it is read with.
 #[derive(Debug, Clone)]
 pub struct Classifier {
@@ -71,8 +85,8 @@ impl Classifier {
 
     /// Reads one frame.
     pub fn read(&self, f: &Features) -> Reading {
-        let v = f.vector();
         let [yaw0, pitch0, _] = self.profile.neutral_head;
+        let v = compensate(f, yaw0, pitch0, &self.tuning.pose);
         let center = |rejected, distance| Reading {
             action: GazeAction::Center,
             distance,

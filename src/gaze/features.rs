@@ -46,7 +46,8 @@ pub struct Features {
     pub brow: f32,
     /// Head yaw, rad (+ = turned to the subject's left), from the landmarks' depth.
     pub head_yaw: f32,
-    /// Head pitch, rad (+ = chin up).
+    /// Head pitch, rad (+ = chin down, as measured on rendered faces; 0 is not exactly level:
+    /// compare with the calibrated pose).
     pub head_pitch: f32,
     /// Head roll, rad (eye line against the image's horizontal).
     pub head_roll: f32,

@@ -34,12 +34,7 @@ impl Latency {
 
     /// The `p`-th percentile (0..1) of the samples (the nearest rank), ms; `None` with none.
     pub fn percentile(&self, p: f64) -> Option<f64> {
-        let mut v = self.samples.clone();
-        if v.is_empty() {
-            return None;
-        }
-        v.sort_by(f64::total_cmp);
-        Some(v[((v.len() - 1) as f64 * p).round() as usize])
+        crate::summary::percentile(&self.samples, p)
     }
 
     /// Samples so far.

@@ -7,6 +7,7 @@ use super::face::{FaceError, FaceRig};
 use super::raster::{Look, Truth, Webcam, render};
 use crate::control::GazeAction;
 use crate::gaze::RgbFrame;
+use crate::gaze::source::TimedFrame;
 use crate::rng::Rng;
 
 /// The default virtual camera's frame rate, frames/s.
@@ -25,6 +26,18 @@ pub struct VirtualFrame {
     pub blinking: bool,
     /// Where the irises and eye corners are.
     pub truth: Truth,
+}
+
+impl VirtualFrame {
+    /// The frame as a source would hand it to the pipeline: stamped with its capture time and
+    /// now as its wall instant.
+    pub fn timed(self) -> TimedFrame {
+        TimedFrame {
+            frame: self.frame,
+            t_s: self.t_s,
+            captured: std::time::Instant::now(),
+        }
+    }
 }
 
 /// A person in front of a webcam.

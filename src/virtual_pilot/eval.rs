@@ -8,30 +8,55 @@
 use super::camera::{VIRTUAL_FPS, VirtualCamera};
 use super::face::FaceError;
 use crate::control::{Confusion, GazeAction};
-use crate::gaze::source::TimedFrame;
 use crate::gaze::{
     Calibration, CalibrationStep, EngineChoice, FaceTracker, GazeError, ModelSet, Profile,
-    open_engine, pipeline::GazePipeline,
+    open_engine,
+    pipeline::{GazePipeline, GazeSample},
 };
 use crate::rng::Rng;
 use crate::tuning::{CalibrationTuning, Tuning};
 use serde::Serialize;
-use std::time::Instant;
 
-/// Runs one virtual frame through the pipeline.
+/// Films one virtual frame and runs it through the pipeline.
 fn process(
     pipe: &mut GazePipeline,
     camera: &mut VirtualCamera,
     t_s: f64,
     intent: GazeAction,
-) -> Result<(crate::gaze::pipeline::GazeSample, bool), GazeError> {
-    let vf = camera.capture(t_s, intent);
-    let frame = TimedFrame {
-        frame: vf.frame,
-        t_s,
-        captured: Instant::now(),
-    };
-    Ok((pipe.process(&frame)?, vf.blinking))
+) -> Result<GazeSample, GazeError> {
+    pipe.process(&camera.capture(t_s, intent).timed())
+}
+
+/// Counts unmeant `raise` onsets in a stream of filtered actions: each would toggle arming.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RaiseOnsets {
+    last: Option<GazeAction>,
+}
+
+impl RaiseOnsets {
+    /// Feeds one filtered action while the person meant `intent`; true on an unmeant onset.
+    pub fn unmeant(&mut self, filtered: Option<GazeAction>, intent: GazeAction) -> bool {
+        let onset = filtered == Some(GazeAction::Raise) && self.last != Some(GazeAction::Raise);
+        self.last = filtered;
+        onset && intent != GazeAction::Raise
+    }
+}
+
+/// Person `seed` in front of the virtual camera, calibrated through a pipeline of their own on
+/// `engine`: the camera, the pipeline (reading with the new profile) and the camera time the
+/// calibration ended at.
+pub fn calibrated_person(
+    seed: u64,
+    tuning: &Tuning,
+    engine: EngineChoice,
+) -> Result<(VirtualCamera, GazePipeline, f64), EvalError> {
+    let (engine, _) = open_engine(engine, &ModelSet::builtin())?;
+    let mut pipe = GazePipeline::new(FaceTracker::new(engine), None, tuning);
+    let mut camera = VirtualCamera::new(seed)?;
+    let user = format!("virtual-{seed}");
+    let (profile, end_s) = calibrate(&mut camera, &mut pipe, tuning.calibration, &user, 0.0)?;
+    pipe.set_profile(Some(profile));
+    Ok((camera, pipe, end_s))
 }
 
 /// Calibrates the person in `camera` from `t0_s` on, as the calibration screen asks: the
@@ -61,7 +86,7 @@ pub fn calibrate(
             }
             CalibrationStep::Done => break,
         };
-        let (s, _) = process(pipe, camera, t, intent)?;
+        let s = process(pipe, camera, t, intent)?;
         if cal.feed(t - t0_s, s.features.as_ref()) == CalibrationStep::Done {
             break;
         }
@@ -155,8 +180,8 @@ pub fn test_set(seed: u64, distance_m: f32, frontal: usize, posed: usize) -> Vec
         .collect()
 }
 
-/// Frames after an intent changes that are not scored for the filtered action, s: the
-/// saccade, the dwell and a margin; `raise` must be held longer before it counts.
+/// Time after an intent changes during which the filtered action is not scored, s: the
+/// saccade, the dwell and a margin (`raise` must be held longer before it counts).
 const SETTLE_S: f64 = 0.35;
 const RAISE_SETTLE_S: f64 = 0.9;
 
@@ -168,7 +193,8 @@ pub struct Scores {
     /// Each frame's own reading against the intent (eyes-closed and no-face frames count as
     /// no reading).
     pub raw: Confusion,
-    /// The filtered action against the intent, on held frames (after [`SETTLE_S`]).
+    /// The filtered action against the intent, on held frames (0.35 s after the intent
+    /// changed; 0.9 s for `raise`).
     pub filtered: Confusion,
     /// Frames whose raw reading was `raise` although it was not meant.
     pub raw_false_raises: u64,
@@ -217,7 +243,7 @@ pub fn perform(
     let (mut frontal, mut posed) = (Scores::default(), Scores::default());
     let dt = 1.0 / VIRTUAL_FPS;
     let mut t = t0_s;
-    let mut last_filtered = None;
+    let mut onsets = RaiseOnsets::default();
     let rest = camera.person().rest_head_deg;
     for b in blocks {
         let n = b.nuisance;
@@ -233,9 +259,11 @@ pub fn perform(
         for &intent in &b.actions {
             let start = t;
             while t < start + b.hold_s {
-                let (s, blinking) = process(pipe, camera, t, intent)?;
+                let s = process(pipe, camera, t, intent)?;
                 scores.frames += 1;
-                let raw = if blinking || s.eyes_closed {
+                // What the pipeline itself read: no reading when it saw no face or closed eyes
+                // (a blink the pipeline missed counts as whatever it read).
+                let raw = if s.eyes_closed {
                     None
                 } else {
                     s.raw.map(|r| r.action)
@@ -252,13 +280,9 @@ pub fn perform(
                 if t - start >= settle {
                     scores.filtered.add(intent, s.action);
                 }
-                if s.action == Some(GazeAction::Raise)
-                    && last_filtered != Some(GazeAction::Raise)
-                    && intent != GazeAction::Raise
-                {
+                if onsets.unmeant(s.action, intent) {
                     scores.filtered_false_raises += 1;
                 }
-                last_filtered = s.action;
                 t += dt;
             }
         }
@@ -330,12 +354,7 @@ fn evaluate_person(
     engine: EngineChoice,
     plan: EvalPlan,
 ) -> Result<(Scores, Scores), EvalError> {
-    let (engine, _) = open_engine(engine, &ModelSet::builtin())?;
-    let mut pipe = GazePipeline::new(FaceTracker::new(engine), None, tuning);
-    let mut camera = VirtualCamera::new(seed)?;
-    let user = format!("virtual-{seed}");
-    let (profile, t) = calibrate(&mut camera, &mut pipe, tuning.calibration, &user, 0.0)?;
-    pipe.set_profile(Some(profile));
+    let (mut camera, mut pipe, t) = calibrated_person(seed, tuning, engine)?;
     let blocks = test_set(
         seed,
         camera.person().distance_m,

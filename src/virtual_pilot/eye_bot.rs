@@ -1,25 +1,25 @@
 //! The eye bot: the gaze bot's decisions performed by a virtual person's face, filmed at the
 //! camera's rate in sim time, read by the real gaze pipeline, and only the pipeline's filtered
-//! action flies the drone — eye control flown closed loop. Sim time only: the same seed gives
-//! the same frames, readings and trajectory.
+//! action flies the drone, through the same failsafes as in the game ([`EyeFailsafe`]: no
+//! face holds, then lands) — eye control flown closed loop. Sim time only: the same seed and
+//! the same inference engine give the same frames, readings and trajectory.
 
 use super::camera::{VIRTUAL_FPS, VirtualCamera};
-use super::eval::{EvalError, calibrate};
+use super::eval::{EvalError, RaiseOnsets, calibrated_person};
 use crate::airframe::Airframe;
-use crate::control::{ActionMapper, Command, Confusion, GazeAction};
-use crate::gaze::source::TimedFrame;
-use crate::gaze::{EngineChoice, FaceTracker, ModelSet, open_engine, pipeline::GazePipeline};
+use crate::control::{Command, Confusion, GazeAction};
+use crate::gaze::{EngineChoice, EyeFailsafe, pipeline::GazePipeline};
 use crate::pilot::{GazeBot, GazeBotParams, Observation, Pilot};
 use crate::track::Track;
 use crate::tuning::Tuning;
 use serde::Serialize;
 use std::collections::VecDeque;
-use std::time::Instant;
 
 /// Settings of the eye bot.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EyeBotParams {
-    /// The decisions (its misclassification is not used: the pipeline misreads, or not).
+    /// The decisions (its misclassification is not used: the pipeline misreads, or not). Its
+    /// reaction delay stands for the person's and comes on top of the pipeline's dwell.
     pub bot: GazeBotParams,
     /// Camera frame rate, frames/s.
     pub fps: f64,
@@ -61,6 +61,8 @@ pub struct EyeBotLog {
     pub filtered: Confusion,
     /// Filtered `raise` onsets that were not meant.
     pub false_raises: u64,
+    /// Frames the pipeline failed on (read as no face: the drone holds).
+    pub pipeline_errors: u64,
     /// Intent change → the filtered action first equal to it, s.
     pub decision_latency_s: Vec<f64>,
 }
@@ -70,17 +72,16 @@ pub struct EyeBot {
     bot: GazeBot,
     camera: VirtualCamera,
     pipe: GazePipeline,
-    mapper: ActionMapper,
+    failsafe: EyeFailsafe,
     frame_dt_s: f64,
     latency_s: f64,
     /// Camera time of sim time 0 (the calibration came first), s.
     clock_offset_s: f64,
     next_frame_s: f64,
     due: VecDeque<(f64, Option<GazeAction>)>,
-    flying: Option<GazeAction>,
     intent: GazeAction,
     intent_since_s: Option<f64>,
-    last_filtered: Option<GazeAction>,
+    onsets: RaiseOnsets,
     log: EyeBotLog,
 }
 
@@ -93,32 +94,20 @@ impl EyeBot {
         params: &EyeBotParams,
         seed: u64,
     ) -> Result<Self, EvalError> {
-        let (engine, _) = open_engine(params.engine, &ModelSet::builtin())?;
-        let mut pipe = GazePipeline::new(FaceTracker::new(engine), None, &params.tuning);
-        let mut camera = VirtualCamera::new(seed)?;
-        let user = format!("virtual-{seed}");
-        let (profile, end_s) = calibrate(
-            &mut camera,
-            &mut pipe,
-            params.tuning.calibration,
-            &user,
-            0.0,
-        )?;
-        pipe.set_profile(Some(profile));
+        let (camera, pipe, end_s) = calibrated_person(seed, &params.tuning, params.engine)?;
         Ok(Self {
             bot: GazeBot::new(track, airframe, params.bot.clone(), seed),
             camera,
             pipe,
-            mapper: ActionMapper::new(params.tuning.actions),
+            failsafe: EyeFailsafe::new(params.tuning.failsafe, params.tuning.actions),
             frame_dt_s: 1.0 / params.fps.max(1.0),
             latency_s: params.latency_s.max(0.0),
             clock_offset_s: end_s + 1.0,
             next_frame_s: 0.0,
             due: VecDeque::new(),
-            flying: None,
             intent: GazeAction::Center,
             intent_since_s: None,
-            last_filtered: None,
+            onsets: RaiseOnsets::default(),
             log: EyeBotLog::default(),
         })
     }
@@ -129,13 +118,11 @@ impl EyeBot {
     }
 
     fn film(&mut self, t_s: f64) {
-        let vf = self.camera.capture(self.clock_offset_s + t_s, self.intent);
-        let frame = TimedFrame {
-            frame: vf.frame,
-            t_s: self.clock_offset_s + t_s,
-            captured: Instant::now(),
-        };
-        // A frame the pipeline cannot process reads as no face: the drone holds.
+        let frame = self
+            .camera
+            .capture(self.clock_offset_s + t_s, self.intent)
+            .timed();
+        // A frame the pipeline cannot process reads as no face (the drone holds), and counts.
         let (raw, filtered) = match self.pipe.process(&frame) {
             Ok(s) => (
                 if s.eyes_closed {
@@ -145,17 +132,17 @@ impl EyeBot {
                 },
                 s.action,
             ),
-            Err(_) => (None, None),
+            Err(_) => {
+                self.log.pipeline_errors += 1;
+                (None, None)
+            }
         };
         let log = &mut self.log;
         log.frames += 1;
         log.per_frame.push((t_s, self.intent, raw, filtered));
         log.raw.add(self.intent, raw);
         log.filtered.add(self.intent, filtered);
-        if filtered == Some(GazeAction::Raise)
-            && self.last_filtered != Some(GazeAction::Raise)
-            && self.intent != GazeAction::Raise
-        {
+        if self.onsets.unmeant(filtered, self.intent) {
             log.false_raises += 1;
         }
         if let Some(since) = self.intent_since_s
@@ -164,7 +151,6 @@ impl EyeBot {
             log.decision_latency_s.push(t_s - since);
             self.intent_since_s = None;
         }
-        self.last_filtered = filtered;
         self.due.push_back((t_s + self.latency_s, filtered));
     }
 }
@@ -189,9 +175,9 @@ impl Pilot for EyeBot {
             if t > obs.t_s {
                 break;
             }
-            self.flying = a;
+            self.failsafe.message(obs.t_s, a);
             self.due.pop_front();
         }
-        self.mapper.command(self.flying)
+        self.failsafe.command(obs.t_s, obs.phase, None, false)
     }
 }

@@ -54,9 +54,11 @@ pub const IRIS_RADIUS_CM: f32 = 0.585;
 pub const PUPIL_RADIUS_CM: f32 = 0.2;
 /// The head turns about this point of the mesh, cm (inside the head, behind the eyes).
 const HEAD_PIVOT_CM: Vec3 = Vec3::new(0.0, 0.0, -4.0);
-/// Share of a vertical gaze shift the upper lid follows (real lids follow about half).
+/// Share of a vertical gaze shift the upper lid follows relative to the lower lid (real lids
+/// follow about half).
 const UPPER_LID_FOLLOWS: f32 = 0.5;
-/// Share of a downward gaze shift the lower lid follows.
+/// Share of a downward gaze shift the lower lid follows (the upper lid, riding on it, then
+/// moves by both shares when looking down).
 const LOWER_LID_FOLLOWS: f32 = 0.25;
 
 /// Why a face could not be built.
@@ -114,7 +116,7 @@ impl FaceMesh {
                 _ => {}
             }
         }
-        if vertices_cm.len() < 468 {
+        if vertices_cm.len() != 468 {
             return Err(bad(format!("{} vertices, 468 expected", vertices_cm.len())));
         }
         if triangles
@@ -187,12 +189,17 @@ impl Identity {
         }
         let iris = |k: &str| point(&v[k]).ok_or_else(|| bad(format!("no `{k}`")));
         let iris_px = [iris("right_iris_center_px")?, iris("left_iris_center_px")?];
-        let eye_w = vertex_px[EYE_CORNERS[0][0]].distance(vertex_px[EYE_CORNERS[0][1]]);
+        // The photo's eye width in pixels against the canonical mesh's in centimetres gives
+        // the iris's size in the photo.
+        let eye_w_px = vertex_px[EYE_CORNERS[0][0]].distance(vertex_px[EYE_CORNERS[0][1]]);
+        let mesh = FaceMesh::canonical()?;
+        let eye_w_cm =
+            mesh.vertices_cm[EYE_CORNERS[0][0]].distance(mesh.vertices_cm[EYE_CORNERS[0][1]]);
         Ok(Self {
             photo,
             vertex_px,
             iris_px,
-            iris_radius_px: eye_w * IRIS_RADIUS_CM / 2.6,
+            iris_radius_px: eye_w_px * IRIS_RADIUS_CM / eye_w_cm,
         })
     }
 }

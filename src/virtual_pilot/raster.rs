@@ -231,7 +231,8 @@ fn draw_eyeball(
     let (cx, cy) = (cam.width as f32 / 2.0, cam.height as f32 / 2.0);
     let iris_angle = (IRIS_RADIUS_CM / (eye.radius_m * 100.0)).asin();
     let pupil_angle = (PUPIL_RADIUS_CM / (eye.radius_m * 100.0)).asin();
-    let right = eye.gaze.cross(eye.up);
+    // The image's right on the iris (up × gaze): the photo's iris is drawn unmirrored.
+    let right = eye.up.cross(eye.gaze);
     let id = &rig.identity;
     for y in ((c_px.y - r_px) as i32).max(0)..=((c_px.y + r_px) as i32).min(h - 1) {
         for x in ((c_px.x - r_px) as i32).max(0)..=((c_px.x + r_px) as i32).min(w - 1) {

@@ -6,7 +6,9 @@ use super::eval::{Evaluation, Scores};
 use crate::control::{Confusion, GazeAction};
 use std::fmt::Write as _;
 
-/// The evaluation as text tables (Markdown).
+/// The evaluation as text tables (Markdown). Raw accuracy is over frames with a reading (a
+/// blink or a lost face gives none); filtered accuracy is over every held frame, no reading
+/// counting as a miss.
 pub fn table(e: &Evaluation) -> String {
     let mut s = String::new();
     let _ = writeln!(
@@ -15,7 +17,7 @@ pub fn table(e: &Evaluation) -> String {
         e.persons.len(),
         e.persons
     );
-    s += "| frames | n | raw per frame | filtered | false raise (raw frames / filtered onsets) |\n|---|---|---|---|---|\n";
+    s += "| frames | n | raw per frame | filtered | no reading (no face, eyes closed) | false raise (raw frames / filtered onsets) |\n|---|---|---|---|---|---|\n";
     for (name, sc) in [
         ("frontal head", &e.frontal),
         ("head pose within ±10°", &e.posed),
@@ -23,10 +25,11 @@ pub fn table(e: &Evaluation) -> String {
     ] {
         let _ = writeln!(
             s,
-            "| {name} | {} | {:.1} % | {:.1} % | {} / {} |",
+            "| {name} | {} | {:.1} % | {:.1} % | {:.1} % | {} / {} |",
             sc.frames,
             100.0 * sc.raw.accuracy(),
-            100.0 * sc.filtered.accuracy(),
+            100.0 * sc.filtered.hit_rate(),
+            100.0 * sc.raw.none.iter().sum::<u64>() as f64 / sc.frames.max(1) as f64,
             sc.raw_false_raises,
             sc.filtered_false_raises
         );
@@ -70,7 +73,12 @@ pub fn matrices_svg(e: &Evaluation) -> String {
             s,
             r#"<text x="{}" y="24" font-size="16" text-anchor="middle">{title}: {:.1} %</text>"#,
             x0 + cell * 5.0,
-            100.0 * c.accuracy()
+            100.0
+                * if *filtered {
+                    c.hit_rate()
+                } else {
+                    c.accuracy()
+                }
         );
         panel(&mut s, c, x0, top, cell);
     }

@@ -8,7 +8,6 @@ use super::face::FaceError;
 use crate::control::GazeAction;
 use crate::gaze::GazeError;
 use crate::gaze::source::{FrameSource, TimedFrame};
-use std::time::Instant;
 
 /// How long each action of the unprompted tour is held, s.
 pub const TOUR_HOLD_S: f64 = 1.5;
@@ -66,12 +65,7 @@ impl FrameSource for VirtualSource {
         }
         let t_s = self.frame as f64 / VIRTUAL_FPS;
         self.frame += 1;
-        let vf = self.camera.capture(t_s, self.intent(t_s));
-        Some(Ok(TimedFrame {
-            frame: vf.frame,
-            t_s,
-            captured: Instant::now(),
-        }))
+        Some(Ok(self.camera.capture(t_s, self.intent(t_s)).timed()))
     }
 
     fn prompt(&mut self, action: GazeAction) {
