@@ -13,8 +13,9 @@ use std::path::{Path, PathBuf};
 
 pub use super::setup::{SetupHint, mean_brightness, setup_hints};
 
-/// Version of the profile file format.
-pub const PROFILE_VERSION: u32 = 1;
+/// Version of the profile file format. 2: openness is measured on the iris model's eyelid
+/// contour (version 1 profiles hold the face mesh's, on another scale: calibrate again).
+pub const PROFILE_VERSION: u32 = 2;
 
 /// Statistics of one action's features.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -209,7 +210,7 @@ impl Profile {
             .map_err(|e| bad(format!("line {}, column {}: {e}", e.line(), e.column())))?;
         if p.version != PROFILE_VERSION {
             return Err(bad(format!(
-                "version {} (this program reads {PROFILE_VERSION})",
+                "version {} (this program reads {PROFILE_VERSION}): calibrate again",
                 p.version
             )));
         }

@@ -125,13 +125,14 @@ impl Classifier {
         }
     }
 
-    /// Openness below which the eye counts as closed: a third of the way from closed to the
-    /// calibrated squint, or a third of `center`'s openness when no squint is calibrated.
+    /// Openness below which the eye counts as closed: 0.7 of the calibrated squint's (a closed
+    /// eye reads about half a squint's openness on the iris model's lids), or half of
+    /// `center`'s when no squint is calibrated.
     pub fn closed_openness(&self) -> f32 {
         let open = |a| self.profile.stats(a).map(|s| s.mean[2]);
         match (open(GazeAction::Squint), open(GazeAction::Center)) {
-            (Some(s), _) => s * 0.4,
-            (None, Some(c)) => c * 0.33,
+            (Some(s), _) => s * 0.7,
+            (None, Some(c)) => c * 0.5,
             _ => 0.05,
         }
     }

@@ -40,7 +40,11 @@ pub struct Features {
     pub horizontal: f32,
     /// Iris height above the corner line, in eye widths (+ = up).
     pub vertical: f32,
-    /// Lid gap over eye width.
+    /// Lid gap over eye width, from the iris model's own eyelid contour (the middle three of its
+    /// upper and lower lid points; the face mesh's lids, 159/145, when the iris model's points
+    /// are missing). The iris model sees the eye at 4× the face mesh's resolution: its lid gap
+    /// spans about three times the range (closed ≈ 0.11, squint ≈ 0.22, open ≈ 0.29, wide
+    /// ≈ 0.36 on the virtual pilot, against 0.25 / 0.30 / 0.33 / 0.35 from the mesh).
     pub openness: f32,
     /// Brow height above the corner line, in eye-corner distances (33 → 263).
     pub brow: f32,
@@ -82,12 +86,23 @@ impl Features {
         let eye_line = other - outer;
         let z = |i: usize| face.landmarks[i].z;
         let vertical_span = (p(idx::CHIN) - p(idx::FOREHEAD)).length().max(1e-6);
+        // The iris model's eye contour: lower lid 0..=8 (33 … 133), upper lid 9..=15 (246 … 173).
+        let region = &face.right_eye.region;
+        let openness = if region.len() >= 16 {
+            [(11, 3), (12, 4), (13, 5)]
+                .iter()
+                .map(|&(u, l)| (region[l] - region[u]).dot(-up).max(0.0))
+                .sum::<f32>()
+                / (3.0 * width)
+        } else {
+            (lower - upper).dot(-up).max(0.0) / width
+        };
         Self {
             r_horizontal: (iris - outer).length() / width,
             r_vertical: (iris - upper).length() / lids,
             horizontal: (iris - outer).dot(axis) / width,
             vertical: (iris - mid).dot(up) / width,
-            openness: (lower - upper).dot(-up).max(0.0) / width,
+            openness,
             brow: (p(idx::BROW) - mid).dot(up) / iod,
             head_yaw: (z(idx::OTHER_OUTER) - z(idx::OUTER)).atan2(iod),
             head_pitch: (z(idx::CHIN) - z(idx::FOREHEAD)).atan2(vertical_span),
