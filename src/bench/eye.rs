@@ -68,3 +68,18 @@ pub fn eye_table(runs: &[super::BenchRun]) -> String {
     }
     s
 }
+
+/// Median and 95th percentile of rendering one virtual-pilot frame (640×480, the default
+/// person, over `frames` frames of the tour), ms: to set beside the pipeline's tracked frame.
+pub fn virtual_render_ms(frames: usize) -> Result<(f64, f64), crate::virtual_pilot::FaceError> {
+    let mut camera = crate::virtual_pilot::VirtualCamera::new(1)?;
+    let mut times = Vec::with_capacity(frames);
+    for k in 0..frames.max(1) {
+        let intent = GazeAction::ALL[k / 15 % GazeAction::ALL.len()];
+        let t0 = std::time::Instant::now();
+        let _ = camera.capture(k as f64 / 30.0, intent);
+        times.push(t0.elapsed().as_secs_f64() * 1e3);
+    }
+    let q = |p| crate::summary::percentile(&times, p).unwrap_or(f64::NAN);
+    Ok((q(0.5), q(0.95)))
+}

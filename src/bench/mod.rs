@@ -227,4 +227,4 @@ mod gaze;
 pub use gaze::{GazeBenchRow, gaze_bench, gaze_table};
 
 mod eye;
-pub use eye::{EyeSummary, eye_table};
+pub use eye::{EyeSummary, eye_table, virtual_render_ms};

@@ -243,6 +243,15 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
             .unwrap_or_else(|| PathBuf::from("tests/data/astronaut.png"));
         gaze_rows = gazerace::bench::gaze_bench(&input, 200)?;
         println!("{}", gazerace::bench::gaze_table(&gaze_rows));
+        let (p50, p95) = gazerace::bench::virtual_render_ms(200)?;
+        let tracked = gaze_rows
+            .iter()
+            .map(|r| r.frame_ms.0)
+            .fold(f64::INFINITY, f64::min);
+        println!(
+            "virtual pilot: a rendered 640×480 frame takes {p50:.2} ms (p95 {p95:.2}), {:.0} % of the fastest tracked frame ({tracked:.2} ms)\n",
+            100.0 * p50 / tracked
+        );
     }
     let mut render_rows = Vec::new();
     if args.render {
