@@ -224,9 +224,7 @@ impl Airframe {
 
     /// A stable hash of the airframe's content (for replay files).
     pub fn content_hash(&self) -> crate::hash::AirframeHash {
-        crate::hash::AirframeHash(crate::rng::fnv1a64(
-            ron::to_string(self).unwrap_or_default().as_bytes(),
-        ))
+        crate::hash::AirframeHash(crate::hash::of_ron(self))
     }
 
     /// Fraction of full thrust needed to hover.

@@ -50,6 +50,12 @@ macro_rules! hash_type {
     };
 }
 
+/// The 64-bit FNV-1a hash of `value`'s RON text (of the empty text when RON cannot write it):
+/// the content hashes of tracks and airframes.
+pub fn of_ron<T: Serialize + ?Sized>(value: &T) -> u64 {
+    crate::rng::fnv1a64(ron::to_string(value).unwrap_or_default().as_bytes())
+}
+
 hash_type!(
     /// Hash of a track's content (its RON text as parsed): a replay is flown only on the track
     /// it was recorded on.

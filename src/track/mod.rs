@@ -352,8 +352,6 @@ impl Track {
 
     /// A stable hash of the track's content (for replay files).
     pub fn content_hash(&self) -> crate::hash::TrackHash {
-        crate::hash::TrackHash(crate::rng::fnv1a64(
-            ron::to_string(self).unwrap_or_default().as_bytes(),
-        ))
+        crate::hash::TrackHash(crate::hash::of_ron(self))
     }
 }
