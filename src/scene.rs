@@ -2,6 +2,7 @@
 //! blades' spin. Built by the run side (the game's session, [`crate::run::film`]) from the core
 //! and handed to the renderer, which draws it and flies nothing.
 
+use crate::airframe::Airframe;
 use crate::control::DroneState;
 use crate::race::{Race, RaceEvent};
 use crate::track::Track;
@@ -73,30 +74,38 @@ pub struct DronePose {
 }
 
 /// Visual rotor spin: a blade rate that follows thrust, slow enough (≤ 9 rev/s) to read as
-/// rotation at game frame rates rather than alias.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// rotation at game frame rates rather than alias. Made for one airframe
+/// ([`RotorSpin::for_airframe`]): each rotor's direction and the thrust that is full spin.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RotorSpin {
     angles_rad: [f32; 4],
+    /// +1 for a CCW rotor, −1 for a CW one.
+    spin_signs: [f32; 4],
+    /// A rotor's thrust at full spin, N.
+    max_thrust_n: f32,
 }
 
 /// Visual blade rate at full thrust, rev/s.
 const MAX_VISUAL_REV_S: f32 = 9.0;
 
 impl RotorSpin {
+    /// Blades at rest on `airframe`: its rotors' directions and its maximum thrust per rotor.
+    pub fn for_airframe(airframe: &Airframe) -> Self {
+        Self {
+            angles_rad: [0.0; 4],
+            spin_signs: airframe.rotors.map(|r| -r.spin.body_torque_sign()),
+            max_thrust_n: airframe.max_thrust_per_rotor_n,
+        }
+    }
+
     /// Advances the blades by `dt_s` at rates set by each rotor's thrust (N) against the
-    /// maximum (N); `spin_signs` are +1 for CCW rotors and −1 for CW ones.
-    pub fn advance(
-        &mut self,
-        dt_s: f32,
-        thrusts_n: [f32; 4],
-        max_thrust_n: f32,
-        spin_signs: [f32; 4],
-    ) {
+    /// airframe's maximum.
+    pub fn advance(&mut self, dt_s: f32, thrusts_n: [f32; 4]) {
         for r in 0..4 {
-            let frac = (thrusts_n[r] / max_thrust_n.max(1e-6)).clamp(0.0, 1.0);
+            let frac = (thrusts_n[r] / self.max_thrust_n.max(1e-6)).clamp(0.0, 1.0);
             let rate = MAX_VISUAL_REV_S * std::f32::consts::TAU * frac.sqrt();
             self.angles_rad[r] =
-                (self.angles_rad[r] + spin_signs[r] * rate * dt_s) % std::f32::consts::TAU;
+                (self.angles_rad[r] + self.spin_signs[r] * rate * dt_s) % std::f32::consts::TAU;
         }
     }
 

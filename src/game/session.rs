@@ -45,8 +45,6 @@ pub struct Session {
     accumulator_s: f64,
     previous: DroneState,
     spin: RotorSpin,
-    spin_signs: [f32; 4],
-    max_thrust_n: f32,
     looks: Vec<GateLook>,
     trail: Vec<Vec3>,
     last_command: Command,
@@ -81,9 +79,7 @@ impl Session {
             },
             accumulator_s: 0.0,
             previous,
-            spin: RotorSpin::default(),
-            spin_signs: airframe.rotors.map(|r| -r.spin.body_torque_sign()),
-            max_thrust_n: airframe.max_thrust_per_rotor_n,
+            spin: RotorSpin::for_airframe(airframe),
             looks,
             trail: Vec::new(),
             last_command: Command::HOLD,
@@ -124,12 +120,7 @@ impl Session {
         self.run.step(cmd);
         self.last_command = cmd;
         let sim = self.run.sim();
-        self.spin.advance(
-            sim.dt_s(),
-            sim.rotor_thrusts_n(),
-            self.max_thrust_n,
-            self.spin_signs,
-        );
+        self.spin.advance(sim.dt_s(), sim.rotor_thrusts_n());
         let traj = self.run.trajectory();
         if traj.len() > self.trail.len() {
             self.trail

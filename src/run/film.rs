@@ -54,8 +54,7 @@ pub fn film(
 ) -> Film {
     let name = pilot.name().to_owned();
     let mut run = Run::new(track, airframe, &name, cfg);
-    let mut spin = RotorSpin::default();
-    let spin_signs = airframe.rotors.map(|r| -r.spin.body_torque_sign());
+    let mut spin = RotorSpin::for_airframe(airframe);
     let every = every_steps.max(1);
     let mut moments = Vec::new();
     let mut looks = Vec::new();
@@ -77,12 +76,7 @@ pub fn film(
         }
         let cmd = pilot.command(&run.observation());
         run.step(cmd);
-        spin.advance(
-            run.sim().dt_s(),
-            run.sim().rotor_thrusts_n(),
-            airframe.max_thrust_per_rotor_n,
-            spin_signs,
-        );
+        spin.advance(run.sim().dt_s(), run.sim().rotor_thrusts_n());
         if run.sim().step_index().is_multiple_of(every) {
             keep(&mut moments, &run, &spin, &mut looks);
         }
