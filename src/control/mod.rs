@@ -109,15 +109,18 @@ pub enum FlightMode {
     Angle,
 }
 
+/// A flight mode name that is not one of [`FlightMode`]'s.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown flight mode \"{0}\" (position-hold | angle)")]
+pub struct UnknownFlightMode(pub String);
+
 impl std::str::FromStr for FlightMode {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = UnknownFlightMode;
+    fn from_str(s: &str) -> Result<Self, UnknownFlightMode> {
         match s {
             "position-hold" | "loiter" => Ok(FlightMode::PositionHold),
             "angle" => Ok(FlightMode::Angle),
-            _ => Err(format!(
-                "unknown flight mode \"{s}\" (position-hold | angle)"
-            )),
+            _ => Err(UnknownFlightMode(s.to_owned())),
         }
     }
 }

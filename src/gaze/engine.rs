@@ -102,14 +102,19 @@ pub enum EngineChoice {
     Tract,
 }
 
+/// An engine name that is not one of [`EngineChoice`]'s.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown engine `{0}` (auto, ort, tract)")]
+pub struct UnknownEngine(pub String);
+
 impl std::str::FromStr for EngineChoice {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = UnknownEngine;
+    fn from_str(s: &str) -> Result<Self, UnknownEngine> {
         match s {
             "auto" => Ok(Self::Auto),
             "ort" => Ok(Self::Ort),
             "tract" => Ok(Self::Tract),
-            _ => Err(format!("unknown engine `{s}` (auto, ort, tract)")),
+            _ => Err(UnknownEngine(s.to_owned())),
         }
     }
 }

@@ -33,7 +33,7 @@ pub mod source;
 pub use calibrate::{Calibration, CalibrationStep, Profile, instruction};
 pub use classify::{ActionFilter, Classifier, FilteredAction, Reading, Rejection};
 pub use crop::{RgbFrame, Roi};
-pub use engine::{Engine, EngineChoice, Model, ModelSet, open_engine};
+pub use engine::{Engine, EngineChoice, Model, ModelSet, UnknownEngine, open_engine};
 pub use face::{Eye, Face, FaceTracker, StageTimes};
 pub use failsafe::{EyeFailsafe, EyeState};
 pub use features::Features;

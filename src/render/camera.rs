@@ -39,14 +39,19 @@ impl CameraKind {
     }
 }
 
+/// A camera name that is not one of [`CameraKind`]'s.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown camera `{0}` (fpv, chase, top)")]
+pub struct UnknownCamera(pub String);
+
 impl FromStr for CameraKind {
-    type Err = String;
+    type Err = UnknownCamera;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s {
             "fpv" => Ok(Self::Fpv),
             "chase" => Ok(Self::Chase),
             "top" => Ok(Self::Top),
-            _ => Err(format!("unknown camera `{s}` (fpv, chase, top)")),
+            _ => Err(UnknownCamera(s.to_owned())),
         }
     }
 }

@@ -19,7 +19,7 @@ mod renderer;
 mod ribbon;
 mod shoot;
 
-pub use camera::{Camera, CameraKind, CameraSettings};
+pub use camera::{Camera, CameraKind, CameraSettings, UnknownCamera};
 pub use gpu::GpuContext;
 pub use mesh::{MeshData, Tag, Vertex, drone_mesh, world_mesh};
 pub use offscreen::{Image, OffscreenTarget, save_png};
