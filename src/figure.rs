@@ -1,17 +1,17 @@
 //! Figures as SVG text turned into PNG (resvg, with the Ubuntu font egui ships, so text renders
 //! the same on every machine): the study report's and the gaze evaluation's.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The font family every figure's SVG names.
 pub const FONT_FAMILY: &str = "Ubuntu";
 
 /// A figure could not be drawn or written.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("{path}: {message}")]
+#[error("{}: {message}", path.display())]
 pub struct FigureError {
     /// The PNG it was meant for.
-    pub path: String,
+    pub path: PathBuf,
     /// What went wrong.
     pub message: String,
 }
@@ -19,7 +19,7 @@ pub struct FigureError {
 /// Renders `svg` and writes it as a PNG at `path`.
 pub fn svg_to_png(svg: &str, path: &Path) -> Result<(), FigureError> {
     let err = |message: String| FigureError {
-        path: path.display().to_string(),
+        path: path.to_owned(),
         message,
     };
     let mut opt = resvg::usvg::Options::default();

@@ -231,9 +231,9 @@ pub enum StudyError {
     /// The track does not load.
     #[error(transparent)]
     Track(#[from] crate::track::TrackError),
-    /// A figure could not be drawn.
+    /// A figure could not be drawn or written.
     #[error("figure {0}")]
-    Figure(String),
+    Figure(#[from] crate::figure::FigureError),
 }
 
 fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, StudyError> {

@@ -194,7 +194,8 @@ pub(super) fn trajectory_svg(track: &Track, trajectories: &[(Interface, Vec<Vec2
     out
 }
 
-/// Rasterises an SVG to PNG with the font built into the program (no system fonts needed).
+/// Rasterises an SVG to PNG with the font built into the program (no system fonts needed);
+/// the figure's own error, as a study error.
 pub(super) fn svg_to_png(svg: &str, path: &Path) -> Result<(), StudyError> {
-    crate::figure::svg_to_png(svg, path).map_err(|e| StudyError::Figure(e.to_string()))
+    Ok(crate::figure::svg_to_png(svg, path)?)
 }
