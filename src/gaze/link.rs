@@ -1,8 +1,12 @@
 //! The gaze thread: frames from a camera, image files or a recorded sample stream go through
 //! one [`GazePipeline`] on a thread of their own, and each comes back to the caller as an
-//! [`EyeMessage`] stamped with its frame's capture instant. A source that will not open, or a
-//! camera that stops, is reported as a typed [`LinkProblem`] and retried every 2 s; the link
-//! never gives up on its own and never blocks the caller.
+//! [`EyeMessage`] stamped with its frame's capture instant. A camera or images that will not
+//! open, or a camera that stops, is reported as a typed [`LinkProblem`] and retried every 2 s;
+//! a recorded stream that will not load is reported once and the link gives up on it (its
+//! thread ends). [`EyeLink::start`] waits for the engine to load and draining never blocks,
+//! but dropping the link does: its `Drop` joins the thread, which stops at its next frame or
+//! at the end of a retry's wait, so a drop can block for up to about 2 s (longer while a camera
+//! is still opening: up to its 10 s start limit).
 
 use super::pipeline::{GazePipeline, GazeSample};
 use super::source::{
@@ -23,8 +27,13 @@ use std::time::{Duration, Instant};
 pub enum GazeSourceSpec {
     /// A webcam.
     Camera(CameraRequest),
-    /// An image or a folder of images, played looping at a frame rate, frames/s.
-    Images(PathBuf, f64),
+    /// An image or a folder of images, played looping.
+    Images {
+        /// The image or the folder.
+        path: PathBuf,
+        /// The frame rate they are played at, frames/s.
+        fps: f64,
+    },
     /// A recorded sample stream (features only), played once in real time.
     Stream(PathBuf),
 }
@@ -35,7 +44,7 @@ impl GazeSourceSpec {
         if path.extension().is_some_and(|x| x == "json") {
             Self::Stream(path)
         } else {
-            Self::Images(path, 30.0)
+            Self::Images { path, fps: 30.0 }
         }
     }
 }
@@ -194,6 +203,8 @@ enum Control {
 
 /// How long the link waits before opening a source again.
 const RETRY: Duration = Duration::from_secs(2);
+/// How long [`EyeLink::start`] waits for the thread's engine to load.
+const READY_TIMEOUT: Duration = Duration::from_secs(120);
 
 /// The caller's end of the gaze thread.
 pub struct EyeLink {
@@ -221,7 +232,9 @@ impl EyeLink {
         let (ready_tx, ready_rx) = mpsc::channel();
         let label = match &spec {
             GazeSourceSpec::Camera(r) => format!("camera {}", r.index),
-            GazeSourceSpec::Images(p, _) | GazeSourceSpec::Stream(p) => p.display().to_string(),
+            GazeSourceSpec::Images { path, .. } | GazeSourceSpec::Stream(path) => {
+                path.display().to_string()
+            }
         };
         let thread = std::thread::Builder::new()
             .name("gaze".into())
@@ -254,16 +267,16 @@ impl EyeLink {
                     GazeSourceSpec::Stream(path) => thread.play_stream(&path),
                     GazeSourceSpec::Camera(req) => thread
                         .run_frames(|| CameraSource::open(req).map(|c| Box::new(c) as _), None),
-                    GazeSourceSpec::Images(path, fps) => thread.run_frames(
+                    GazeSourceSpec::Images { path, fps } => thread.run_frames(
                         || FileSource::open(&path, fps, 1).map(|s| Box::new(s.looping(true)) as _),
                         Some(fps),
                     ),
                 }
             })
-            .map_err(|e| GazeError::Engine(e.to_string()))?;
+            .map_err(GazeError::ThreadSpawn)?;
         let engine = ready_rx
-            .recv_timeout(Duration::from_secs(120))
-            .map_err(|_| GazeError::Engine("the gaze thread did not start".into()))??;
+            .recv_timeout(READY_TIMEOUT)
+            .map_err(|_| GazeError::ThreadNotReady)??;
         Ok(Self {
             rx: Some(rx),
             thread: Some(thread),
@@ -289,8 +302,10 @@ impl EyeLink {
 }
 
 impl Drop for EyeLink {
-    /// Closes the channel and waits for the thread to notice (it stops at its next frame), so
-    /// no inference is running when the program exits.
+    /// Closes the channel and waits for the thread to notice, so no inference is running when
+    /// the program exits. This blocks: the thread stops at its next frame, or once a retry's
+    /// wait or a camera's frame timeout is over (up to about 2 s; a camera still opening, up
+    /// to 10 s).
     fn drop(&mut self) {
         self.rx.take();
         if let Some(t) = self.thread.take() {

@@ -59,6 +59,17 @@ pub enum GazeError {
     /// No inference engine could be started.
     #[error("inference engine: {0}")]
     Engine(String),
+    /// A frame was given to a pipeline that reads recorded features only
+    /// ([`GazePipeline::recorded`]).
+    #[error("this pipeline reads recorded features: it has no face tracker")]
+    NoTracker,
+    /// The operating system would not start the gaze thread.
+    #[error("cannot start the gaze thread: {0}")]
+    ThreadSpawn(#[source] std::io::Error),
+    /// The gaze thread did not say it was ready (its engine loaded) within two minutes, or
+    /// stopped before it did.
+    #[error("the gaze thread did not start")]
+    ThreadNotReady,
     /// A model could not be loaded or run.
     #[error("model {model}: {message}")]
     Model {

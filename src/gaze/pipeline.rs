@@ -100,11 +100,7 @@ impl GazePipeline {
 
     /// Processes one frame; the filter is timed by its capture stamp `frame.t_s`.
     pub fn process(&mut self, frame: &TimedFrame) -> Result<GazeSample, GazeError> {
-        let tracker = self.tracker.as_mut().ok_or_else(|| {
-            GazeError::Engine(
-                "this pipeline reads recorded features: it has no face tracker".into(),
-            )
-        })?;
+        let tracker = self.tracker.as_mut().ok_or(GazeError::NoTracker)?;
         let (face, times) = tracker.process(&frame.frame)?;
         let t = Instant::now();
         let features = face.as_ref().map(Features::of);
