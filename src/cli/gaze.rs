@@ -141,7 +141,8 @@ fn line(s: &GazeSample, classified: bool) -> String {
     )
 }
 
-/// A frame's JSON record (a sample stream `--gaze-input` and `gaze --input` replay): the face,
+/// A frame's JSON record, as `gaze --json` writes it (such a file is a sample stream that
+/// `play --gaze-input` replays; `gaze --input` reads only images): the face,
 /// features, the filtered action, the raw reading beside it (`raw`: nearest action, distance in
 /// standard deviations, confidence, why it was rejected; `null` without a profile, a face or
 /// open eyes), whether the eyes were closed, and the times.

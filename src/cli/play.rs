@@ -13,7 +13,7 @@ pub struct PlayArgs {
     /// A track to race (it is added to the menu's list of `tracks/*.ron`).
     #[arg(long)]
     track: Option<PathBuf>,
-    /// Skip the menu and race with: keyboard | gamepad | stick-bot | gaze-bot.
+    /// Skip the menu and race with: keyboard | gamepad | eye | stick-bot | gaze-bot.
     #[arg(long)]
     input: Option<gazerace::pilot::PilotKind>,
     /// Race this many laps, then record, write the screenshot and exit (0 when all laps were

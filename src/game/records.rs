@@ -1,6 +1,7 @@
-//! Where the game keeps its files, and the record of every attempt: one folder per attempt
-//! under `recordings/<track>/`, named `<date>_<time>_<pilot>_<input>`, holding the trajectory
-//! (CSV), the replay and the metrics (JSON). Best laps are read back from those folders.
+//! The record of every attempt, kept in the data folders ([`crate::files::DataDir`]): one
+//! folder per attempt under `recordings/<track>/`, named `<date>_<time>_<pilot>_<input>`,
+//! holding the trajectory (CSV), the replay and the metrics (JSON). Best laps are read back
+//! from those folders.
 
 use crate::files::{DataDir, slug, utc_stamp};
 use crate::hash::TrajectoryHash;
