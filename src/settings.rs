@@ -1,7 +1,8 @@
 //! The pilot's settings, kept in one RON file per user: name, input, flight mode, camera,
 //! gamepad mapping and shaping, keyboard feel, display, eye-control tuning. A missing file
 //! gives defaults; a broken one gives defaults and a message (and is kept aside when the
-//! settings are next saved).
+//! settings are next saved); an input that is not one of the menu's live pilots gives the
+//! default input and a message.
 
 use crate::control::FlightMode;
 use crate::input::{GamepadSettings, KeyboardSettings};
@@ -17,7 +18,8 @@ use std::path::{Path, PathBuf};
 pub struct Settings {
     /// Pilot name: recordings and best laps are kept per pilot.
     pub pilot_name: String,
-    /// The input last chosen (a live pilot: a replay is never kept here).
+    /// The input last chosen: one of the menu's live pilots ([`PilotKind::MENU`]; never a
+    /// replay or the eye bot, see [`Settings::keeps_input`]).
     pub input: PilotKind,
     /// Flight mode.
     pub flight_mode: FlightMode,
@@ -78,16 +80,35 @@ pub enum SettingsError {
     /// The file is not valid RON for the schema (`path:line:col: message`).
     #[error(transparent)]
     Syntax(#[from] crate::files::SyntaxError),
+    /// The file's input is not one the settings keep (a replay, the eye bot): the rest of the
+    /// file is used, with the default input.
+    #[error(
+        "{}: input `{input}` is not one of the menu's pilots — using {}",
+        path.display(),
+        PilotKind::default()
+    )]
+    Input {
+        /// The file.
+        path: PathBuf,
+        /// The input it named.
+        input: PilotKind,
+    },
 }
 
 impl Settings {
+    /// Whether `input` may be kept as [`Settings::input`]: one of [`PilotKind::MENU`].
+    pub fn keeps_input(input: &PilotKind) -> bool {
+        PilotKind::MENU.contains(input)
+    }
+
     /// Parses settings text (RON); `path` is for messages.
     pub fn from_ron_str(text: &str, path: &Path) -> Result<Self, SettingsError> {
         Ok(crate::files::parse_ron(text, path)?)
     }
 
     /// Loads the settings: defaults when the file does not exist; defaults and the error when
-    /// it cannot be read or parsed. Never fails.
+    /// it cannot be read or parsed; the file's settings with the default input, and
+    /// [`SettingsError::Input`], when its input is not one the settings keep. Never fails.
     pub fn load_or_default(path: &Path) -> (Self, Option<SettingsError>) {
         match std::fs::read_to_string(path) {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => (Self::default(), None),
@@ -99,14 +120,27 @@ impl Settings {
                 }),
             ),
             Ok(text) => match Self::from_ron_str(&text, path) {
+                Ok(s) if !Self::keeps_input(&s.input) => {
+                    let input = s.input.clone();
+                    let s = Self {
+                        input: PilotKind::default(),
+                        ..s
+                    };
+                    let e = SettingsError::Input {
+                        path: path.to_owned(),
+                        input,
+                    };
+                    (s, Some(e))
+                }
                 Ok(s) => (s, None),
                 Err(e) => (Self::default(), Some(e)),
             },
         }
     }
 
-    /// Writes the settings (creating the folder). A file there that does not parse is first
-    /// renamed to `*.broken`, so a hand edit is never silently lost.
+    /// Writes the settings (creating the folder); an input the settings do not keep
+    /// ([`Settings::keeps_input`]) is written as the default. A file there that does not parse
+    /// is first renamed to `*.broken`, so a hand edit is never silently lost.
     pub fn save(&self, path: &Path) -> Result<(), SettingsError> {
         let io = |source| SettingsError::Io {
             path: path.to_owned(),
@@ -120,8 +154,51 @@ impl Settings {
         {
             std::fs::rename(path, path.with_extension("ron.broken")).map_err(io)?;
         }
-        let text = ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())
+        let kept;
+        let settings = if Self::keeps_input(&self.input) {
+            self
+        } else {
+            kept = Self {
+                input: PilotKind::default(),
+                ..self.clone()
+            };
+            &kept
+        };
+        let text = ron::ser::to_string_pretty(settings, ron::ser::PrettyConfig::default())
             .expect("settings always serialise");
         std::fs::write(path, text).map_err(io)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_a_live_input_is_kept_and_another_loads_as_the_default_with_a_message() {
+        let dir = std::env::temp_dir().join(format!("gazerace-settings-{}", std::process::id()));
+        let path = dir.join("settings.ron");
+        for input in [PilotKind::EyeBot, PilotKind::Replay("r.json".into())] {
+            let s = Settings {
+                pilot_name: "Ana".into(),
+                input: input.clone(),
+                ..Settings::default()
+            };
+            s.save(&path).unwrap();
+            let (back, err) = Settings::load_or_default(&path);
+            assert_eq!(back.input, PilotKind::Keyboard, "written as the default");
+            assert_eq!(back.pilot_name, "Ana");
+            assert!(err.is_none(), "{err:?}");
+
+            let text = std::fs::read_to_string(&path).unwrap();
+            let ron_input = ron::to_string(&input).unwrap();
+            std::fs::write(&path, text.replace("Keyboard", &ron_input)).unwrap();
+            let (back, err) = Settings::load_or_default(&path);
+            assert_eq!(back.input, PilotKind::Keyboard);
+            assert_eq!(back.pilot_name, "Ana", "the rest of the file is kept");
+            let msg = err.expect("a message").to_string();
+            assert!(msg.contains(&format!("input `{input}`")), "{msg}");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -5,7 +5,7 @@ use super::common::parse_size;
 use clap::Args;
 use gazerace::gaze::source::{CameraRequest, CameraSource, FileSource, FrameSource};
 use gazerace::gaze::{EngineChoice, FaceTracker, ModelSet, open_engine};
-use gazerace::settings::Settings;
+use gazerace::settings::{Settings, SettingsError};
 use gazerace::tuning::Tuning;
 use gazerace::virtual_pilot::source::{VirtualSource, parse_virtual};
 use glam::UVec2;
@@ -72,8 +72,10 @@ pub fn open_tracker(choice: EngineChoice, both_eyes: bool) -> Result<FaceTracker
 pub fn user_tuning() -> Tuning {
     let file = gazerace::files::DataDir::for_user().settings_file;
     let (settings, problem) = Settings::load_or_default(&file);
-    if let Some(e) = problem {
-        eprintln!("gazerace: {e} — using the default tuning");
+    match problem {
+        // Only the input was not kept: the file's tuning is in use.
+        None | Some(SettingsError::Input { .. }) => {}
+        Some(e) => eprintln!("gazerace: {e} — using the default tuning"),
     }
     settings.tuning
 }

@@ -18,9 +18,9 @@ use crate::files::DataDir;
 use crate::input::{Gamepads, KeyboardSticks};
 use crate::pilot::PilotKind;
 use crate::scene::Moment;
-use crate::settings::Settings;
+use crate::settings::{Settings, SettingsError};
 use crate::track::Track;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 use winit::keyboard::KeyCode;
 
@@ -28,7 +28,8 @@ use winit::keyboard::KeyCode;
 pub enum Scene<'a> {
     /// The attempt on screen.
     Race(&'a RaceView),
-    /// The selected track from above with the drone on its pad (behind the other screens).
+    /// The selected track from above, behind the other screens: the track and its start
+    /// moment (which places the camera; the drone is not drawn).
     Backdrop(&'a Track, &'a Moment),
     /// Nothing to draw: the selected track did not load.
     Nothing,
@@ -77,7 +78,10 @@ impl App {
             .map(DataDir::at)
             .unwrap_or_else(DataDir::for_user);
         let (mut settings, problem) = Settings::load_or_default(&data.settings_file);
-        let banner = problem.map(|e| format!("{e} — using default settings"));
+        let banner = problem.map(|e| match e {
+            SettingsError::Input { .. } => e.to_string(), // the rest of the file is in use
+            e => format!("{e} — using default settings"),
+        });
         if let Some(b) = &banner {
             eprintln!("{b}");
         }
@@ -114,10 +118,7 @@ impl App {
                 .map_err(|e| eprintln!("gazerace: study {}: {e}", dir.display()))
                 .ok()
         });
-        let profile_path = opts
-            .profile
-            .clone()
-            .unwrap_or_else(|| data.profile_file(&settings.pilot_name));
+        let profile_path = profile_path(&opts, &data, &settings.pilot_name);
         let eye = EyeInput::new(
             EyeSource {
                 files: opts.gaze_input.clone(),
@@ -153,14 +154,15 @@ impl App {
         if self.opts.calibrate {
             self.open_calibration(None);
         } else if let Some(kind) = self.opts.input.clone() {
-            if !matches!(kind, PilotKind::Replay(_)) {
+            if Settings::keeps_input(&kind) {
                 self.settings.input = kind.clone();
             }
             self.start_live_race(kind);
         }
     }
 
-    /// Wall seconds since the game opened (the clock of the eye failsafes and calibration).
+    /// Wall seconds since the game opened: the clock of the calibration and of
+    /// `--exit-after-seconds` (the eye failsafes run on sim time, in the eye pilot).
     pub fn now_s(&self) -> f64 {
         self.opened.elapsed().as_secs_f64()
     }
@@ -333,11 +335,20 @@ impl App {
                 self.stop(Ok(()));
             }
             Intent::EditSettings(s) => {
+                let renamed = s.pilot_name != self.settings.pilot_name;
                 self.settings = *s;
+                if renamed {
+                    self.reload_profile();
+                }
                 self.save_settings();
                 self.settings_changed = true;
             }
-            Intent::TypePilotName(name) => self.settings.pilot_name = name,
+            Intent::TypePilotName(name) => {
+                if name != self.settings.pilot_name {
+                    self.settings.pilot_name = name;
+                    self.reload_profile();
+                }
+            }
             Intent::OpenCalibration { redo } => self.open_calibration(redo),
             Intent::SaveCalibration => self.save_calibration(),
             Intent::CloseCalibration => {
@@ -372,14 +383,32 @@ impl App {
             Intent::SubmitAnswers(iface) => self.submit_answers(iface),
             Intent::PracticeDone(iface) => {
                 if let Some(Err(e)) = self.study.as_mut().map(|r| r.finish_practice(iface)) {
-                    self.show_problem(e);
+                    self.show_problem(e.to_string());
                 }
             }
             Intent::WriteStudyReport => match self.study.as_mut().map(StudyRun::write_report) {
                 Some(Ok(out)) => self.toast(format!("report written to {}", out.display())),
-                Some(Err(e)) => self.show_problem(e),
+                Some(Err(e)) => self.show_problem(e.to_string()),
                 None => {}
             },
+        }
+    }
+
+    /// The file of the pilot's eye profile: `--profile`, else the pilot's in the data folder.
+    pub(super) fn profile_path(&self) -> PathBuf {
+        profile_path(&self.opts, &self.data, &self.settings.pilot_name)
+    }
+
+    /// Loads the profile of the pilot now named (after a rename: the eyes fly, and a
+    /// calibration merges into, that pilot's profile, not the previous one's). A `--profile`
+    /// file stays in use whatever the name.
+    fn reload_profile(&mut self) {
+        if self.opts.profile.is_some() {
+            return;
+        }
+        let path = self.profile_path();
+        if let Some(e) = self.eye.reload_profile(&path) {
+            self.toast(format!("eye profile not loaded: {e}"));
         }
     }
 
@@ -404,7 +433,14 @@ impl App {
                 *form = Default::default();
                 self.toast("answers saved");
             }
-            Err(e) => self.show_problem(e),
+            Err(e) => self.show_problem(e.to_string()),
         }
     }
+}
+
+/// The eye profile's file for `pilot`: `--profile`, else the pilot's in the data folder.
+fn profile_path(opts: &PlayOptions, data: &DataDir, pilot: &str) -> PathBuf {
+    opts.profile
+        .clone()
+        .unwrap_or_else(|| data.profile_file(pilot))
 }

@@ -7,8 +7,10 @@ use super::options::PlayOptions;
 use super::records;
 use super::screen::Screen;
 use super::session::Stage;
-use crate::control::FlightPhase;
+use crate::control::{FlightPhase, GazeAction};
 use crate::files::DataDir;
+use crate::gaze::calibrate::{ActionStats, PROFILE_VERSION};
+use crate::gaze::{Features, Profile};
 use crate::pilot::PilotKind;
 use std::path::PathBuf;
 
@@ -155,4 +157,109 @@ fn settings_edits_are_saved_and_a_typed_name_is_not_until_the_field_lets_go() {
     assert!(app.take_settings_change());
     let (back, _) = crate::settings::Settings::load_or_default(&file);
     assert_eq!(back, s);
+}
+
+/// A profile of `actions` (all of them: a full calibration; fewer: a redo).
+fn profile(actions: &[GazeAction]) -> Profile {
+    Profile {
+        version: PROFILE_VERSION,
+        user: "test".into(),
+        features: Features::CLASSIFIER_NAMES.map(str::to_owned).to_vec(),
+        actions: actions
+            .iter()
+            .enumerate()
+            .map(|(i, &action)| ActionStats {
+                action,
+                mean: [i as f32 * 0.1, 0.0, 0.3, 0.5],
+                sd: [0.02; 4],
+                frames: 30,
+            })
+            .collect(),
+        neutral_head: [0.0; 3],
+        face_scale_px: 100.0,
+    }
+}
+
+#[test]
+fn a_redo_needs_a_profile_to_go_into_and_is_never_saved_without_one() {
+    let (mut app, dir) = app("redo");
+    app.apply(Intent::OpenCalibration {
+        redo: Some(GazeAction::Left),
+    });
+    assert!(matches!(app.screen(), Screen::Menu(_)), "refused");
+    assert!(
+        toasts(&app)
+            .iter()
+            .any(|t| t.starts_with("a redo goes into"))
+    );
+
+    app.apply(Intent::OpenCalibration { redo: None });
+    let view = app.screens.current_mut().calibration_mut().expect("open");
+    view.result = Some(profile(&[GazeAction::Left]));
+    app.apply(Intent::SaveCalibration);
+    let file = DataDir::at(&dir).profile_file("pilot");
+    assert!(!file.exists(), "a partial calibration is not saved alone");
+    assert!(!app.eye.status().calibrated);
+    assert!(matches!(app.screen(), Screen::Calibration(c) if !c.test_mode));
+
+    let view = app.screens.current_mut().calibration_mut().unwrap();
+    view.result = Some(profile(&GazeAction::ALL));
+    app.apply(Intent::SaveCalibration);
+    assert!(file.is_file() && app.eye.status().calibrated);
+    assert!(matches!(app.screen(), Screen::Calibration(c) if c.test_mode));
+}
+
+#[test]
+fn a_renamed_pilot_flies_their_own_profile() {
+    let (mut app, dir) = app("rename");
+    let data = DataDir::at(&dir);
+    profile(&GazeAction::ALL)
+        .save(&data.profile_file("Ana"))
+        .unwrap();
+    assert!(!app.eye.status().calibrated, "`pilot` has none");
+    app.apply(Intent::TypePilotName("Ana".into()));
+    assert!(app.eye.status().calibrated, "Ana's");
+    let mut s = app.settings().clone();
+    s.pilot_name = "Bob".into();
+    app.apply(Intent::EditSettings(Box::new(s)));
+    assert!(!app.eye.status().calibrated, "Bob has none");
+    app.apply(Intent::StartRace(PilotKind::Eye));
+    assert!(
+        toasts(&app)
+            .iter()
+            .any(|t| t.starts_with("calibrate first"))
+    );
+}
+
+#[test]
+fn a_replay_of_another_airframe_says_so_and_only_live_inputs_are_kept() {
+    let (mut app, dir) = app("mismatch");
+    app.opts.input = Some(PilotKind::EyeBot);
+    app.begin();
+    assert_eq!(app.settings().input, PilotKind::Keyboard, "not kept");
+    assert!(toasts(&app).iter().any(|t| t.contains("bench")));
+
+    app.apply(Intent::StartRace(PilotKind::StickBot));
+    for _ in 0..5 {
+        app.update(1.0);
+    }
+    app.apply(Intent::BackToMenu);
+    let (attempt, _) = records::attempts(&DataDir::at(&dir), "GazeRace")
+        .into_iter()
+        .next()
+        .expect("recorded");
+    let replay = attempt.join("replay.json");
+    let text = std::fs::read_to_string(&replay).unwrap();
+    let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    json["airframe_hash"] = "0000000000000001".into();
+    std::fs::write(&replay, json.to_string()).unwrap();
+    app.apply(Intent::Watch(attempt));
+    assert!(matches!(app.screen(), Screen::Menu(_)));
+    assert!(
+        toasts(&app)
+            .iter()
+            .any(|t| t == "this replay was flown with another airframe"),
+        "{:?}",
+        toasts(&app)
+    );
 }

@@ -1,8 +1,10 @@
 //! The calibration screen's flow: opening it (every action, or one to redo into the existing
 //! profile; timed by `settings.tuning.calibration`) with the gaze link reading features only,
-//! and saving its result as the pilot's profile before its test mode.
+//! and saving its result as the pilot's profile before its test mode. A redo needs a profile
+//! to go into: without one it is neither opened nor saved.
 
 use super::app::App;
+use super::problem::EyeProblem;
 use super::screen::{CalibrationView, Screen};
 use crate::control::GazeAction;
 
@@ -17,27 +19,33 @@ impl App {
                 let view = CalibrationView::new(cal, self.now_s(), self.screens.parked_redo());
                 self.screens.show(Screen::Calibration(Box::new(view)));
             }
-            Err(msg) => self.toast(msg),
+            Err(e) => self.toast(e.to_string()),
         }
     }
 
-    /// Saves a finished calibration as the pilot's profile and switches to its test mode.
+    /// Saves a finished calibration as the pilot's profile and switches to its test mode. A
+    /// redo with no profile to go into is not saved (a toast says why) and the screen stays.
     pub(super) fn save_calibration(&mut self) {
-        let Some(view) = self.screens.current_mut().calibration_mut() else {
+        let Some(fresh) = self
+            .screens
+            .current_mut()
+            .calibration_mut()
+            .and_then(|v| v.result.clone())
+        else {
             return;
         };
-        let Some(fresh) = view.result.clone() else {
-            return;
-        };
-        view.test_mode = true;
-        let path = self
-            .opts
-            .profile
-            .clone()
-            .unwrap_or_else(|| self.data.profile_file(&self.settings.pilot_name));
-        match self.eye.save_profile(fresh, &path) {
+        let path = self.profile_path();
+        let saved = self.eye.save_profile(fresh, &path);
+        let in_use = !matches!(saved, Err(EyeProblem::NothingToRedo));
+        if let Some(view) = self.screens.current_mut().calibration_mut()
+            && in_use
+        {
+            view.test_mode = true;
+        }
+        match saved {
             Ok(()) => self.toast(format!("profile saved: {}", path.display())),
-            Err(e) => self.show_problem(e),
+            Err(e @ EyeProblem::NothingToRedo) => self.toast(e.to_string()),
+            Err(e) => self.show_problem(e.to_string()),
         }
     }
 }

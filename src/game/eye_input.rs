@@ -1,11 +1,14 @@
-//! Eye input in the game, the one file that talks to the gaze side: starting the gaze link,
-//! draining its messages into the HUD's status and the calibration, the pilot's profile
-//! (loading, saving a calibration), and the eyes as a [`Pilot`] for an attempt.
+//! Eye input in the game: the game's end of the gaze link and the owner of the pilot's profile.
+//! It starts the link, drains its messages into the HUD's status and the calibration, loads the
+//! profile (again when the pilot changes) and saves a calibration into it, and makes the eyes a
+//! [`Pilot`] for an attempt. (The calibration screen and its state use the gaze side's
+//! calibration types directly.)
 //!
 //! The eye pilot ([`EyePilot`]) reads an [`EyeFeed`] the window fills once per frame (the
 //! link's messages, the gamepad as safety pilot) and asks the failsafes for every sim step's
 //! command, on sim time. Every number comes from the settings' [`Tuning`].
 
+use super::problem::EyeProblem;
 use crate::control::{GazeAction, Sticks};
 pub use crate::gaze::EyeState;
 use crate::gaze::source::{CameraRequest, list_cameras};
@@ -16,6 +19,7 @@ use crate::gaze::{
 use crate::pilot::Pilot;
 use crate::tuning::Tuning;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// Where eye input comes from (the command line's choices).
 #[derive(Debug, Clone)]
@@ -33,7 +37,7 @@ pub struct EyeSource {
 pub struct EyeInput {
     source: EyeSource,
     link: Option<EyeLink>,
-    error: Option<String>,
+    error: Option<EyeProblem>,
     profile: Option<Profile>,
     feed: EyeFeed,
     last: Option<EyeMessage>,
@@ -55,7 +59,7 @@ pub struct Drained {
 #[derive(Debug, Clone, Copy)]
 pub struct EyeStatus<'a> {
     /// Why the link could not start, if it could not.
-    pub error: Option<&'a str>,
+    pub error: Option<&'a EyeProblem>,
     /// The first camera found at start (index, name).
     pub first_camera: Option<&'a (u32, String)>,
     /// The link is running.
@@ -93,14 +97,10 @@ impl EyeInput {
     /// Eye input from `source` with the profile in `profile_path` (none if it is missing; one
     /// that does not load is reported and ignored). Lists the cameras unless files are given.
     pub fn new(source: EyeSource, profile_path: &Path) -> Self {
-        let profile = match Profile::load(profile_path) {
-            Ok(p) => Some(p),
-            Err(GazeError::Io { .. }) => None,
-            Err(e) => {
-                eprintln!("gazerace: {e}");
-                None
-            }
-        };
+        let (profile, problem) = read_profile(profile_path);
+        if let Some(e) = problem {
+            eprintln!("gazerace: {e}");
+        }
         let cameras = if source.files.is_some() {
             Vec::new()
         } else {
@@ -119,9 +119,21 @@ impl EyeInput {
         }
     }
 
+    /// Makes the profile in `path` the pilot's from now on (another pilot's, after a rename):
+    /// none if it is missing or does not load, and the link reads with it. Returns why a
+    /// profile that is there did not load.
+    pub fn reload_profile(&mut self, path: &Path) -> Option<GazeError> {
+        let (profile, problem) = read_profile(path);
+        if let Some(l) = &self.link {
+            l.set_profile(profile.clone());
+        }
+        self.profile = profile;
+        problem
+    }
+
     /// Starts the gaze thread (with `tuning`'s classifier and filter) if it is not running;
-    /// the reason in words when it cannot.
-    pub fn ensure_link(&mut self, tuning: Tuning) -> Result<(), String> {
+    /// why when it cannot.
+    pub fn ensure_link(&mut self, tuning: Tuning) -> Result<(), EyeProblem> {
         if self.link.is_some() {
             return Ok(());
         }
@@ -140,19 +152,18 @@ impl EyeInput {
                 Ok(())
             }
             Err(e) => {
-                let msg = format!("eye input unavailable: {e}");
-                self.error = Some(msg.clone());
-                Err(msg)
+                let problem = EyeProblem::Unavailable(Arc::new(e));
+                self.error = Some(problem.clone());
+                Err(problem)
             }
         }
     }
 
     /// The eyes as the pilot of a new attempt, with `tuning`'s failsafes and action
-    /// magnitudes and fresh latency figures; the reason in words when they cannot fly (no
-    /// profile, no link).
-    pub fn pilot(&mut self, tuning: Tuning) -> Result<Box<dyn Pilot>, String> {
+    /// magnitudes and fresh latency figures; why when they cannot fly (no profile, no link).
+    pub fn pilot(&mut self, tuning: Tuning) -> Result<Box<dyn Pilot>, EyeProblem> {
         let Some(profile) = self.profile.clone() else {
-            return Err("calibrate first: eye control needs your profile".into());
+            return Err(EyeProblem::NoProfile);
         };
         self.ensure_link(tuning)?;
         if let Some(l) = &self.link {
@@ -166,14 +177,17 @@ impl EyeInput {
         )))
     }
 
-    /// Starts a calibration of every action, or only `redo`, timed by `tuning`'s calibration
-    /// part: the link reads features without a profile meanwhile. The reason in words when the
-    /// link cannot start.
+    /// Starts a calibration of every action, or only `redo` (into the pilot's profile), timed
+    /// by `tuning`'s calibration part: the link reads features without a profile meanwhile.
+    /// Why when it cannot: a redo with no profile to go into, a link that cannot start.
     pub fn calibration(
         &mut self,
         redo: Option<GazeAction>,
         tuning: Tuning,
-    ) -> Result<Calibration, String> {
+    ) -> Result<Calibration, EyeProblem> {
+        if redo.is_some() && self.profile.is_none() {
+            return Err(EyeProblem::NothingToRedo);
+        }
         self.ensure_link(tuning)?;
         if let Some(l) = &self.link {
             l.set_profile(None);
@@ -182,17 +196,24 @@ impl EyeInput {
     }
 
     /// Makes a finished calibration the pilot's profile (a redone action goes into the
-    /// existing profile), gives it to the link and saves it in `path`; the save's error in
-    /// words, the profile is in use either way.
-    pub fn save_profile(&mut self, fresh: Profile, path: &Path) -> Result<(), String> {
+    /// existing profile), gives it to the link and saves it in `path`. A calibration of some
+    /// actions only, with no profile to go into, is refused
+    /// ([`EyeProblem::NothingToRedo`]: nothing changes); on a failed save
+    /// ([`EyeProblem::Save`]) the profile is in use all the same.
+    pub fn save_profile(&mut self, fresh: Profile, path: &Path) -> Result<(), EyeProblem> {
         let profile = match self.profile.clone() {
             Some(mut p) => {
                 p.merge(fresh);
                 p
             }
+            None if fresh.actions.len() < GazeAction::ALL.len() => {
+                return Err(EyeProblem::NothingToRedo);
+            }
             None => fresh,
         };
-        let saved = profile.save(path).map_err(|e| e.to_string());
+        let saved = profile
+            .save(path)
+            .map_err(|e| EyeProblem::Save(Arc::new(e)));
         if let Some(l) = &self.link {
             l.set_profile(Some(profile.clone()));
         }
@@ -255,7 +276,7 @@ impl EyeInput {
     pub fn status(&self) -> EyeStatus<'_> {
         let l = self.feed.latency();
         EyeStatus {
-            error: self.error.as_deref(),
+            error: self.error.as_ref(),
             first_camera: self.cameras.first(),
             running: self.link.is_some(),
             calibrated: self.profile.is_some(),
@@ -276,5 +297,15 @@ impl EyeInput {
             state: self.feed.state(),
             latency_ms: l.percentile(0.5).zip(l.percentile(0.95)),
         }
+    }
+}
+
+/// The profile in `path`: none when there is no file to read (not a problem), none and why when
+/// one is there but does not load.
+fn read_profile(path: &Path) -> (Option<Profile>, Option<GazeError>) {
+    match Profile::load(path) {
+        Ok(p) => (Some(p), None),
+        Err(GazeError::Io { .. }) => (None, None),
+        Err(e) => (None, Some(e)),
     }
 }

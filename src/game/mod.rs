@@ -3,12 +3,14 @@
 //! the renderer; nothing in the core knows about it.
 //!
 //! - [`session`] — one attempt without a window (countdown, fixed steps, interpolation, end).
-//! - [`records`] — the data folders, attempt recordings, best laps.
+//! - [`records`] — attempt recordings and best laps, in the data folders
+//!   ([`crate::files::DataDir`]).
 //! - eye input comes from [`crate::gaze`]: the gaze thread ([`crate::gaze::EyeLink`]) and the
 //!   eye pilot ([`crate::gaze::EyePilot`]) with its failsafes and latency; `eye_input` is the
 //!   game's glue to them.
 //! - `app` — the game's state and the `intent`s applied to it (`race_flow`, `study_run`,
-//!   `tracks`, `eye_input` and `notices` hold its parts).
+//!   `tracks`, `eye_input`, `calibration_flow` and `notices` hold its parts; `problem` what
+//!   keeps an intent from being done).
 //! - `screen` — which screen is on, with its state; `screens` — the egui views, one per screen.
 //! - `shell` and `gfx` — the winit window, the wgpu surface, egui, the frame, screenshots.
 
@@ -21,6 +23,7 @@ mod gfx;
 mod intent;
 mod notices;
 mod options;
+mod problem;
 mod race_flow;
 pub mod records;
 mod screen;

@@ -4,6 +4,7 @@
 //! changing under an attempt (it reloads when the attempt is not racing).
 
 use super::app::App;
+use super::problem::StartProblem;
 use super::records::{self, AttemptEnd};
 use super::screen::{RaceView, Screen};
 use super::session::{Session, Stage};
@@ -49,7 +50,8 @@ impl App {
     }
 
     /// Starts `laps` laps on the selected track flown by `kind`; says why in a toast when it
-    /// cannot (the track did not load, no eye profile, an outdated recording).
+    /// cannot (the track did not load, no eye profile, a recording of another track or
+    /// airframe).
     fn start_attempt(
         &mut self,
         kind: PilotKind,
@@ -74,8 +76,8 @@ impl App {
         };
         let seat = match self.seat(&kind, &track, cfg) {
             Ok(s) => s,
-            Err(msg) => {
-                self.toast(msg);
+            Err(e) => {
+                self.toast(e.to_string());
                 return;
             }
         };
@@ -113,8 +115,14 @@ impl App {
         })));
     }
 
-    /// The pilot for `kind` on `track` and the run's settings (`cfg`, or the replay's own).
-    fn seat(&mut self, kind: &PilotKind, track: &Track, cfg: RunConfig) -> Result<Seat, String> {
+    /// The pilot for `kind` on `track` and the run's settings (`cfg`, or the replay's own);
+    /// why when it cannot fly here.
+    fn seat(
+        &mut self,
+        kind: &PilotKind,
+        track: &Track,
+        cfg: RunConfig,
+    ) -> Result<Seat, StartProblem> {
         match kind {
             PilotKind::Keyboard | PilotKind::Gamepad => {
                 let controls = LiveControls::new();
@@ -129,19 +137,14 @@ impl App {
                 cfg,
                 controls: None,
             }),
-            PilotKind::EyeBot => {
-                Err("the eye bot flies in the bench: gazerace bench --pilot eye-bot".into())
-            }
+            PilotKind::EyeBot => Err(StartProblem::EyeBot),
             PilotKind::StickBot | PilotKind::GazeBot | PilotKind::Replay(_) => {
-                let recipe = PilotRecipe::new(kind, &BotParams::default())
-                    .map_err(|e| format!("cannot replay: {e}"))?;
+                let recipe = PilotRecipe::new(kind, &BotParams::default())?;
                 let cfg = match recipe.replay() {
-                    Some(r) if r.check_flyable_on(track, &self.airframe).is_err() => {
-                        return Err(
-                            "that recording was flown on an earlier version of this track".into(),
-                        );
+                    Some(r) => {
+                        r.check_flyable_on(track, &self.airframe)?;
+                        RunConfig::of_replay(r)
                     }
-                    Some(r) => RunConfig::of_replay(r),
                     None => cfg,
                 };
                 Ok(Seat {

@@ -1,11 +1,12 @@
 //! A study run in the game (`--study DIR --participant ID`): the study folder, who flies, and
 //! the glue between the game's attempts and forms and the study's records. Each method writes
-//! the study folder at once and says in words what went wrong, for the game to show.
+//! the study folder at once and returns what went wrong as a [`StudyError`], for the game to
+//! show.
 
 use crate::pilot::PilotKind;
 use crate::run::RunOutcome;
 use crate::study::questionnaire::{TlxAnswers, UeqAnswers};
-use crate::study::{Answers, Interface, Participant, Study, StudyConfig};
+use crate::study::{Answers, Interface, Participant, Study, StudyConfig, StudyError};
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
@@ -31,17 +32,15 @@ pub struct StudyRun {
 impl StudyRun {
     /// Opens (or creates, with `track` as its track) the study in `dir` and the participant
     /// `id` (new ones are counterbalanced by arrival).
-    pub fn open(dir: &Path, id: &str, track: PathBuf) -> Result<Self, String> {
+    pub fn open(dir: &Path, id: &str, track: PathBuf) -> Result<Self, StudyError> {
         let config = StudyConfig {
             track,
             ..StudyConfig::default()
         };
-        let study = Study::create(dir, config)
-            .and_then(|mut s| {
-                s.participant(id)?;
-                Ok(s)
-            })
-            .map_err(|e| e.to_string())?;
+        let study = Study::create(dir, config).and_then(|mut s| {
+            s.participant(id)?;
+            Ok(s)
+        })?;
         Ok(Self {
             study,
             participant: id.to_owned(),
@@ -74,7 +73,7 @@ impl StudyRun {
         iface: Interface,
         outcome: &RunOutcome,
         started: SystemTime,
-    ) -> Result<(), String> {
+    ) -> Result<(), StudyError> {
         let id = self.participant.clone();
         match kind {
             StudyAttempt::Flight => self.study.add_flight(&id, iface, outcome).map(|_| ()),
@@ -83,35 +82,35 @@ impl StudyRun {
                 self.study.add_familiarisation(&id, iface, secs)
             }
         }
-        .map_err(|e| e.to_string())
     }
 
     /// Submits the questionnaires about `iface` for the participant.
-    pub fn submit(&mut self, iface: Interface, tlx: [u8; 6], ueq: [u8; 26]) -> Result<(), String> {
+    pub fn submit(
+        &mut self,
+        iface: Interface,
+        tlx: [u8; 6],
+        ueq: [u8; 26],
+    ) -> Result<(), StudyError> {
         let answers = Answers {
             interface: iface,
             tlx: TlxAnswers(tlx),
             ueq: UeqAnswers(ueq),
         };
         let id = self.participant.clone();
-        self.study
-            .add_answers(&id, answers)
-            .map_err(|e| e.to_string())
+        self.study.add_answers(&id, answers)
     }
 
     /// Marks practice with `iface` as done: its practice time becomes the study's.
-    pub fn finish_practice(&mut self, iface: Interface) -> Result<(), String> {
+    pub fn finish_practice(&mut self, iface: Interface) -> Result<(), StudyError> {
         let id = self.participant.clone();
         let need = self.study.config.familiarisation_s;
-        self.study
-            .add_familiarisation(&id, iface, need)
-            .map_err(|e| e.to_string())
+        self.study.add_familiarisation(&id, iface, need)
     }
 
     /// Writes the study's report into `<study>/report` and returns that folder.
-    pub fn write_report(&mut self) -> Result<PathBuf, String> {
+    pub fn write_report(&mut self) -> Result<PathBuf, StudyError> {
         let out = self.study.dir.join("report");
-        crate::study::report(&self.study, &out).map_err(|e| e.to_string())?;
+        crate::study::report(&self.study, &out)?;
         self.report = Some(out.clone());
         Ok(out)
     }

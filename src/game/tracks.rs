@@ -1,7 +1,8 @@
 //! The tracks the menu offers: every `.ron` file of the tracks folder (plus one given on the
 //! command line), each loaded or with the reason it failed; the selection; the hot-reload of
-//! the selected file; and the menu's backdrop (the selected track from above with the drone on
-//! its pad), computed once per selection or reload rather than every frame.
+//! the selected file; and the menu's backdrop (the selected track from above, without the
+//! drone: the start moment only places the camera), computed once per selection or reload
+//! rather than every frame.
 
 use super::watch::TrackWatcher;
 use crate::airframe::Airframe;
@@ -14,8 +15,8 @@ use std::path::{Path, PathBuf};
 pub struct TrackEntry {
     /// The file.
     pub path: PathBuf,
-    /// The track, or the loading error in words (`path:line:col: …`).
-    pub loaded: Result<Track, String>,
+    /// The track, or why it did not load (its message reads `path:line:col: …`).
+    pub loaded: Result<Track, TrackError>,
 }
 
 /// The menu's tracks, the selection and the file watched for edits.
@@ -79,8 +80,9 @@ impl Tracks {
         self.entries.get(self.selected).map(|t| t.path.as_path())
     }
 
-    /// The selected track and the drone on its pad, for the menu's backdrop; `None` when the
-    /// selected track did not load.
+    /// The selected track and its start moment (the drone on its pad), for the menu's
+    /// backdrop, which draws the track from above without the drone; `None` when the selected
+    /// track did not load.
     pub fn backdrop(&self) -> Option<(&Track, &Moment)> {
         Some((self.selected()?, self.backdrop.as_ref()?))
     }
@@ -183,7 +185,7 @@ fn list_tracks(dir: &Path, extra: Option<&Path>, airframe: &Airframe) -> Vec<Tra
     paths
         .into_iter()
         .map(|path| TrackEntry {
-            loaded: Track::load(&path, airframe.span_m()).map_err(|e| e.to_string()),
+            loaded: Track::load(&path, airframe.span_m()),
             path,
         })
         .collect()

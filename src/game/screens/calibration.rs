@@ -99,7 +99,9 @@ fn target_dot(ctx: &egui::Context, t: Vec2, capturing: bool) {
 }
 
 /// The finished calibration: the test mode's live action, which pairs separate badly, and
-/// Save profile / the redo pick / Redo / Done.
+/// Save profile / the redo pick / Redo / Done. Redo is offered once there is a saved profile
+/// for the redone action to go into (in test mode, or a profile from before): offered before
+/// the first save, it would throw away the calibration just done.
 fn report(ui: &mut egui::Ui, game: &GameView, cal: &CalibrationView, out: &mut Vec<Intent>) {
     let Some(p) = &cal.result else { return };
     if cal.test_mode {
@@ -128,26 +130,33 @@ fn report(ui: &mut egui::Ui, game: &GameView, cal: &CalibrationView, out: &mut V
         if !cal.test_mode && ui.button(RichText::new("Save profile").strong()).clicked() {
             out.push(Intent::SaveCalibration);
         }
-        let mut pick = cal.redo;
-        egui::ComboBox::from_id_salt("redo")
-            .selected_text(pick.map(|a| a.name()).unwrap_or("pick an action"))
-            .show_ui(ui, |ui| {
-                for a in GazeAction::ALL {
-                    ui.selectable_value(&mut pick, Some(a), a.name());
-                }
-            });
-        if pick != cal.redo {
-            out.push(Intent::SetRedo(pick));
-        }
-        if let Some(a) = pick
-            && ui.button(format!("Redo {}", a.name())).clicked()
-        {
-            out.push(Intent::OpenCalibration { redo: Some(a) });
+        if cal.test_mode || game.eye.calibrated {
+            redo_pick(ui, cal, out);
         }
         if ui.button("Done").clicked() {
             out.push(Intent::CloseCalibration);
         }
     });
+}
+
+/// The redo pick and its Redo button.
+fn redo_pick(ui: &mut egui::Ui, cal: &CalibrationView, out: &mut Vec<Intent>) {
+    let mut pick = cal.redo;
+    egui::ComboBox::from_id_salt("redo")
+        .selected_text(pick.map(|a| a.name()).unwrap_or("pick an action"))
+        .show_ui(ui, |ui| {
+            for a in GazeAction::ALL {
+                ui.selectable_value(&mut pick, Some(a), a.name());
+            }
+        });
+    if pick != cal.redo {
+        out.push(Intent::SetRedo(pick));
+    }
+    if let Some(a) = pick
+        && ui.button(format!("Redo {}", a.name())).clicked()
+    {
+        out.push(Intent::OpenCalibration { redo: Some(a) });
+    }
 }
 
 /// Where the calibration target sits (-1..1 across and up), for the gaze actions.

@@ -127,7 +127,11 @@ fn track_row(ui: &mut egui::Ui, game: &GameView, out: &mut Vec<Intent>) {
     ui.end_row();
     if let Some(Err(e)) = tracks.get(selected).map(|t| &t.loaded) {
         ui.label("");
-        ui.label(RichText::new(e).color(Color32::LIGHT_RED).monospace());
+        ui.label(
+            RichText::new(e.to_string())
+                .color(Color32::LIGHT_RED)
+                .monospace(),
+        );
         ui.end_row();
     }
 }
@@ -148,7 +152,7 @@ fn input_choices(ui: &mut egui::Ui, game: &GameView, edit: &mut Settings) {
             PilotKind::Eye => {
                 let eye = &game.eye;
                 let source = match (eye.error, eye.first_camera) {
-                    (Some(e), _) => e.to_owned(),
+                    (Some(e), _) => e.to_string(),
                     (None, Some((i, n))) => format!("camera {i}: {n}"),
                     (None, None) if eye.running => "eye input running".into(),
                     (None, None) => "no camera found (or give --gaze-input)".into(),
