@@ -4,9 +4,7 @@
 //! open, or a camera that stops, is reported as a typed [`LinkProblem`] and retried every 2 s;
 //! a recorded stream that will not load is reported once and the link gives up on it (its
 //! thread ends). [`EyeLink::start`] waits for the engine to load and draining never blocks,
-//! but dropping the link does: its `Drop` joins the thread, which stops at its next frame or
-//! at the end of a retry's wait, so a drop can block for up to about 2 s (longer while a camera
-//! is still opening: up to its 10 s start limit).
+//! but dropping the link does: its `Drop` joins the thread, which can take up to about 2 s.
 
 use super::pipeline::{GazePipeline, GazeSample};
 use super::source::{
@@ -303,9 +301,8 @@ impl EyeLink {
 
 impl Drop for EyeLink {
     /// Closes the channel and waits for the thread to notice, so no inference is running when
-    /// the program exits. This blocks: the thread stops at its next frame, or once a retry's
-    /// wait or a camera's frame timeout is over (up to about 2 s; a camera still opening, up
-    /// to 10 s).
+    /// the program exits. This blocks: the thread stops at its next frame or once a retry's
+    /// wait (2 s) or a camera's frame timeout (2 s) is over; a camera still opening, up to 10 s.
     fn drop(&mut self) {
         self.rx.take();
         if let Some(t) = self.thread.take() {
