@@ -175,7 +175,7 @@ fn profile(actions: &[GazeAction]) -> Profile {
                 frames: 30,
             })
             .collect(),
-        neutral_head: [0.0; 3],
+        neutral_head_rad: [0.0; 3],
         face_scale_px: 100.0,
     }
 }

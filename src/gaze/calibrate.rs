@@ -67,7 +67,8 @@ pub struct Profile {
     /// One entry per calibrated action.
     pub actions: Vec<ActionStats>,
     /// Head yaw, pitch, roll while looking at the centre, rad: the pose gaze is read in.
-    pub neutral_head: [f32; 3],
+    #[serde(rename = "neutral_head")]
+    pub neutral_head_rad: [f32; 3],
     /// Face size while calibrating (outer eye corners), px.
     pub face_scale_px: f32,
 }
@@ -358,7 +359,7 @@ impl Calibration {
                 .map(|s| s.to_string())
                 .collect(),
             actions: self.results.clone(),
-            neutral_head: [
+            neutral_head_rad: [
                 mean(&|f| f.head_yaw),
                 mean(&|f| f.head_pitch),
                 mean(&|f| f.head_roll),
@@ -402,7 +403,7 @@ mod tests {
             user: "u".into(),
             features: Vec::new(),
             actions,
-            neutral_head: [yaw, 0.0, 0.0],
+            neutral_head_rad: [yaw, 0.0, 0.0],
             face_scale_px: 100.0,
         };
         let all = |h| {
@@ -416,7 +417,10 @@ mod tests {
         assert_eq!(p.actions.len(), 10);
         assert_eq!(p.stats(GazeAction::Left).unwrap().mean[0], 0.7);
         assert_eq!(p.stats(GazeAction::Right).unwrap().mean[0], 0.5);
-        assert_eq!(p.neutral_head[0], 0.0, "a redo keeps the reference pose");
+        assert_eq!(
+            p.neutral_head_rad[0], 0.0,
+            "a redo keeps the reference pose"
+        );
         let fresh = profile(all(0.4), 0.2);
         p.merge(fresh.clone());
         assert_eq!(p, fresh);

@@ -85,7 +85,7 @@ impl Classifier {
 
     /// Reads one frame.
     pub fn read(&self, f: &Features) -> Reading {
-        let [yaw0, pitch0, _] = self.profile.neutral_head;
+        let [yaw0, pitch0, _] = self.profile.neutral_head_rad;
         let v = compensate(f, yaw0, pitch0, &self.tuning.pose);
         let center = |rejected, distance| Reading {
             action: GazeAction::Center,

@@ -170,7 +170,7 @@ mod tests {
             user: "t".into(),
             features: Vec::new(),
             actions: vec![s(GazeAction::Center, 0.5), s(GazeAction::Left, 0.62)],
-            neutral_head: [0.0; 3],
+            neutral_head_rad: [0.0; 3],
             face_scale_px: 100.0,
         }
     }

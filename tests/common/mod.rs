@@ -47,7 +47,7 @@ pub fn synthetic_profile() -> Profile {
             s(GazeAction::Squint, 0.5, -0.01, 0.16, 0.48),
             s(GazeAction::Raise, 0.5, 0.0, 0.36, 0.62),
         ],
-        neutral_head: [0.0, 0.0, 0.0],
+        neutral_head_rad: [0.0, 0.0, 0.0],
         face_scale_px: 100.0,
     }
 }
