@@ -13,6 +13,7 @@
 
 mod camera;
 mod gpu;
+mod gpu_mesh;
 mod mesh;
 mod offscreen;
 mod renderer;

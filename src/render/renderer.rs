@@ -4,7 +4,8 @@
 
 use super::camera::Camera;
 use super::gpu::{DEPTH_FORMAT, GpuContext};
-use super::mesh::{MeshData, Vertex, drone_mesh, srgb, world_mesh};
+use super::gpu_mesh::{GpuMesh, bind_uniform, uniform_layout};
+use super::mesh::{Vertex, drone_mesh, srgb, world_mesh};
 use super::ribbon::{MAX_RIBBON_POINTS, RibbonVertex, push_ribbon};
 use super::{RenderError, shader_source};
 use crate::airframe::Airframe;
@@ -139,65 +140,6 @@ pub struct Renderer {
     draw_drone: bool,
     rotor_hubs: [Vec3; 4],
     globals: Globals,
-}
-
-struct GpuMesh {
-    vertices: wgpu::Buffer,
-    indices: wgpu::Buffer,
-    index_count: u32,
-}
-
-impl GpuMesh {
-    fn upload(device: &wgpu::Device, label: &str, mesh: &MeshData) -> Self {
-        Self {
-            vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents: bytemuck::cast_slice(&mesh.vertices),
-                usage: wgpu::BufferUsages::VERTEX,
-            }),
-            indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents: bytemuck::cast_slice(&mesh.indices),
-                usage: wgpu::BufferUsages::INDEX,
-            }),
-            index_count: mesh.indices.len() as u32,
-        }
-    }
-}
-
-fn uniform_layout(
-    device: &wgpu::Device,
-    label: &str,
-    visibility: wgpu::ShaderStages,
-) -> wgpu::BindGroupLayout {
-    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some(label),
-        entries: &[wgpu::BindGroupLayoutEntry {
-            binding: 0,
-            visibility,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        }],
-    })
-}
-
-fn bind_uniform(
-    device: &wgpu::Device,
-    layout: &wgpu::BindGroupLayout,
-    buffer: &wgpu::Buffer,
-) -> wgpu::BindGroup {
-    device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: None,
-        layout,
-        entries: &[wgpu::BindGroupEntry {
-            binding: 0,
-            resource: buffer.as_entire_binding(),
-        }],
-    })
 }
 
 fn vec4(v: Vec3, w: f32) -> [f32; 4] {
@@ -511,13 +453,5 @@ impl Renderer {
     /// The layout of per-object uniforms (for other passes drawing with these pipelines).
     pub fn object_layout(&self) -> &wgpu::BindGroupLayout {
         &self.object_layout
-    }
-}
-
-impl GpuMesh {
-    fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
-        pass.set_vertex_buffer(0, self.vertices.slice(..));
-        pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
-        pass.draw_indexed(0..self.index_count, 0, 0..1);
     }
 }
