@@ -88,9 +88,9 @@ impl Default for PoseCompensation {
 impl Default for ClassifierTuning {
     fn default() -> Self {
         Self {
-            reject_distance_sd: 6.0,
+            reject_distance_sd: 12.0,
             ambiguity_margin_sd: 0.5,
-            max_head_turn_deg: 15.0,
+            max_head_turn_deg: 20.0,
             pose: PoseCompensation::default(),
         }
     }
@@ -196,7 +196,7 @@ mod tests {
                 t.classifier.ambiguity_margin_sd,
                 t.classifier.max_head_turn_deg
             ),
-            (6.0, 0.5, 15.0)
+            (12.0, 0.5, 20.0)
         );
         assert_eq!(
             (

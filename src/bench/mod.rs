@@ -211,7 +211,10 @@ pub fn table(pilot: &str, runs: &[BenchRun]) -> String {
     }
     let crashes = runs.iter().filter(|r| r.crash.is_some()).count();
     let rtf = mean_sd(&runs.iter().map(|r| r.realtime_factor).collect::<Vec<_>>())
-        .map(|(m, sd)| format!("{m:.0}× ± {sd:.0}"))
+        .map(|(m, sd)| {
+            let d = if m < 10.0 { 2 } else { 0 };
+            format!("{m:.d$}× ± {sd:.d$}")
+        })
         .unwrap_or_else(|| "—".into());
     let sim: f64 = runs.iter().map(|r| r.sim_seconds).sum();
     s += &format!(

@@ -166,9 +166,10 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
         }
         let sim: f64 = runs.iter().map(|r| r.sim_seconds).sum();
         println!(
-            "batch: {} runs on {threads} threads in {wall:.2} s wall: {:.0}× real time overall\n",
+            "batch: {} runs on {threads} threads in {wall:.2} s wall: {:.prec$}× real time overall\n",
             runs.len(),
-            sim / wall
+            sim / wall,
+            prec = if sim / wall < 10.0 { 2 } else { 0 }
         );
         if let Some(r) = spec.replay() {
             let same = runs
