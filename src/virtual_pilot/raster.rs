@@ -138,13 +138,23 @@ pub fn render(
         draw_eyeball(rig, k, eye, cam, look, light, &mut color, &mut depth);
     }
     if look.blur {
-        box_blur(&mut color, w, h);
+        // Only the face has edges to soften: the wall is a smooth gradient.
+        let (lo, hi) = screen.iter().flatten().fold(
+            (Vec2::splat(f32::MAX), Vec2::splat(f32::MIN)),
+            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+        );
+        let clip = |v: f32, n: usize| (v.max(0.0) as usize).min(n.saturating_sub(1));
+        let x = clip(lo.x - 2.0, w)..=clip(hi.x + 2.0, w);
+        let y = clip(lo.y - 2.0, h)..=clip(hi.y + 2.0, h);
+        box_blur(&mut color, w, h, x, y);
     }
     let mut data = Vec::with_capacity(w * h * 3);
-    for c in &color {
-        for v in c.to_array() {
+    let table = GaussianTable::new(noise);
+    let frame_key = noise.next_u64();
+    for (i, c) in color.iter().enumerate() {
+        for (ch, v) in c.to_array().into_iter().enumerate() {
             let n = if look.noise_sd > 0.0 {
-                noise.normal() * look.noise_sd
+                table.pick(frame_key, (i * 3 + ch) as u64) * look.noise_sd
             } else {
                 0.0
             };
@@ -295,16 +305,45 @@ fn sample(img: &RgbFrame, uv: Vec2) -> Vec3 {
     top.lerp(bottom, fy)
 }
 
-/// 3×3 box blur in place (edges use the pixels there are).
-fn box_blur(c: &mut [Vec3], w: usize, h: usize) {
-    let src = c.to_vec();
-    for y in 0..h {
-        for x in 0..w {
+/// Standard normal numbers for sensor noise, drawn once per frame and picked per pixel value
+/// by a hash of the frame's key and the value's index: a million Box–Muller draws (or generator
+/// steps) per frame would cost more than the rest of the frame.
+struct GaussianTable([f32; 1024]);
+
+impl GaussianTable {
+    fn new(rng: &mut Rng) -> Self {
+        Self(std::array::from_fn(|_| rng.normal()))
+    }
+
+    /// The table's entry for value `k` of the frame keyed `key` (SplitMix64's finaliser).
+    fn pick(&self, key: u64, k: u64) -> f32 {
+        let mut z = key ^ k.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        self.0[(z >> 54) as usize]
+    }
+}
+
+/// 3×3 box blur in place over the pixels in `xs` × `ys` (edges use the pixels there are).
+fn box_blur(
+    c: &mut [Vec3],
+    w: usize,
+    h: usize,
+    xs: std::ops::RangeInclusive<usize>,
+    ys: std::ops::RangeInclusive<usize>,
+) {
+    // The source of each blurred pixel: its rows of the region (and one row each side).
+    let (y0, y1) = (ys.start().saturating_sub(1), (*ys.end() + 1).min(h - 1));
+    let src = c[y0 * w..(y1 + 1) * w].to_vec();
+    let at = |x: usize, y: usize| src[(y - y0) * w + x];
+    for y in ys {
+        for x in xs.clone() {
             let mut sum = Vec3::ZERO;
             let mut n = 0.0;
             for yy in y.saturating_sub(1)..=(y + 1).min(h - 1) {
                 for xx in x.saturating_sub(1)..=(x + 1).min(w - 1) {
-                    sum += src[yy * w + xx];
+                    sum += at(xx, yy);
                     n += 1.0;
                 }
             }
