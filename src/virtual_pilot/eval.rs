@@ -7,6 +7,7 @@
 
 use super::camera::{VIRTUAL_FPS, VirtualCamera};
 use super::face::FaceError;
+use super::raster::Look;
 use crate::control::{Confusion, GazeAction};
 use crate::gaze::{
     Calibration, CalibrationStep, EngineChoice, FaceTracker, GazeError, ModelSet, Profile,
@@ -117,13 +118,14 @@ pub struct Nuisance {
 }
 
 impl Nuisance {
-    /// The person's own frontal pose in the default room.
+    /// The person's own frontal pose in the default room ([`Look::default`]'s light and noise).
     pub fn frontal(distance_m: f32) -> Self {
+        let room = Look::default();
         Self {
             head_deg: [0.0; 3],
             distance_m,
-            light: 0.75,
-            noise_sd: 2.0,
+            light: room.light,
+            noise_sd: room.noise_sd,
         }
     }
 

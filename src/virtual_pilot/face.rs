@@ -155,8 +155,6 @@ pub struct Identity {
     pub vertex_px: Vec<Vec2>,
     /// Iris centres in the photo, px: right eye, left eye.
     pub iris_px: [Vec2; 2],
-    /// Iris radius in the photo, px.
-    pub iris_radius_px: f32,
 }
 
 impl Identity {
@@ -189,17 +187,10 @@ impl Identity {
         }
         let iris = |k: &str| point(&v[k]).ok_or_else(|| bad(format!("no `{k}`")));
         let iris_px = [iris("right_iris_center_px")?, iris("left_iris_center_px")?];
-        // The photo's eye width in pixels against the canonical mesh's in centimetres gives
-        // the iris's size in the photo.
-        let eye_w_px = vertex_px[EYE_CORNERS[0][0]].distance(vertex_px[EYE_CORNERS[0][1]]);
-        let mesh = FaceMesh::canonical()?;
-        let eye_w_cm =
-            mesh.vertices_cm[EYE_CORNERS[0][0]].distance(mesh.vertices_cm[EYE_CORNERS[0][1]]);
         Ok(Self {
             photo,
             vertex_px,
             iris_px,
-            iris_radius_px: eye_w_px * IRIS_RADIUS_CM / eye_w_cm,
         })
     }
 }
@@ -308,6 +299,14 @@ impl FaceRig {
             eye_centers_cm,
             eye_width_cm,
         }
+    }
+
+    /// The iris's radius in the identity's photo, px: the photo's eye width in pixels against
+    /// the mesh's in centimetres.
+    pub fn iris_radius_px(&self) -> f32 {
+        let [o, i] = EYE_CORNERS[0];
+        self.identity.vertex_px[o].distance(self.identity.vertex_px[i]) * IRIS_RADIUS_CM
+            / self.eye_width_cm
     }
 
     /// The mesh and eyeballs for `e`, in camera space.

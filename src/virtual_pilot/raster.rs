@@ -166,10 +166,10 @@ pub fn render(
         height: cam.height,
         data,
     };
-    (frame, truth(rig, &posed, cam))
+    (frame, truth(&posed, cam))
 }
 
-fn truth(_rig: &FaceRig, posed: &PosedFace, cam: &Webcam) -> Truth {
+fn truth(posed: &PosedFace, cam: &Webcam) -> Truth {
     use super::face::EYE_CORNERS;
     let px = |p: Vec3| cam.project(p).unwrap_or(Vec2::splat(-1.0));
     let inside =
@@ -244,6 +244,7 @@ fn draw_eyeball(
     // The image's right on the iris (up × gaze): the photo's iris is drawn unmirrored.
     let right = eye.up.cross(eye.gaze);
     let id = &rig.identity;
+    let iris_radius_px = rig.iris_radius_px();
     for y in ((c_px.y - r_px) as i32).max(0)..=((c_px.y + r_px) as i32).min(h - 1) {
         for x in ((c_px.x - r_px) as i32).max(0)..=((c_px.x + r_px) as i32).min(w - 1) {
             let d =
@@ -266,7 +267,7 @@ fn draw_eyeball(
             } else if angle < iris_angle {
                 let frac = angle / iris_angle;
                 let az = n.dot(eye.up).atan2(n.dot(right));
-                let uv = id.iris_px[k] + Vec2::new(az.cos(), -az.sin()) * frac * id.iris_radius_px;
+                let uv = id.iris_px[k] + Vec2::new(az.cos(), -az.sin()) * frac * iris_radius_px;
                 let limbus = if frac > 0.8 {
                     1.0 - 2.5 * (frac - 0.8)
                 } else {
