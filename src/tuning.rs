@@ -39,59 +39,144 @@ pub struct Tuning {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ClassifierTuning {
-    /// The nearest action farther than this, in (floored) standard deviations of its
-    /// calibration → `center` ("too far").
+    /// The nearest action farther than this → `center` ("too far"), in the classifier's
+    /// standard deviations (the calibrated spread, floored, with [`Self::nuisance_sd`]).
     pub reject_distance_sd: f32,
     /// The second-nearest action less than this much farther than the nearest → `center`
-    /// ("ambiguous"), in pooled standard deviations. (A ratio of distances, used before,
-    /// rejected most frames: offsets in the other features inflate both distances alike.)
+    /// ("ambiguous"), in the classifier's standard deviations: a tie. (A ratio of distances,
+    /// used before, rejected most frames; a margin of half a standard deviation turned 3 % of
+    /// posed frames that were read right into `center`.)
     pub ambiguity_margin_sd: f32,
     /// Head yaw or pitch further than this from the calibrated pose → no gaze reading
     /// (`center`, "head moved"), degrees.
     pub max_head_turn_deg: f32,
-    /// Gaze relative to the screen is head pose + eye-in-head: how much the features move
-    /// per radian of head yaw and pitch away from the calibrated pose while the eyes stay on
-    /// the same point (they counter-rotate), so that it can be taken out. Measured on the
-    /// virtual pilot (`src/virtual_pilot/`); all zero turns it off.
+    /// Gaze relative to the screen is head pose + eye-in-head: how the features move when the
+    /// head turns away from the calibrated pose while the eyes stay on the same point (they
+    /// counter-rotate), so that it can be taken out. All zero turns it off.
     pub pose: PoseCompensation,
+    /// The features' spread under head pose, distance, light and noise beyond what a frontal
+    /// calibration sees (horizontal, vertical, openness in eye widths; brow in eye-corner
+    /// distances): added in quadrature to the calibrated spread, so that distances weigh each
+    /// feature by how steady it really is. Measured on the virtual pilot: the residual spread
+    /// of compensated features on persons the compensation was not fitted on.
+    pub nuisance_sd: [f32; 4],
 }
 
-/// The feature shifts a head turn causes while the eyes keep looking at the same point, per
-/// radian of the measured head yaw and pitch ([`crate::gaze::Features`]' `head_yaw`,
-/// `head_pitch`) away from the calibrated pose.
+/// Number of terms in the pose compensation ([`PoseCompensation::terms`]).
+pub const POSE_TERMS: usize = 11;
+
+/// Names of the pose compensation's terms, in [`PoseCompensation::terms`] order: `yaw` and
+/// `pitch` are the measured head turn from the calibrated pose (rad); `horizontal`,
+/// `vertical`, `openness` are the frame's features minus the calibrated `center`'s.
+pub const POSE_TERM_NAMES: [&str; POSE_TERMS] = [
+    "yaw",
+    "pitch",
+    "yaw*horizontal",
+    "pitch*horizontal",
+    "yaw*vertical",
+    "pitch*vertical",
+    "yaw^2",
+    "pitch^2",
+    "yaw*pitch",
+    "yaw*openness",
+    "pitch*openness",
+];
+
+/// How each classifier feature shifts with a head turn while the eyes keep looking at the
+/// same point: per feature, a weight on each of [`POSE_TERM_NAMES`]'s terms. The shift depends
+/// on where the eye looks (an eye turned far to one side moves differently from one at the
+/// centre), hence the products with the features. A linear model, small enough to read and
+/// fitted by least squares (`scripts/gaze/fit_pose.py` on `gazerace gaze eval --frames`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PoseCompensation {
-    /// `horizontal` (eye widths) per radian of head yaw.
-    pub horizontal_per_yaw_rad: f32,
-    /// `vertical` (eye widths) per radian of head pitch.
-    pub vertical_per_pitch_rad: f32,
-    /// `brow` (eye-corner distances) per radian of head pitch.
-    pub brow_per_pitch_rad: f32,
-    /// `openness` (eye widths) per radian of head pitch.
-    pub openness_per_pitch_rad: f32,
+    /// Weights of `horizontal`'s shift (eye widths).
+    pub horizontal: [f32; POSE_TERMS],
+    /// Weights of `vertical`'s shift (eye widths).
+    pub vertical: [f32; POSE_TERMS],
+    /// Weights of `openness`'s shift (eye widths).
+    pub openness: [f32; POSE_TERMS],
+    /// Weights of `brow`'s shift (eye-corner distances).
+    pub brow: [f32; POSE_TERMS],
+}
+
+impl PoseCompensation {
+    /// No compensation.
+    pub const OFF: Self = Self {
+        horizontal: [0.0; POSE_TERMS],
+        vertical: [0.0; POSE_TERMS],
+        openness: [0.0; POSE_TERMS],
+        brow: [0.0; POSE_TERMS],
+    };
+
+    /// The terms for a head turned `yaw_rad`, `pitch_rad` from the calibrated pose, with
+    /// features `x` minus the calibrated `center`'s (horizontal, vertical, openness, brow).
+    pub fn terms(yaw_rad: f32, pitch_rad: f32, x: [f32; 4]) -> [f32; POSE_TERMS] {
+        let (y, p) = (yaw_rad, pitch_rad);
+        [
+            y,
+            p,
+            y * x[0],
+            p * x[0],
+            y * x[1],
+            p * x[1],
+            y * y,
+            p * p,
+            y * p,
+            y * x[2],
+            p * x[2],
+        ]
+    }
+
+    /// The shift of each feature (horizontal, vertical, openness, brow) for `terms`.
+    pub fn shift(&self, terms: &[f32; POSE_TERMS]) -> [f32; 4] {
+        let dot = |w: &[f32; POSE_TERMS]| w.iter().zip(terms).map(|(a, b)| a * b).sum::<f32>();
+        [
+            dot(&self.horizontal),
+            dot(&self.vertical),
+            dot(&self.openness),
+            dot(&self.brow),
+        ]
+    }
 }
 
 impl Default for PoseCompensation {
-    /// Measured on the virtual pilot's canonical face: the head turned ±10° and tilted ±10°
-    /// while looking at the screen's centre (`tests/virtual_pilot.rs` checks the sign).
+    /// Fitted on virtual persons 101–108 (4 blocks each with the head within ±10°, 35–70 cm,
+    /// light and noise varied; calibrated frontally), and measured on persons 1–5, who were
+    /// not in the fit (README, "Virtual pilot").
     fn default() -> Self {
         Self {
-            horizontal_per_yaw_rad: -0.45,
-            vertical_per_pitch_rad: 0.124,
-            brow_per_pitch_rad: -0.128,
-            openness_per_pitch_rad: 0.06,
+            horizontal: COEF_HORIZONTAL,
+            vertical: COEF_VERTICAL,
+            openness: COEF_OPENNESS,
+            brow: COEF_BROW,
         }
     }
 }
 
+// Written by `scripts/gaze/fit_pose.py` (its docstring says how the frames were made).
+const COEF_HORIZONTAL: [f32; POSE_TERMS] = [
+    -0.2677, 0.06616, 0.005725, -0.4417, -0.1271, 0.5653, 0.4394, 0.1666, -0.3992, -1.454, 0.569,
+];
+const COEF_VERTICAL: [f32; POSE_TERMS] = [
+    0.1422, 0.1444, -0.02628, 0.1211, -0.6876, -1.114, 1.141, 0.3943, 0.2543, 0.03496, 0.1428,
+];
+const COEF_OPENNESS: [f32; POSE_TERMS] = [
+    -0.06382, 0.005413, -0.01319, 0.1585, -0.2105, -0.5376, 0.0465, -0.03545, 0.112, -0.2382,
+    -0.4971,
+];
+const COEF_BROW: [f32; POSE_TERMS] = [
+    0.122, -0.1239, -0.1935, 0.04467, -0.1296, -0.2102, 0.05448, -0.0005798, 0.3036, 0.408, -0.2524,
+];
+
 impl Default for ClassifierTuning {
     fn default() -> Self {
         Self {
-            reject_distance_sd: 12.0,
-            ambiguity_margin_sd: 0.5,
+            reject_distance_sd: 8.0,
+            ambiguity_margin_sd: 0.05,
             max_head_turn_deg: 20.0,
             pose: PoseCompensation::default(),
+            nuisance_sd: [0.03, 0.02, 0.01, 0.003],
         }
     }
 }
@@ -196,7 +281,7 @@ mod tests {
                 t.classifier.ambiguity_margin_sd,
                 t.classifier.max_head_turn_deg
             ),
-            (12.0, 0.5, 20.0)
+            (8.0, 0.05, 20.0)
         );
         assert_eq!(
             (

@@ -66,7 +66,7 @@ fn the_tracker_finds_the_rendered_iris_where_the_renderer_put_it() {
 
 #[test]
 fn a_turned_head_looking_at_the_same_point_gives_the_same_compensated_features() {
-    use gazerace::gaze::classify::compensate;
+    use gazerace::gaze::classify::{PoseReference, compensate};
     use gazerace::tuning::PoseCompensation;
     let rig = FaceRig::astronaut().unwrap();
     let mut pipe = pipeline();
@@ -85,7 +85,11 @@ fn a_turned_head_looking_at_the_same_point_gives_the_same_compensated_features()
     };
     let front = features(Expression::default());
     let c = PoseCompensation::default();
-    let base = compensate(&front, front.head_yaw, front.head_pitch, &c);
+    let reference = PoseReference {
+        head_rad: [front.head_yaw, front.head_pitch],
+        center: front.vector(),
+    };
+    let base = compensate(&front, &reference, &c);
     for e in [
         Expression {
             head_yaw_deg: 10.0,
@@ -100,7 +104,7 @@ fn a_turned_head_looking_at_the_same_point_gives_the_same_compensated_features()
     ] {
         let f = features(e);
         let raw = f.vector();
-        let fixed = compensate(&f, front.head_yaw, front.head_pitch, &c);
+        let fixed = compensate(&f, &reference, &c);
         // The turn moves the raw features by several hundredths; compensated, they stay put.
         let moved = (0..4).map(|k| (raw[k] - base[k]).abs()).fold(0.0, f32::max);
         let left = (0..4)

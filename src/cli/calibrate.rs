@@ -62,7 +62,8 @@ pub fn run(a: CalibrateArgs) -> Result<ExitCode, CliError> {
     eprintln!("source: {}", source.describe());
     // No profile: the pipeline measures features, and the calibration takes them.
     let mut pipe = GazePipeline::new(open_tracker(a.source.engine, false)?, None, &tuning);
-    let mut cal = Calibration::of(redo, cal_tuning);
+    let mut cal =
+        Calibration::of(redo, cal_tuning).against(tuning.classifier.pose, existing.as_ref());
     if let CalibrationStep::Settle { action, .. } | CalibrationStep::Capture { action, .. } =
         cal.step(0.0)
     {

@@ -8,7 +8,7 @@ use super::gaze_source::user_tuning;
 use clap::Args;
 use gazerace::gaze::EngineChoice;
 use gazerace::virtual_pilot::eval::{EvalPlan, evaluate};
-use gazerace::virtual_pilot::report::{matrices_svg, table};
+use gazerace::virtual_pilot::report::{frames_csv, matrices_svg, table};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -43,6 +43,10 @@ pub struct EvalArgs {
     /// Write the four confusion matrices as a PNG picture here.
     #[arg(long)]
     png: Option<PathBuf>,
+    /// Write every scored frame as CSV here: the truth it was rendered from, the measured
+    /// features, the raw reading and the filtered action.
+    #[arg(long)]
+    frames: Option<PathBuf>,
 }
 
 /// Runs the evaluation and reports it.
@@ -82,6 +86,13 @@ pub fn run(a: EvalArgs) -> Result<ExitCode, CliError> {
                 "filtered_false_raises": all.filtered_false_raises,
             }),
         )?;
+    }
+    if let Some(path) = &a.frames {
+        std::fs::write(path, frames_csv(&e.frames)).map_err(|source| CliError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        eprintln!("{} frames written to {}", e.frames.len(), path.display());
     }
     if let Some(path) = &a.png {
         gazerace::figure::svg_to_png(&matrices_svg(&e), path)?;

@@ -192,7 +192,8 @@ impl EyeInput {
         if let Some(l) = &self.link {
             l.set_profile(None);
         }
-        Ok(Calibration::of(redo, tuning.calibration))
+        let redoing = redo.and(self.profile.as_ref());
+        Ok(Calibration::of(redo, tuning.calibration).against(tuning.classifier.pose, redoing))
     }
 
     /// Makes a finished calibration the pilot's profile (a redone action goes into the

@@ -5,9 +5,10 @@
 //! action, and (from [`super::setup`]) the set-up hints.
 
 use super::GazeError;
+use super::classify::{PoseReference, compensate};
 use super::features::Features;
 use crate::control::GazeAction;
-use crate::tuning::CalibrationTuning;
+use crate::tuning::{CalibrationTuning, PoseCompensation};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -31,18 +32,24 @@ pub struct ActionStats {
 }
 
 impl ActionStats {
-    /// Statistics of a set of feature frames (at least one).
+    /// Statistics of a set of feature frames (at least one), as measured.
     pub fn of(action: GazeAction, frames: &[Features]) -> Self {
+        let v: Vec<[f32; 4]> = frames.iter().map(Features::vector).collect();
+        Self::of_vectors(action, &v)
+    }
+
+    /// Statistics of a set of classifier feature vectors (at least one).
+    pub fn of_vectors(action: GazeAction, frames: &[[f32; 4]]) -> Self {
         let n = frames.len().max(1) as f32;
         let mut mean = [0.0f32; 4];
         for f in frames {
-            for (m, v) in mean.iter_mut().zip(f.vector()) {
+            for (m, v) in mean.iter_mut().zip(f) {
                 *m += v / n;
             }
         }
         let mut sd = [0.0f32; 4];
         for f in frames {
-            for ((s, v), m) in sd.iter_mut().zip(f.vector()).zip(mean) {
+            for ((s, v), m) in sd.iter_mut().zip(f).zip(mean) {
                 *s += (v - m) * (v - m) / n;
             }
         }
@@ -115,19 +122,6 @@ impl Profile {
             let ms = self.actions.iter().map(|s| s.sd[k] * s.sd[k]).sum::<f32>() / n;
             ms.sqrt().max(floor[k])
         })
-    }
-
-    /// How far `v` is from `action`'s calibration, in pooled standard deviations
-    /// ([`Profile::pooled_sd`]).
-    pub fn distance(&self, s: &ActionStats, v: [f32; 4]) -> f32 {
-        let scale = self.pooled_sd();
-        (0..4)
-            .map(|k| {
-                let d = (v[k] - s.mean[k]) / scale[k];
-                d * d
-            })
-            .sum::<f32>()
-            .sqrt()
     }
 
     /// The pairs of actions closer than [`MIN_SEPARATION`], worst first.
@@ -252,6 +246,9 @@ pub enum CalibrationStep {
 }
 
 /// The calibration procedure, fed one frame's features (or none, when no face) at a time.
+/// The profile's statistics are of features taken back to one head pose ([`compensate`]):
+/// the pose while `center` was captured, or, when redoing actions, the profile's own
+/// ([`Calibration::against`]), so a head that drifts while calibrating does not shift them.
 #[derive(Debug, Clone)]
 pub struct Calibration {
     order: Vec<GazeAction>,
@@ -260,8 +257,10 @@ pub struct Calibration {
     frames: usize,
     phase_start_s: Option<f64>,
     captured: Vec<Features>,
-    results: Vec<ActionStats>,
-    center_frames: Vec<Features>,
+    /// Each finished action's frames, as measured.
+    done: Vec<(GazeAction, Vec<Features>)>,
+    pose: PoseCompensation,
+    reference: Option<PoseReference>,
 }
 
 impl Calibration {
@@ -274,9 +273,19 @@ impl Calibration {
             frames: frames.max(2),
             phase_start_s: None,
             captured: Vec::new(),
-            results: Vec::new(),
-            center_frames: Vec::new(),
+            done: Vec::new(),
+            pose: PoseCompensation::default(),
+            reference: None,
         }
+    }
+
+    /// Compensates head pose with `pose` (the classifier's, [`PoseCompensation::default`]
+    /// unless set) and, when `profile` is given, against that profile's reference pose (for
+    /// redoing actions of an existing profile); otherwise against the `center` captured here.
+    pub fn against(mut self, pose: PoseCompensation, profile: Option<&Profile>) -> Self {
+        self.pose = pose;
+        self.reference = profile.map(PoseReference::of);
+        self
     }
 
     /// All ten actions, centre first (it is the reference pose), with the default settle time
@@ -332,11 +341,7 @@ impl Calibration {
             self.captured.push(*f);
             if self.captured.len() >= self.frames {
                 let action = self.order[self.current];
-                if action == GazeAction::Center {
-                    self.center_frames = self.captured.clone();
-                }
-                self.results.push(ActionStats::of(action, &self.captured));
-                self.captured.clear();
+                self.done.push((action, std::mem::take(&mut self.captured)));
                 self.current += 1;
                 self.phase_start_s = None;
             }
@@ -349,8 +354,34 @@ impl Calibration {
         if self.current < self.order.len() {
             return None;
         }
-        let n = self.center_frames.len().max(1) as f32;
-        let mean = |f: &dyn Fn(&Features) -> f32| self.center_frames.iter().map(f).sum::<f32>() / n;
+        let center_frames = self
+            .done
+            .iter()
+            .find(|(a, _)| *a == GazeAction::Center)
+            .map(|(_, f)| f.as_slice());
+        let mean_of = |frames: &[Features], f: &dyn Fn(&Features) -> f32| {
+            frames.iter().map(f).sum::<f32>() / frames.len().max(1) as f32
+        };
+        // The reference pose: the profile's being redone, else this calibration's `center`,
+        // else (a redo with no profile) the first action's.
+        let frames = center_frames.or(self.done.first().map(|(_, f)| f.as_slice()))?;
+        let mean = |f: &dyn Fn(&Features) -> f32| mean_of(frames, f);
+        let reference = self.reference.unwrap_or_else(|| PoseReference {
+            head_rad: [mean(&|f| f.head_yaw), mean(&|f| f.head_pitch)],
+            center: std::array::from_fn(|k| mean(&|f| f.vector()[k])),
+        });
+        let actions = self
+            .done
+            .iter()
+            .map(|(action, frames)| {
+                let v: Vec<[f32; 4]> = frames
+                    .iter()
+                    .map(|f| compensate(f, &reference, &self.pose))
+                    .collect();
+                ActionStats::of_vectors(*action, &v)
+            })
+            .collect();
+        let [yaw, pitch] = reference.head_rad;
         Some(Profile {
             version: PROFILE_VERSION,
             user: user.to_owned(),
@@ -358,12 +389,8 @@ impl Calibration {
                 .iter()
                 .map(|s| s.to_string())
                 .collect(),
-            actions: self.results.clone(),
-            neutral_head_rad: [
-                mean(&|f| f.head_yaw),
-                mean(&|f| f.head_pitch),
-                mean(&|f| f.head_roll),
-            ],
+            actions,
+            neutral_head_rad: [yaw, pitch, mean(&|f| f.head_roll)],
             face_scale_px: mean(&|f| f.face_scale_px),
         })
     }

@@ -5,7 +5,7 @@
 //! `raise` must be held deliberately, a blink is not a squint, and a turned head or a lost face
 //! reads as no action.
 
-use super::calibrate::Profile;
+use super::calibrate::{ActionStats, Profile};
 use super::features::Features;
 use crate::control::GazeAction;
 use crate::tuning::{ClassifierTuning, FilterTuning, PoseCompensation};
@@ -46,18 +46,42 @@ impl Rejection {
     }
 }
 
-/// The classifier's features of `f` with the head's turn away from the calibrated pose
-/// (`yaw0`, `pitch0`, rad) taken out: what they would be with the head as calibrated and the
-/// eyes on the same point.
-pub fn compensate(f: &Features, yaw0: f32, pitch0: f32, c: &PoseCompensation) -> [f32; 4] {
-    let (dy, dp) = (f.head_yaw - yaw0, f.head_pitch - pitch0);
-    let [h, v, open, brow] = f.vector();
-    [
-        h - c.horizontal_per_yaw_rad * dy,
-        v - c.vertical_per_pitch_rad * dp,
-        open - c.openness_per_pitch_rad * dp,
-        brow - c.brow_per_pitch_rad * dp,
-    ]
+/// The pose gaze is read in: the head's yaw and pitch while calibrating `center` (rad), and
+/// `center`'s features then. [`compensate`] takes features back to it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoseReference {
+    /// Head yaw, pitch, rad.
+    pub head_rad: [f32; 2],
+    /// `center`'s classifier features.
+    pub center: [f32; 4],
+}
+
+impl PoseReference {
+    /// The profile's reference: its neutral head pose and its calibrated `center` (all zero
+    /// features if it has none).
+    pub fn of(profile: &Profile) -> Self {
+        let [yaw, pitch, _] = profile.neutral_head_rad;
+        Self {
+            head_rad: [yaw, pitch],
+            center: profile
+                .stats(GazeAction::Center)
+                .map_or([0.0; 4], |s| s.mean),
+        }
+    }
+}
+
+/// The classifier's features of `f` with the head's turn away from `reference` taken out:
+/// what they would be with the head as calibrated and the eyes on the same point.
+pub fn compensate(f: &Features, reference: &PoseReference, c: &PoseCompensation) -> [f32; 4] {
+    let v = f.vector();
+    let x = std::array::from_fn(|k| v[k] - reference.center[k]);
+    let terms = PoseCompensation::terms(
+        f.head_yaw - reference.head_rad[0],
+        f.head_pitch - reference.head_rad[1],
+        x,
+    );
+    let shift = c.shift(&terms);
+    std::array::from_fn(|k| v[k] - shift[k])
 }
 
 /// The per-frame classifier: a profile and the thresholds it is read with.
@@ -65,12 +89,32 @@ pub fn compensate(f: &Features, yaw0: f32, pitch0: f32, c: &PoseCompensation) ->
 pub struct Classifier {
     profile: Profile,
     tuning: ClassifierTuning,
+    reference: PoseReference,
+    /// Per feature, the standard deviation distances are measured in: the profile's pooled
+    /// spread and the tuning's nuisance spread, in quadrature.
+    scale: [f32; 4],
 }
 
 impl Classifier {
     /// A classifier for a calibrated profile, with the given thresholds.
     pub fn new(profile: Profile, tuning: ClassifierTuning) -> Self {
-        Self { profile, tuning }
+        let pooled = profile.pooled_sd();
+        let scale = std::array::from_fn(|k| pooled[k].hypot(tuning.nuisance_sd[k]).max(1e-6));
+        Self {
+            reference: PoseReference::of(&profile),
+            profile,
+            tuning,
+            scale,
+        }
+    }
+
+    /// How far (compensated) features `v` are from `s`'s calibration, in the classifier's
+    /// standard deviations.
+    pub fn distance(&self, s: &ActionStats, v: [f32; 4]) -> f32 {
+        (0..4)
+            .map(|k| ((v[k] - s.mean[k]) / self.scale[k]).powi(2))
+            .sum::<f32>()
+            .sqrt()
     }
 
     /// The thresholds.
@@ -85,8 +129,8 @@ impl Classifier {
 
     /// Reads one frame.
     pub fn read(&self, f: &Features) -> Reading {
-        let [yaw0, pitch0, _] = self.profile.neutral_head_rad;
-        let v = compensate(f, yaw0, pitch0, &self.tuning.pose);
+        let [yaw0, pitch0] = self.reference.head_rad;
+        let v = compensate(f, &self.reference, &self.tuning.pose);
         let center = |rejected, distance| Reading {
             action: GazeAction::Center,
             distance,
@@ -102,7 +146,7 @@ impl Classifier {
             .profile
             .actions
             .iter()
-            .map(|s| (s.action, self.profile.distance(s, v)))
+            .map(|s| (s.action, self.distance(s, v)))
             .collect();
         d.sort_by(|a, b| a.1.total_cmp(&b.1));
         let Some(&(best, dist)) = d.first() else {

@@ -31,7 +31,7 @@ pub mod setup;
 pub mod source;
 
 pub use calibrate::{Calibration, CalibrationStep, Profile, instruction};
-pub use classify::{ActionFilter, Classifier, FilteredAction, Reading, Rejection};
+pub use classify::{ActionFilter, Classifier, FilteredAction, PoseReference, Reading, Rejection};
 pub use crop::{RgbFrame, Roi};
 pub use engine::{Engine, EngineChoice, Model, ModelSet, UnknownEngine, open_engine};
 pub use face::{Eye, Face, FaceTracker, StageTimes};

@@ -72,6 +72,11 @@ impl GazePipeline {
         }
     }
 
+    /// The classifier's tuning (the one a profile loaded later is read with).
+    pub fn classifier_tuning(&self) -> &ClassifierTuning {
+        &self.classifier_tuning
+    }
+
     /// The classifier, if a profile is loaded.
     pub fn classifier(&self) -> Option<&Classifier> {
         self.classifier.as_ref()

@@ -3,7 +3,7 @@
 //! person meant, whether they were blinking, where the irises are.
 
 use super::actor::{Actor, Person};
-use super::face::{FaceError, FaceRig};
+use super::face::{Expression, FaceError, FaceRig};
 use super::raster::{Look, Truth, Webcam, render};
 use crate::control::GazeAction;
 use crate::gaze::RgbFrame;
@@ -26,6 +26,8 @@ pub struct VirtualFrame {
     pub blinking: bool,
     /// Where the irises and eye corners are.
     pub truth: Truth,
+    /// What the face did: eye rotation, lids, brow, head pose, distance.
+    pub expression: Expression,
 }
 
 impl VirtualFrame {
@@ -94,6 +96,7 @@ impl VirtualCamera {
             intent,
             blinking,
             truth,
+            expression: e,
         }
     }
 }

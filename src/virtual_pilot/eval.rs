@@ -6,26 +6,28 @@
 //! scored against what the person meant.
 
 use super::camera::{VIRTUAL_FPS, VirtualCamera};
-use super::face::FaceError;
+use super::face::{Expression, FaceError};
 use super::raster::Look;
 use crate::control::{Confusion, GazeAction};
 use crate::gaze::{
-    Calibration, CalibrationStep, EngineChoice, FaceTracker, GazeError, ModelSet, Profile,
-    open_engine,
+    Calibration, CalibrationStep, EngineChoice, FaceTracker, Features, GazeError, ModelSet,
+    Profile, Rejection, open_engine,
     pipeline::{GazePipeline, GazeSample},
 };
 use crate::rng::Rng;
 use crate::tuning::{CalibrationTuning, Tuning};
 use serde::Serialize;
 
-/// Films one virtual frame and runs it through the pipeline.
+/// Films one virtual frame and runs it through the pipeline: the sample, and what the face did.
 fn process(
     pipe: &mut GazePipeline,
     camera: &mut VirtualCamera,
     t_s: f64,
     intent: GazeAction,
-) -> Result<GazeSample, GazeError> {
-    pipe.process(&camera.capture(t_s, intent).timed())
+) -> Result<(GazeSample, Expression), GazeError> {
+    let frame = camera.capture(t_s, intent);
+    let e = frame.expression;
+    Ok((pipe.process(&frame.timed())?, e))
 }
 
 /// Counts unmeant `raise` onsets in a stream of filtered actions: each would toggle arming.
@@ -51,11 +53,28 @@ pub fn calibrated_person(
     tuning: &Tuning,
     engine: EngineChoice,
 ) -> Result<(VirtualCamera, GazePipeline, f64), EvalError> {
+    calibrated_person_into(seed, tuning, engine, &mut Vec::new())
+}
+
+/// [`calibrated_person`], recording the calibration's frames in `frames`.
+fn calibrated_person_into(
+    seed: u64,
+    tuning: &Tuning,
+    engine: EngineChoice,
+    frames: &mut Vec<FrameRecord>,
+) -> Result<(VirtualCamera, GazePipeline, f64), EvalError> {
     let (engine, _) = open_engine(engine, &ModelSet::builtin())?;
     let mut pipe = GazePipeline::new(FaceTracker::new(engine), None, tuning);
     let mut camera = VirtualCamera::new(seed)?;
     let user = format!("virtual-{seed}");
-    let (profile, end_s) = calibrate(&mut camera, &mut pipe, tuning.calibration, &user, 0.0)?;
+    let (profile, end_s) = calibrate_into(
+        &mut camera,
+        &mut pipe,
+        tuning.calibration,
+        &user,
+        0.0,
+        frames,
+    )?;
     pipe.set_profile(Some(profile));
     Ok((camera, pipe, end_s))
 }
@@ -70,8 +89,20 @@ pub fn calibrate(
     user: &str,
     t0_s: f64,
 ) -> Result<(Profile, f64), GazeError> {
+    calibrate_into(camera, pipe, tuning, user, t0_s, &mut Vec::new())
+}
+
+/// [`calibrate`], recording every frame it films in `frames`.
+fn calibrate_into(
+    camera: &mut VirtualCamera,
+    pipe: &mut GazePipeline,
+    tuning: CalibrationTuning,
+    user: &str,
+    t0_s: f64,
+    frames: &mut Vec<FrameRecord>,
+) -> Result<(Profile, f64), GazeError> {
     pipe.set_profile(None);
-    let mut cal = Calibration::of(None, tuning);
+    let mut cal = Calibration::of(None, tuning).against(pipe.classifier_tuning().pose, None);
     let dt = 1.0 / VIRTUAL_FPS;
     let mut t = t0_s;
     // At most twice the time the procedure needs, in case faces are lost.
@@ -87,7 +118,16 @@ pub fn calibrate(
             }
             CalibrationStep::Done => break,
         };
-        let s = process(pipe, camera, t, intent)?;
+        let (s, expression) = process(pipe, camera, t, intent)?;
+        frames.push(FrameRecord::of(
+            0,
+            Phase::Calibration,
+            t,
+            intent,
+            expression,
+            camera,
+            &s,
+        ));
         if cal.feed(t - t0_s, s.features.as_ref()) == CalibrationStep::Done {
             break;
         }
@@ -214,8 +254,89 @@ impl Scores {
     }
 }
 
+/// Where in an evaluation a frame was filmed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// The virtual calibration (its frames are not scored).
+    Calibration,
+    /// A frontal test block.
+    Frontal,
+    /// A test block with pose, distance, light and noise.
+    Posed,
+}
+
+impl Phase {
+    /// Lower-case name used in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Calibration => "calibration",
+            Phase::Frontal => "frontal",
+            Phase::Posed => "posed",
+        }
+    }
+}
+
+/// One frame of an evaluation (calibration frames included), with its ground truth: for analysing the classifier
+/// frame by frame (`gaze eval --frames`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameRecord {
+    /// The person (seed).
+    pub person: u64,
+    /// The block of the person's test set (0 during calibration).
+    pub block: usize,
+    /// Calibrating, or which kind of test block.
+    pub phase: Phase,
+    /// Capture time, s.
+    pub t_s: f64,
+    /// What the person meant.
+    pub intent: GazeAction,
+    /// What the face did (the truth the frame was rendered from).
+    pub expression: Expression,
+    /// Light strength and sensor noise (8-bit levels) of the block.
+    pub light: f32,
+    /// Sensor noise of the block, 8-bit levels.
+    pub noise_sd: f32,
+    /// The frame's features (`None`: no face).
+    pub features: Option<Features>,
+    /// The frame's reading: action, distance (sd) and why it was rejected, if it was.
+    pub raw: Option<(GazeAction, f32, Option<Rejection>)>,
+    /// True when the pipeline saw the eyes closed.
+    pub eyes_closed: bool,
+    /// The filtered action.
+    pub filtered: Option<GazeAction>,
+}
+
+impl FrameRecord {
+    /// The record of sample `s`, filmed by `camera` at `t_s` (its `person` is 0: the caller
+    /// knows who performed).
+    fn of(
+        block: usize,
+        phase: Phase,
+        t_s: f64,
+        intent: GazeAction,
+        expression: Expression,
+        camera: &VirtualCamera,
+        s: &GazeSample,
+    ) -> Self {
+        Self {
+            person: 0,
+            block,
+            phase,
+            t_s,
+            intent,
+            expression,
+            light: camera.look.light,
+            noise_sd: camera.look.noise_sd,
+            features: s.features,
+            raw: s.raw.map(|r| (r.action, r.distance, r.rejected)),
+            eyes_closed: s.eyes_closed,
+            filtered: s.action,
+        }
+    }
+}
+
 /// What an evaluation measured.
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct Evaluation {
     /// Persons evaluated (seeds).
     pub persons: Vec<u64>,
@@ -223,6 +344,8 @@ pub struct Evaluation {
     pub frontal: Scores,
     /// The blocks with head pose, distance, light and noise.
     pub posed: Scores,
+    /// Every frame filmed (calibration and test), persons in order.
+    pub frames: Vec<FrameRecord>,
 }
 
 impl Evaluation {
@@ -234,6 +357,18 @@ impl Evaluation {
     }
 }
 
+/// What one person's test set measured: frontal scores, posed scores and every frame.
+#[derive(Debug, Clone, Default)]
+pub struct Performance {
+    /// The frontal blocks.
+    pub frontal: Scores,
+    /// The blocks with nuisance.
+    pub posed: Scores,
+    /// Every frame filmed, calibration first if recorded (their `person` is 0: the caller
+    /// knows who performed).
+    pub frames: Vec<FrameRecord>,
+}
+
 /// Performs `blocks` with the person in `camera` from `t0_s` on, reading with the pipeline's
 /// profile, and scores every frame.
 pub fn perform(
@@ -241,13 +376,14 @@ pub fn perform(
     pipe: &mut GazePipeline,
     blocks: &[Block],
     t0_s: f64,
-) -> Result<(Scores, Scores), GazeError> {
+) -> Result<Performance, GazeError> {
     let (mut frontal, mut posed) = (Scores::default(), Scores::default());
+    let mut frames = Vec::new();
     let dt = 1.0 / VIRTUAL_FPS;
     let mut t = t0_s;
     let mut onsets = RaiseOnsets::default();
     let rest = camera.person().rest_head_deg;
-    for b in blocks {
+    for (block, b) in blocks.iter().enumerate() {
         let n = b.nuisance;
         let head = [0, 1, 2].map(|k| rest[k] + n.head_deg[k]);
         camera.set_pose(head, n.distance_m);
@@ -261,7 +397,15 @@ pub fn perform(
         for &intent in &b.actions {
             let start = t;
             while t < start + b.hold_s {
-                let s = process(pipe, camera, t, intent)?;
+                let (s, expression) = process(pipe, camera, t, intent)?;
+                let phase = if n.is_frontal() {
+                    Phase::Frontal
+                } else {
+                    Phase::Posed
+                };
+                frames.push(FrameRecord::of(
+                    block, phase, t, intent, expression, camera, &s,
+                ));
                 scores.frames += 1;
                 // What the pipeline itself read: no reading when it saw no face or closed eyes
                 // (a blink the pipeline missed counts as whatever it read).
@@ -289,7 +433,11 @@ pub fn perform(
             }
         }
     }
-    Ok((frontal, posed))
+    Ok(Performance {
+        frontal,
+        posed,
+        frames,
+    })
 }
 
 /// What can stop an evaluation.
@@ -341,9 +489,14 @@ pub fn evaluate(
     );
     let mut out = Evaluation::default();
     for (seed, r) in persons.iter().zip(per_person) {
-        let (f, p) = r?;
-        out.frontal.merge(&f);
-        out.posed.merge(&p);
+        let p = r?;
+        out.frontal.merge(&p.frontal);
+        out.posed.merge(&p.posed);
+        out.frames.extend(
+            p.frames
+                .into_iter()
+                .map(|f| FrameRecord { person: *seed, ..f }),
+        );
         out.persons.push(*seed);
     }
     Ok(out)
@@ -355,13 +508,18 @@ fn evaluate_person(
     tuning: &Tuning,
     engine: EngineChoice,
     plan: EvalPlan,
-) -> Result<(Scores, Scores), EvalError> {
-    let (mut camera, mut pipe, t) = calibrated_person(seed, tuning, engine)?;
+) -> Result<Performance, EvalError> {
+    let mut calibration_frames = Vec::new();
+    let (mut camera, mut pipe, t) =
+        calibrated_person_into(seed, tuning, engine, &mut calibration_frames)?;
     let blocks = test_set(
         seed,
         camera.person().distance_m,
         plan.frontal_blocks,
         plan.posed_blocks,
     );
-    Ok(perform(&mut camera, &mut pipe, &blocks, t + 1.0)?)
+    let mut p = perform(&mut camera, &mut pipe, &blocks, t + 1.0)?;
+    calibration_frames.append(&mut p.frames);
+    p.frames = calibration_frames;
+    Ok(p)
 }

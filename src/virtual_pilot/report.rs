@@ -2,7 +2,7 @@
 //! false raises, raw per frame and filtered, frontal and with pose; and the confusion matrices
 //! as a picture.
 
-use super::eval::{Evaluation, Scores};
+use super::eval::{Evaluation, FrameRecord, Scores};
 use crate::control::{Confusion, GazeAction};
 use std::fmt::Write as _;
 
@@ -126,4 +126,72 @@ fn panel(s: &mut String, c: &Confusion, x0: f64, y0: f64, cell: f64) {
             }
         }
     }
+}
+
+/// Every scored frame as CSV, one row per frame with a header: who, when, what was meant, the
+/// truth the frame was rendered from (eye rotation and head pose, deg; lids; brow; distance,
+/// m; light; noise), the features the pipeline measured (empty without a face), the raw
+/// reading (action, distance in sd, rejection) and the filtered action.
+pub fn frames_csv(frames: &[FrameRecord]) -> String {
+    let mut s = String::from(
+        "person,block,phase,t_s,intent,gaze_right_deg,gaze_up_deg,upper_lid,lower_lid,brow_lift,\
+         head_yaw_deg,head_pitch_deg,head_roll_deg,distance_m,light,noise_sd,\
+         horizontal,vertical,openness,brow,head_yaw_rad,head_pitch_rad,head_roll_rad,face_scale_px,\
+         raw,raw_distance_sd,rejected,eyes_closed,filtered\n",
+    );
+    let name = |a: Option<GazeAction>| a.map_or("", GazeAction::name);
+    for r in frames {
+        let e = &r.expression;
+        let _ = write!(
+            s,
+            "{},{},{},{:.4},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.2},",
+            r.person,
+            r.block,
+            r.phase.name(),
+            r.t_s,
+            r.intent.name(),
+            e.gaze_right_deg,
+            e.gaze_up_deg,
+            e.upper_lid,
+            e.lower_lid,
+            e.brow_lift,
+            e.head_yaw_deg,
+            e.head_pitch_deg,
+            e.head_roll_deg,
+            e.distance_m,
+            r.light,
+            r.noise_sd
+        );
+        match &r.features {
+            Some(f) => {
+                let _ = write!(
+                    s,
+                    "{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{:.2},",
+                    f.horizontal,
+                    f.vertical,
+                    f.openness,
+                    f.brow,
+                    f.head_yaw,
+                    f.head_pitch,
+                    f.head_roll,
+                    f.face_scale_px
+                );
+            }
+            None => s += ",,,,,,,,",
+        }
+        let (raw, dist, rej) = match r.raw {
+            Some((a, d, rej)) => (Some(a), format!("{d:.3}"), rej.map_or("", |x| x.name())),
+            None => (None, String::new(), ""),
+        };
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{}",
+            name(raw),
+            dist,
+            rej,
+            r.eyes_closed,
+            name(r.filtered)
+        );
+    }
+    s
 }
