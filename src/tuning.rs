@@ -9,7 +9,7 @@
 //!
 //! ```ron
 //! tuning: (
-//!     filter: (dwell_s: 0.2),
+//!     filter: (window_s: 0.4),
 //!     failsafe: (land_after_s: 5.0),
 //! ),
 //! ```
@@ -185,26 +185,24 @@ impl Default for ClassifierTuning {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FilterTuning {
-    /// A new action must be read this long before it is output, s (the latency it adds).
-    pub dwell_s: f64,
+    /// The output is the action read on more than half of the frames of the last `window_s`
+    /// seconds (`center` when none is): a new action takes over after about half the window
+    /// (the latency it adds), and a few misread frames change nothing.
+    pub window_s: f64,
     /// `raise` must be read this long before it is output, s: the drone never lands by
     /// accident.
     pub raise_hold_s: f64,
     /// Eyes closed for less than this are a blink and change nothing, s; longer, the output
     /// goes to `center`.
     pub blink_max_s: f64,
-    /// The output falls back to `center` when it has not been read for this long, s: readings
-    /// that alternate between other actions never hold an old action (a yaw, say) on.
-    pub fallback_s: f64,
 }
 
 impl Default for FilterTuning {
     fn default() -> Self {
         Self {
-            dwell_s: 0.15,
+            window_s: 0.3,
             raise_hold_s: 0.7,
             blink_max_s: 0.4,
-            fallback_s: 0.5,
         }
     }
 }
@@ -262,14 +260,14 @@ mod tests {
 
     #[test]
     fn a_subset_overrides_and_the_rest_keeps_its_defaults() {
-        let t: Tuning = ron::from_str("(filter: (dwell_s: 0.2), failsafe: (land_after_s: 5.0))")
+        let t: Tuning = ron::from_str("(filter: (window_s: 0.4), failsafe: (land_after_s: 5.0))")
             .expect("parses");
-        assert_eq!(t.filter.dwell_s, 0.2);
+        assert_eq!(t.filter.window_s, 0.4);
         assert_eq!(t.filter.raise_hold_s, FilterTuning::default().raise_hold_s);
         assert_eq!(t.failsafe.land_after_s, 5.0);
         assert_eq!(t.classifier, ClassifierTuning::default());
         assert_eq!(t.calibration, CalibrationTuning::default());
-        assert!(ron::from_str::<Tuning>("(filter: (dwel_s: 0.2))").is_err());
+        assert!(ron::from_str::<Tuning>("(filter: (dwell_s: 0.2))").is_err());
     }
 
     #[test]
@@ -285,12 +283,11 @@ mod tests {
         );
         assert_eq!(
             (
-                t.filter.dwell_s,
+                t.filter.window_s,
                 t.filter.raise_hold_s,
-                t.filter.blink_max_s,
-                t.filter.fallback_s
+                t.filter.blink_max_s
             ),
-            (0.15, 0.7, 0.4, 0.5)
+            (0.3, 0.7, 0.4)
         );
         assert_eq!(
             (

@@ -305,7 +305,7 @@ fn irises_moved_within_the_eye_are_classified_after_a_calibration() {
 }
 
 #[test]
-fn the_filter_needs_a_dwell_ignores_blinks_and_head_turns_and_wants_a_held_raise() {
+fn the_filter_needs_a_majority_ignores_blinks_and_head_turns_and_wants_a_held_raise() {
     let c = Classifier::new(synthetic_profile(), ClassifierTuning::default());
     let mut f = ActionFilter::new(FilterTuning::default());
     let dt = 1.0 / 30.0;
@@ -324,7 +324,7 @@ fn the_filter_needs_a_dwell_ignores_blinks_and_head_turns_and_wants_a_held_raise
         }
         out
     };
-    // Looking left with noise: switches only after the dwell.
+    // Looking left with noise: switches only once half a window has been read.
     let mut left = feature(0.62 + jitter(), 0.0, 0.30, 0.50);
     let out = run(&mut f, &mut t, left, 0.5);
     let first = out
@@ -504,8 +504,9 @@ fn readings_that_alternate_never_hold_an_old_action_on() {
         t += dt;
     }
     assert_eq!(last, Some(GazeAction::FarLeft), "a held far-left is flown");
-    // Then the readings flicker between up and down, neither lasting the dwell: the yaw
-    // command must not stay on; after the fall-back time it is center.
+    // Then the readings flicker between up and down: the yaw command must not stay on. Once
+    // the window has let go of far-left, what flies is one of the actions being read (the one
+    // read on more of the window's frames) or center, never the old one.
     let (up, down) = (
         feature(0.5, 0.06, 0.34, 0.52),
         feature(0.5, -0.06, 0.24, 0.49),
@@ -514,9 +515,22 @@ fn readings_that_alternate_never_hold_an_old_action_on() {
     for k in 0..30 {
         let x = if k % 2 == 0 { up } else { down };
         last = f.update(t, Some(&x), &c).action;
-        if t - start > FilterTuning::default().fallback_s + dt {
-            assert_eq!(last, Some(GazeAction::Center), "at {:.2} s", t - start);
+        if t - start > FilterTuning::default().window_s / 2.0 + dt {
+            assert!(
+                matches!(
+                    last,
+                    Some(GazeAction::Up | GazeAction::Down | GazeAction::Center)
+                ),
+                "at {:.2} s: {last:?}",
+                t - start
+            );
         }
+        t += dt;
+    }
+    // Readings that stop agreeing altogether (three actions in turn) fly center.
+    let readings = [up, down, far_left];
+    for k in 0..30 {
+        last = f.update(t, Some(&readings[k % 3]), &c).action;
         t += dt;
     }
     assert_eq!(last, Some(GazeAction::Center));

@@ -4,6 +4,7 @@ use super::CliError;
 use clap::Parser;
 use gazerace::control::FlightMode;
 use gazerace::render::CameraKind;
+use gazerace::virtual_pilot::source::parse_virtual;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -51,10 +52,11 @@ pub struct PlayArgs {
     /// Seed of the first attempt.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Eye input from files instead of the webcam: an image, a folder of images, or a sample
-    /// stream recorded with `gazerace gaze --json` (.json).
+    /// Eye input from files instead of the webcam: an image, a folder of images, a sample
+    /// stream recorded with `gazerace gaze --json` (.json), or `virtual[:SEED]`, the virtual
+    /// pilot: a rendered face that calibrates when asked and flies what a gaze bot decides.
     #[arg(long)]
-    gaze_input: Option<PathBuf>,
+    gaze_input: Option<String>,
     /// Webcam index for eye input.
     #[arg(long, default_value_t = 0)]
     camera_index: u32,
@@ -88,6 +90,14 @@ pub fn run(a: PlayArgs) -> Result<ExitCode, CliError> {
             a.time_scale
         )));
     }
+    if let Some(s) = a.gaze_input.as_deref()
+        && s.starts_with("virtual")
+        && parse_virtual(s).is_none()
+    {
+        return Err(CliError::Usage(format!(
+            "--gaze-input {s}: the virtual pilot is `virtual` or `virtual:SEED`"
+        )));
+    }
     let opts = gazerace::game::PlayOptions {
         track: a.track,
         input: a.input,
@@ -102,7 +112,11 @@ pub fn run(a: PlayArgs) -> Result<ExitCode, CliError> {
         pilot_name: a.pilot,
         max_fps: a.max_fps,
         seed: a.seed,
-        gaze_input: a.gaze_input,
+        gaze_virtual: a.gaze_input.as_deref().and_then(parse_virtual),
+        gaze_input: a
+            .gaze_input
+            .filter(|s| parse_virtual(s).is_none())
+            .map(PathBuf::from),
         camera_index: a.camera_index,
         profile: a.profile,
         engine: a.engine,

@@ -122,6 +122,7 @@ impl App {
         let eye = EyeInput::new(
             EyeSource {
                 files: opts.gaze_input.clone(),
+                virtual_seed: opts.gaze_virtual,
                 camera_index: opts.camera_index,
                 engine: opts.engine,
             },

@@ -11,13 +11,15 @@
 use super::problem::EyeProblem;
 use crate::control::{GazeAction, Sticks};
 pub use crate::gaze::EyeState;
-use crate::gaze::source::{CameraRequest, list_cameras};
+use crate::gaze::source::{CameraRequest, FrameSource, list_cameras};
 use crate::gaze::{
-    Calibration, EngineChoice, EyeFeed, EyeLink, EyeMessage, EyePilot, Features, GazeError,
-    GazeSourceSpec, Profile, Thumbnail,
+    Calibration, CustomSource, EngineChoice, EyeFeed, EyeLink, EyeMessage, EyePilot, Features,
+    GazeError, GazeSourceSpec, Profile, Prompter, Thumbnail,
 };
 use crate::pilot::Pilot;
 use crate::tuning::Tuning;
+use crate::virtual_pilot::VIRTUAL_FPS;
+use crate::virtual_pilot::source::VirtualSource;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -26,6 +28,9 @@ use std::sync::Arc;
 pub struct EyeSource {
     /// Images, a folder or a recorded sample stream instead of the camera.
     pub files: Option<PathBuf>,
+    /// The virtual pilot (this person seed) instead of the camera: they perform what the
+    /// calibration asks, and in flight what a gaze bot decides.
+    pub virtual_seed: Option<u64>,
     /// The camera's index otherwise.
     pub camera_index: u32,
     /// The inference engine.
@@ -44,6 +49,8 @@ pub struct EyeInput {
     picture: Option<(Thumbnail, bool)>,
     brightness: Option<f32>,
     cameras: Vec<(u32, String)>,
+    /// The last prompt sent to the link's source.
+    prompted: Option<GazeAction>,
 }
 
 /// What came out of the link since the last frame, for the game to act on.
@@ -101,7 +108,7 @@ impl EyeInput {
         if let Some(e) = problem {
             eprintln!("gazerace: {e}");
         }
-        let cameras = if source.files.is_some() {
+        let cameras = if source.files.is_some() || source.virtual_seed.is_some() {
             Vec::new()
         } else {
             list_cameras().unwrap_or_default()
@@ -116,6 +123,7 @@ impl EyeInput {
             picture: None,
             brightness: None,
             cameras,
+            prompted: None,
         }
     }
 
@@ -137,9 +145,18 @@ impl EyeInput {
         if self.link.is_some() {
             return Ok(());
         }
-        let spec = match &self.source.files {
-            Some(p) => GazeSourceSpec::from_path(p.clone()),
-            None => GazeSourceSpec::Camera(CameraRequest {
+        let spec = match (&self.source.files, self.source.virtual_seed) {
+            (_, Some(seed)) => GazeSourceSpec::Custom(CustomSource {
+                label: format!("virtual pilot {seed}"),
+                fps: VIRTUAL_FPS,
+                open: Arc::new(move || {
+                    VirtualSource::new(seed, None)
+                        .map(|s| Box::new(s) as Box<dyn FrameSource>)
+                        .map_err(|e| GazeError::Engine(format!("virtual pilot: {e}")))
+                }),
+            }),
+            (Some(p), None) => GazeSourceSpec::from_path(p.clone()),
+            (None, None) => GazeSourceSpec::Camera(CameraRequest {
                 index: self.source.camera_index,
                 ..CameraRequest::default()
             }),
@@ -177,6 +194,24 @@ impl EyeInput {
         )))
     }
 
+    /// The link's prompter when the eyes are the virtual pilot's (who does what they are
+    /// asked); `None` for a camera or files, or before the link runs.
+    pub fn virtual_prompter(&self) -> Option<Prompter> {
+        self.source.virtual_seed?;
+        self.link.as_ref().map(EyeLink::prompter)
+    }
+
+    /// Tells the person in front of the camera what the calibration asks now (the virtual
+    /// pilot does it; a camera ignores it). Sent when it changes.
+    pub fn prompt(&mut self, action: GazeAction) {
+        if self.prompted != Some(action)
+            && let Some(l) = &self.link
+        {
+            l.prompt(action);
+            self.prompted = Some(action);
+        }
+    }
+
     /// Starts a calibration of every action, or only `redo` (into the pilot's profile), timed
     /// by `tuning`'s calibration part: the link reads features without a profile meanwhile.
     /// Why when it cannot: a redo with no profile to go into, a link that cannot start.
@@ -192,6 +227,7 @@ impl EyeInput {
         if let Some(l) = &self.link {
             l.set_profile(None);
         }
+        self.prompted = None; // a pilot may have prompted the source since
         let redoing = redo.and(self.profile.as_ref());
         Ok(Calibration::of(redo, tuning.calibration).against(tuning.classifier.pose, redoing))
     }

@@ -40,6 +40,8 @@ pub struct PlayOptions {
     /// Eye input from files instead of the camera: images, a folder, or a recorded sample
     /// stream (`.json`).
     pub gaze_input: Option<PathBuf>,
+    /// Eye input from the virtual pilot (this person seed) instead of the camera.
+    pub gaze_virtual: Option<u64>,
     /// Camera index for eye input.
     pub camera_index: u32,
     /// The calibration profile for eye input (default: the pilot's, in the data folder).
@@ -70,6 +72,7 @@ impl Default for PlayOptions {
             max_fps: None,
             seed: 1,
             gaze_input: None,
+            gaze_virtual: None,
             camera_index: 0,
             profile: None,
             engine: crate::gaze::EngineChoice::Auto,

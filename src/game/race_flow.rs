@@ -11,11 +11,12 @@ use super::session::{Session, Stage};
 use super::study_run::{StudyAttempt, StudyRun};
 use super::tracks;
 use crate::input::{HumanPilot, LiveControls};
-use crate::pilot::{BotParams, Pilot, PilotKind, PilotRecipe};
+use crate::pilot::{BotParams, GazeBot, GazeBotParams, Pilot, PilotKind, PilotRecipe};
 use crate::run::{RunConfig, RunOutcome};
 use crate::sim::SimConfig;
 use crate::study::Interface;
 use crate::track::Track;
+use crate::virtual_pilot::live::LivePilot;
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
@@ -132,11 +133,30 @@ impl App {
                     controls: Some(controls),
                 })
             }
-            PilotKind::Eye => Ok(Seat {
-                pilot: self.eye.pilot(self.settings.tuning)?,
-                cfg,
-                controls: None,
-            }),
+            PilotKind::Eye => {
+                let eyes = self.eye.pilot(self.settings.tuning)?;
+                // The virtual pilot's eyes do what a gaze bot decides.
+                let pilot: Box<dyn Pilot> = match self.eye.virtual_prompter() {
+                    Some(prompter) => {
+                        let bot = GazeBot::new(
+                            track,
+                            &self.airframe,
+                            GazeBotParams {
+                                misclassification_rate: 0.0,
+                                ..GazeBotParams::default()
+                            },
+                            self.seed,
+                        );
+                        Box::new(LivePilot::new(bot, eyes, prompter))
+                    }
+                    None => eyes,
+                };
+                Ok(Seat {
+                    pilot,
+                    cfg,
+                    controls: None,
+                })
+            }
             PilotKind::EyeBot => Err(StartProblem::EyeBot),
             PilotKind::StickBot | PilotKind::GazeBot | PilotKind::Replay(_) => {
                 let recipe = PilotRecipe::new(kind, &BotParams::default())?;

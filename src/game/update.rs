@@ -8,7 +8,8 @@ use super::options::GameError;
 use super::records::{self, AttemptEnd};
 use super::screens::widgets::{crash_text, event_text};
 use super::session::Stage;
-use crate::control::Sticks;
+use crate::control::{GazeAction, Sticks};
+use crate::gaze::CalibrationStep;
 use crate::input::GamepadEvent;
 use crate::pilot::PilotKind;
 
@@ -104,6 +105,13 @@ impl App {
             for f in &drained.features {
                 view.feed(now, f.as_ref(), &self.settings.pilot_name);
             }
+            // The person is asked for the action on show (the virtual pilot does it), and to
+            // look at the centre once done.
+            self.eye.prompt(match view.step(now) {
+                CalibrationStep::Settle { action, .. }
+                | CalibrationStep::Capture { action, .. } => action,
+                CalibrationStep::Done => GazeAction::Center,
+            });
         }
     }
 }

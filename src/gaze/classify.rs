@@ -1,15 +1,17 @@
 //! From one frame's features to an action, then from a stream of those to the action the
 //! drone gets. The frame classifier picks the nearest calibrated action and falls back to
 //! `center` when nothing is close or two actions are about as close. The filter adds the
-//! temporal rules: an action must persist for a dwell time (the latency it adds is that dwell),
-//! `raise` must be held deliberately, a blink is not a squint, and a turned head or a lost face
-//! reads as no action.
+//! temporal rules: the action flown is the one read on most of the last few tenths of a second
+//! (a majority vote, so a new action takes over after about half that window and a few misread
+//! frames change nothing), `raise` must be held deliberately, a blink is not a squint, and a
+//! turned head or a lost face reads as no action.
 
 use super::calibrate::{ActionStats, Profile};
 use super::features::Features;
 use crate::control::GazeAction;
 use crate::tuning::{ClassifierTuning, FilterTuning, PoseCompensation};
 use serde::Serialize;
+use std::collections::VecDeque;
 
 /// One frame's reading.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -193,16 +195,20 @@ pub struct FilteredAction {
     pub eyes_closed: bool,
 }
 
-/// Temporal filter over frame readings. Its times are the frames' capture stamps, on one
-/// source's clock: they must not go back.
+/// Temporal filter over frame readings: a majority vote over a sliding window of capture
+/// time. Its times are the frames' capture stamps, on one source's clock: they must not go
+/// back.
 #[derive(Debug, Clone)]
 pub struct ActionFilter {
     cfg: FilterTuning,
     output: GazeAction,
-    candidate: Option<(GazeAction, f64)>,
+    /// The readings of the last `window_s`, oldest first: (capture time, s; action).
+    window: VecDeque<(f64, GazeAction)>,
+    /// When the readings in `window` began (the last reset), s.
+    since_s: Option<f64>,
+    /// Since when `raise` has won the vote, s.
+    raise_since_s: Option<f64>,
     closed_since: Option<f64>,
-    /// When the output action was last read (or became the output), s.
-    output_seen_s: f64,
 }
 
 impl ActionFilter {
@@ -211,10 +217,33 @@ impl ActionFilter {
         Self {
             cfg,
             output: GazeAction::Center,
-            candidate: None,
+            window: VecDeque::new(),
+            since_s: None,
+            raise_since_s: None,
             closed_since: None,
-            output_seen_s: f64::NEG_INFINITY,
         }
+    }
+
+    /// Forgets the readings: the output is `center` until a new majority builds up.
+    fn reset(&mut self) {
+        self.output = GazeAction::Center;
+        self.window.clear();
+        self.since_s = None;
+        self.raise_since_s = None;
+    }
+
+    /// The action read on more than half of the window's frames, if one is.
+    fn majority(&self) -> Option<GazeAction> {
+        let mut counts = [0usize; GazeAction::ALL.len()];
+        for (_, a) in &self.window {
+            counts[crate::control::action_index(*a)] += 1;
+        }
+        let (best, n) = counts
+            .iter()
+            .enumerate()
+            .max_by_key(|&(_, n)| *n)
+            .expect("ten actions");
+        (2 * n > self.window.len()).then_some(GazeAction::ALL[best])
     }
 
     /// Feeds the frame captured at `t_s`: its features (`None` = no face) read by `classifier`.
@@ -225,8 +254,7 @@ impl ActionFilter {
         classifier: &Classifier,
     ) -> FilteredAction {
         let Some(f) = features else {
-            self.output = GazeAction::Center;
-            self.candidate = None;
+            self.reset();
             self.closed_since = None;
             return FilteredAction {
                 action: None,
@@ -237,9 +265,8 @@ impl ActionFilter {
         // Closed eyes: a blink keeps the current action; a longer closure holds (center).
         if f.openness < classifier.closed_openness() {
             let since = *self.closed_since.get_or_insert(t_s);
-            self.candidate = None;
             if t_s - since > self.cfg.blink_max_s {
-                self.output = GazeAction::Center;
+                self.reset();
             }
             return FilteredAction {
                 action: Some(self.output),
@@ -249,32 +276,27 @@ impl ActionFilter {
         }
         self.closed_since = None;
         let reading = classifier.read(f);
-        let a = reading.action;
-        if a == self.output {
-            self.candidate = None;
-            self.output_seen_s = t_s;
-        } else {
-            let since = match self.candidate {
-                Some((c, since)) if c == a => since,
-                _ => {
-                    self.candidate = Some((a, t_s));
-                    t_s
+        self.window.push_back((t_s, reading.action));
+        while self
+            .window
+            .front()
+            .is_some_and(|&(t, _)| t_s - t >= self.cfg.window_s - 1e-9)
+        {
+            self.window.pop_front();
+        }
+        let since = *self.since_s.get_or_insert(t_s);
+        // Half a window of readings before the first vote counts (after a start, a lost face
+        // or closed eyes): one frame is no majority.
+        if t_s - since >= self.cfg.window_s / 2.0 - 1e-9 {
+            let vote = self.majority().unwrap_or(GazeAction::Center);
+            if vote == GazeAction::Raise {
+                let raise_since = *self.raise_since_s.get_or_insert(t_s);
+                if t_s - raise_since >= self.cfg.raise_hold_s - 1e-9 {
+                    self.output = GazeAction::Raise;
                 }
-            };
-            let need = if a == GazeAction::Raise {
-                self.cfg.raise_hold_s
             } else {
-                self.cfg.dwell_s
-            };
-            if t_s - since >= need {
-                self.output = a;
-                self.candidate = None;
-                self.output_seen_s = t_s;
-            } else if self.output != GazeAction::Center
-                && t_s - self.output_seen_s > self.cfg.fallback_s
-            {
-                // Nothing has confirmed the old action for a while: hold, not an old command.
-                self.output = GazeAction::Center;
+                self.raise_since_s = None;
+                self.output = vote;
             }
         }
         FilteredAction {

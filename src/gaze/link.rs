@@ -1,5 +1,6 @@
-//! The gaze thread: frames from a camera, image files or a recorded sample stream go through
-//! one [`GazePipeline`] on a thread of their own, and each comes back to the caller as an
+//! The gaze thread: frames from a camera, image files, a recorded sample stream or a source the
+//! caller makes (the virtual pilot) go through one [`GazePipeline`] on a thread of their own,
+//! and each comes back to the caller as an
 //! [`EyeMessage`] stamped with its frame's capture instant. A camera or images that will not
 //! open, or a camera that stops, is reported as a typed [`LinkProblem`] and retried every 2 s;
 //! a recorded stream that will not load is reported once and the link gives up on it (its
@@ -34,6 +35,29 @@ pub enum GazeSourceSpec {
     },
     /// A recorded sample stream (features only), played once in real time.
     Stream(PathBuf),
+    /// A source the caller makes (the virtual pilot, which this module cannot name), opened
+    /// on the gaze thread and paced at its frame rate.
+    Custom(CustomSource),
+}
+
+/// A frame source made on the gaze thread by a function the caller gives.
+#[derive(Clone)]
+pub struct CustomSource {
+    /// What it is, for messages.
+    pub label: String,
+    /// The rate its frames are played at, frames/s.
+    pub fps: f64,
+    /// Opens it (again, after an error or its end).
+    pub open: std::sync::Arc<dyn Fn() -> Result<Box<dyn FrameSource>, GazeError> + Send + Sync>,
+}
+
+impl std::fmt::Debug for CustomSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CustomSource")
+            .field("label", &self.label)
+            .field("fps", &self.fps)
+            .finish_non_exhaustive()
+    }
 }
 
 impl GazeSourceSpec {
@@ -195,8 +219,10 @@ impl EyeMessage {
     }
 }
 
+#[derive(Debug)]
 enum Control {
     Profile(Option<Box<Profile>>),
+    Prompt(GazeAction),
 }
 
 /// How long the link waits before opening a source again.
@@ -233,6 +259,7 @@ impl EyeLink {
             GazeSourceSpec::Images { path, .. } | GazeSourceSpec::Stream(path) => {
                 path.display().to_string()
             }
+            GazeSourceSpec::Custom(c) => c.label.clone(),
         };
         let thread = std::thread::Builder::new()
             .name("gaze".into())
@@ -260,6 +287,7 @@ impl EyeLink {
                     pipeline,
                     tx,
                     control: control_rx,
+                    prompt: None,
                 };
                 match spec {
                     GazeSourceSpec::Stream(path) => thread.play_stream(&path),
@@ -269,6 +297,7 @@ impl EyeLink {
                         || FileSource::open(&path, fps, 1).map(|s| Box::new(s.looping(true)) as _),
                         Some(fps),
                     ),
+                    GazeSourceSpec::Custom(c) => thread.run_frames(|| (c.open)(), Some(c.fps)),
                 }
             })
             .map_err(GazeError::ThreadSpawn)?;
@@ -297,6 +326,29 @@ impl EyeLink {
     pub fn set_profile(&self, profile: Option<Profile>) {
         let _ = self.control.send(Control::Profile(profile.map(Box::new)));
     }
+
+    /// Tells the source what the person is asked to do now ([`FrameSource::prompt`]: a
+    /// camera ignores it, the virtual pilot does it).
+    pub fn prompt(&self, action: GazeAction) {
+        self.prompter().prompt(action);
+    }
+
+    /// A handle that prompts the source from elsewhere (a pilot that decides what the
+    /// virtual person does).
+    pub fn prompter(&self) -> Prompter {
+        Prompter(self.control.clone())
+    }
+}
+
+/// Prompts a link's source ([`EyeLink::prompter`]); does nothing once the link is gone.
+#[derive(Debug, Clone)]
+pub struct Prompter(mpsc::Sender<Control>);
+
+impl Prompter {
+    /// Tells the source what the person is asked to do now.
+    pub fn prompt(&self, action: GazeAction) {
+        let _ = self.0.send(Control::Prompt(action));
+    }
 }
 
 impl Drop for EyeLink {
@@ -316,6 +368,8 @@ struct GazeThread {
     pipeline: GazePipeline,
     tx: mpsc::SyncSender<EyeMessage>,
     control: mpsc::Receiver<Control>,
+    /// The latest prompt, given to the source (again when it is opened again).
+    prompt: Option<GazeAction>,
 }
 
 impl GazeThread {
@@ -327,13 +381,19 @@ impl GazeThread {
         }
     }
 
-    /// Applies the caller's requests.
-    fn apply(&mut self) {
+    /// Applies the caller's requests; true when a new prompt came.
+    fn apply(&mut self) -> bool {
+        let mut prompted = false;
         while let Ok(c) = self.control.try_recv() {
             match c {
                 Control::Profile(p) => self.pipeline.set_profile(p.map(|p| *p)),
+                Control::Prompt(a) => {
+                    self.prompt = Some(a);
+                    prompted = true;
+                }
             }
         }
+        prompted
     }
 
     /// Plays a recorded stream in real time: each sample is due at its `t_s` after the start.
@@ -373,12 +433,18 @@ impl GazeThread {
         let mut source: Option<Box<dyn FrameSource>> = None;
         let mut n = 0u64;
         loop {
-            self.apply();
+            let prompted = self.apply();
+            if let (true, Some(src), Some(a)) = (prompted, source.as_mut(), self.prompt) {
+                src.prompt(a);
+            }
             let Some(src) = source.as_mut() else {
                 match open() {
-                    Ok(s) => {
+                    Ok(mut s) => {
                         // A new source, a new clock: the filter starts again.
                         self.pipeline.restart();
+                        if let Some(a) = self.prompt {
+                            s.prompt(a);
+                        }
                         source = Some(s);
                     }
                     Err(e) => {

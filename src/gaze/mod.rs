@@ -37,7 +37,9 @@ pub use engine::{Engine, EngineChoice, Model, ModelSet, UnknownEngine, open_engi
 pub use face::{Eye, Face, FaceTracker, StageTimes};
 pub use failsafe::{EyeFailsafe, EyeState};
 pub use features::Features;
-pub use link::{EyeLink, EyeMessage, GazeSourceSpec, LinkProblem, Thumbnail};
+pub use link::{
+    CustomSource, EyeLink, EyeMessage, GazeSourceSpec, LinkProblem, Prompter, Thumbnail,
+};
 pub use pilot::{EyeFeed, EyePilot, Latency};
 pub use pipeline::{GazePipeline, GazeSample};
 pub use setup::{SetupHint, mean_brightness, setup_hints};

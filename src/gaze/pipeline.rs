@@ -184,7 +184,11 @@ mod tests {
     fn recorded_samples_meet_the_classifier_and_the_filter_timed_by_their_stamps() {
         let mut p = GazePipeline::recorded(Some(profile()), &Tuning::default());
         let first = p.process_features(0.0, Some(feature(0.62, 0.3)));
-        assert_eq!(first.action, Some(GazeAction::Center), "the dwell first");
+        assert_eq!(
+            first.action,
+            Some(GazeAction::Center),
+            "half a window first"
+        );
         assert_eq!(first.raw.map(|r| r.action), Some(GazeAction::Left));
         assert_eq!(
             p.process_features(0.2, Some(feature(0.62, 0.3))).action,

@@ -19,7 +19,7 @@ use std::collections::VecDeque;
 #[derive(Debug, Clone, PartialEq)]
 pub struct EyeBotParams {
     /// The decisions (its misclassification is not used: the pipeline misreads, or not). Its
-    /// reaction delay stands for the person's and comes on top of the pipeline's dwell.
+    /// reaction delay stands for the person's and comes on top of the pipeline's filter window.
     pub bot: GazeBotParams,
     /// Camera frame rate, frames/s.
     pub fps: f64,

@@ -11,6 +11,7 @@
 //! - [`source`] — the virtual pilot as a frame source (`--input virtual[:SEED]`).
 //! - [`eye_bot`] — the closed loop: the gaze bot's decisions performed by the face and read by
 //!   the real pipeline (`bench --pilot eye-bot`).
+//! - [`live`] — the virtual person flying in the game, in real time, through the gaze link.
 //! - [`report`] — the evaluation's tables and confusion-matrix picture.
 //! - [`raster`] — the CPU rasteriser: a frame of the posed face through a [`Webcam`], and the
 //!   [`Truth`] of where its irises and eye corners are.
@@ -22,6 +23,7 @@ pub mod camera;
 pub mod eval;
 pub mod eye_bot;
 pub mod face;
+pub mod live;
 pub mod raster;
 pub mod report;
 pub mod source;
