@@ -535,3 +535,23 @@ fn readings_that_alternate_never_hold_an_old_action_on() {
     }
     assert_eq!(last, Some(GazeAction::Center));
 }
+
+#[test]
+fn a_tracked_face_is_placed_afresh_by_the_detector_once_a_second() {
+    use gazerace::gaze::face::REDETECT_EVERY_FRAMES;
+    let (engine, _) =
+        gazerace::gaze::open_engine(gazerace::gaze::EngineChoice::Auto, &ModelSet::builtin())
+            .unwrap();
+    let mut tracker = FaceTracker::new(engine);
+    let astro = load_image(Path::new(IMAGE)).unwrap();
+    let n = REDETECT_EVERY_FRAMES as usize;
+    let detected: Vec<usize> = (0..2 * n + 3)
+        .filter(|_| {
+            let (face, times) = tracker.process(&astro).unwrap();
+            assert!(face.is_some());
+            times.detect_ms.is_some()
+        })
+        .collect();
+    // The first frame, then one frame in every REDETECT_EVERY_FRAMES + 1 tracked ones.
+    assert_eq!(detected, vec![0, n + 1, 2 * n + 2]);
+}

@@ -1,7 +1,7 @@
-//! The landmark pipeline of MediaPipe Iris: detect the face (only when it is not tracked),
-//! crop it square and rotated, run the 468-point face mesh, crop each eye, run the iris model
-//! (the subject's left eye mirrored), and map every point back to frame pixels. The next
-//! frame's face crop comes from this frame's landmarks.
+//! The landmark pipeline of MediaPipe Iris: detect the face (when it is not tracked, and once
+//! a second to place the crop afresh), crop it square and rotated, run the 468-point face
+//! mesh, crop each eye, run the iris model (the subject's left eye mirrored), and map every
+//! point back to frame pixels. The next frame's face crop comes from this frame's landmarks.
 
 use super::GazeError;
 use super::crop::{RgbFrame, Roi, rotation_from, square_roi};
@@ -79,8 +79,16 @@ pub struct FaceTracker {
     input: Vec<f32>,
     outputs: Vec<Vec<f32>>,
     tracked: Option<Roi>,
+    /// Frames tracked since the detector last placed the crop.
+    tracked_frames: u32,
     both_eyes: bool,
 }
+
+/// Frames the tracker follows the face from its own landmarks before the detector places the
+/// crop afresh (once a second at 30 frames/s): a crop that slid off the face while the face
+/// mesh still reports one — after a sudden jump of the head, say — is corrected within a
+/// second instead of never. About one detector run (≈ 1 ms) per second.
+pub const REDETECT_EVERY_FRAMES: u32 = 30;
 
 fn ms(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
@@ -95,6 +103,7 @@ impl FaceTracker {
             input: Vec::new(),
             outputs: Vec::new(),
             tracked: None,
+            tracked_frames: 0,
             both_eyes: false,
         }
     }
@@ -150,17 +159,27 @@ impl FaceTracker {
         let mut face = None;
         // At most two tries: the tracked crop, then a fresh detection if the face was lost.
         for attempt in 0..2 {
-            let (roi, detection) = match self.tracked.take() {
-                Some(roi) if attempt == 0 => (roi, None),
+            let tracked = self.tracked.take();
+            let recheck = self.tracked_frames >= REDETECT_EVERY_FRAMES;
+            let (roi, detection) = match tracked {
+                Some(roi) if attempt == 0 && !recheck => {
+                    self.tracked_frames += 1;
+                    (roi, None)
+                }
                 _ => {
                     let t = Instant::now();
                     let found = self.detect(frame)?;
                     times.detect_ms = Some(ms(t));
-                    let Some(d) = found.first().copied() else {
-                        break;
-                    };
-                    let rotation = rotation_from(d.keypoints[0], d.keypoints[1]);
-                    (square_roi(d.center, d.size, rotation, FACE_SCALE), Some(d))
+                    self.tracked_frames = 0;
+                    match (found.first().copied(), tracked) {
+                        (Some(d), _) => {
+                            let rotation = rotation_from(d.keypoints[0], d.keypoints[1]);
+                            (square_roi(d.center, d.size, rotation, FACE_SCALE), Some(d))
+                        }
+                        // A re-check that finds nothing keeps following the landmarks.
+                        (None, Some(roi)) if attempt == 0 => (roi, None),
+                        (None, _) => break,
+                    }
                 }
             };
             let t = Instant::now();

@@ -148,17 +148,20 @@ pub fn render(
         let y = clip(lo.y - 2.0, h)..=clip(hi.y + 2.0, h);
         box_blur(&mut color, w, h, x, y);
     }
-    let mut data = Vec::with_capacity(w * h * 3);
+    let mut data = vec![0u8; w * h * 3];
     let table = GaussianTable::new(noise);
     let frame_key = noise.next_u64();
-    for (i, c) in color.iter().enumerate() {
-        for (ch, v) in c.to_array().into_iter().enumerate() {
+    // Rounded to the nearest level (values are clamped first, so adding ½ and truncating is
+    // rounding: no libm call per value).
+    let level = |v: f32| (v.clamp(0.0, 255.0) + 0.5) as u8;
+    for (i, (c, out)) in color.iter().zip(data.chunks_exact_mut(3)).enumerate() {
+        for (ch, (v, o)) in c.to_array().into_iter().zip(out).enumerate() {
             let n = if look.noise_sd > 0.0 {
                 table.pick(frame_key, (i * 3 + ch) as u64) * look.noise_sd
             } else {
                 0.0
             };
-            data.push((v * 255.0 + n).round().clamp(0.0, 255.0) as u8);
+            *o = level(v * 255.0 + n);
         }
     }
     let frame = RgbFrame {
