@@ -343,3 +343,71 @@ fn embedded_airframe_is_the_shipped_file() {
     assert_eq!(a, Airframe::default_iris());
     assert!(a.hover_throttle() > 0.3 && a.hover_throttle() < 0.6);
 }
+
+/// Presses arm once, then holds: a pilot that never flies anywhere.
+struct ArmThenHold(bool);
+
+impl gazerace::pilot::Pilot for ArmThenHold {
+    fn name(&self) -> &str {
+        "arm-then-hold"
+    }
+    fn command(&mut self, _obs: &gazerace::pilot::Observation) -> Command {
+        if std::mem::replace(&mut self.0, true) {
+            Command::HOLD
+        } else {
+            Command::toggle()
+        }
+    }
+}
+
+#[test]
+fn a_run_that_makes_no_progress_ends_stuck_and_a_blocked_takeoff_ends_at_once() {
+    use gazerace::run::RunEnd;
+    let (t, a) = gazerace_track();
+    let cfg = RunConfig {
+        stuck_after_s: Some(5.0),
+        ..cfg(1)
+    };
+    // Hovering after take-off, it never comes closer to gate 1: stuck after 5 s.
+    let out = fly(&t, &a, &mut ArmThenHold(false), cfg);
+    assert!(
+        matches!(&out.end, RunEnd::Stuck { gate, for_s } if gate == t.order[0].gate_id() && *for_s >= 5.0),
+        "{:?}",
+        out.end
+    );
+    assert!(out.sim_seconds < 15.0, "ended at {} s", out.sim_seconds);
+    // Without the rule it sits to the time limit.
+    let out = fly(
+        &t,
+        &a,
+        &mut ArmThenHold(false),
+        RunConfig {
+            max_sim_s: 30.0,
+            stuck_after_s: None,
+            ..cfg
+        },
+    );
+    assert_eq!(out.end, RunEnd::TimeLimit);
+    // A pad under a gate: the take-off is refused and the run ends at once, saying why.
+    let text = r#"Track(
+        name: "under",
+        bounds: (min: (-5.0, -5.0, 0.0), max: (5.0, 5.0, 6.0)),
+        start: (position: (0.0, 0.0, 0.0)),
+        gates: [(id: "roof", center: (0.0, 0.0, 2.4), heading_deg: 90.0, opening_m: 1.4)],
+        order: [Forward("roof")],
+    )"#;
+    let under = Track::from_ron_str(text, Path::new("under.ron"), a.span_m()).unwrap();
+    let out = fly(&under, &a, &mut ArmThenHold(false), cfg);
+    assert!(
+        matches!(
+            out.end,
+            RunEnd::TakeoffRefused(TakeoffRefusal::Blocked { .. })
+        ),
+        "{:?}",
+        out.end
+    );
+    assert!(out.sim_seconds < 0.1);
+    // A completed lap says so.
+    let mut bot = StickBot::new(&t, &a, StickBotParams::default(), 1);
+    assert_eq!(fly(&t, &a, &mut bot, cfg).end, RunEnd::Completed);
+}

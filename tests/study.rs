@@ -183,6 +183,7 @@ fn participants_are_counterbalanced_and_a_study_resumes_where_it_stopped() {
         events: vec![],
         trajectory_hash: Default::default(),
         sim_seconds: 40.0,
+        end: gazerace::run::RunEnd::Completed,
         steps: 16000,
         crash: None,
         trajectory: vec![],

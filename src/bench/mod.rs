@@ -5,7 +5,7 @@ use crate::airframe::Airframe;
 use crate::hash::TrajectoryHash;
 use crate::pilot::{Pilot, PilotRecipe};
 use crate::race::{LapMetrics, Replay};
-use crate::run::{RunConfig, RunOutcome, fly};
+use crate::run::{RunConfig, RunEnd, RunOutcome, fly};
 use crate::sim::CrashReason;
 use crate::summary::mean_sd;
 use crate::track::Track;
@@ -36,6 +36,8 @@ pub struct BenchRun {
     pub steps: u64,
     /// Crash reason, if any.
     pub crash: Option<CrashReason>,
+    /// How the run ended (completed, crashed, time limit, stuck, take-off refused).
+    pub end: RunEnd,
     /// Race events (gates, misses, collisions), in order.
     pub events: Vec<crate::race::RaceEvent>,
     /// For the eye bot: what its camera saw and the pipeline read.
@@ -124,6 +126,7 @@ fn fly_one(
         realtime_factor: outcome.sim_seconds / wall.max(1e-9),
         steps: outcome.steps,
         crash: outcome.crash,
+        end: outcome.end.clone(),
         events: outcome.events.clone(),
         eye,
         outcome,
@@ -208,6 +211,25 @@ pub fn table(pilot: &str, runs: &[BenchRun]) -> String {
             "best lap: {:.2} s, {:.2} m, {:.2} m/s average\n",
             best.time_s, best.path_length_m, best.avg_speed_mps
         );
+    }
+    let mut ends: Vec<(&str, usize)> = Vec::new();
+    for r in runs {
+        match ends.iter_mut().find(|(k, _)| *k == r.end.kind()) {
+            Some((_, n)) => *n += 1,
+            None => ends.push((r.end.kind(), 1)),
+        }
+    }
+    let ends = ends
+        .iter()
+        .map(|(k, n)| format!("{k} {n}"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    s += &format!("runs ended: {ends}\n");
+    for r in runs
+        .iter()
+        .filter(|r| matches!(r.end, RunEnd::Stuck { .. } | RunEnd::TakeoffRefused(_)))
+    {
+        s += &format!("  seed {}: {}\n", r.seed, r.end.describe());
     }
     let crashes = runs.iter().filter(|r| r.crash.is_some()).count();
     let rtf = mean_sd(&runs.iter().map(|r| r.realtime_factor).collect::<Vec<_>>())

@@ -36,6 +36,10 @@ pub struct BenchArgs {
     /// Number of seeds (runs per pilot), seeds 1..=K.
     #[arg(long, default_value_t = 1)]
     seeds: u64,
+    /// End a run as `stuck` when it has come no closer to the next gate for this long, s
+    /// (0: never; the run goes on to the 600 s limit).
+    #[arg(long, default_value_t = 20.0)]
+    stuck_after_s: f64,
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -148,6 +152,7 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
                 seed: 0,
             },
             laps: args.laps,
+            stuck_after_s: (args.stuck_after_s > 0.0).then_some(args.stuck_after_s),
             ..RunConfig::default()
         };
         let seeds: Vec<u64> = match spec.replay() {

@@ -5,7 +5,7 @@
 pub mod film;
 
 use crate::airframe::Airframe;
-use crate::control::{Command, FlightEvent, FlightPhase};
+use crate::control::{Command, FlightEvent, FlightPhase, TakeoffRefusal};
 use crate::hash::TrajectoryHash;
 use crate::pilot::{Observation, Pilot};
 use crate::race::{
@@ -31,6 +31,65 @@ pub struct RunConfig {
     pub max_sim_s: f64,
     /// Record a trajectory sample every this many steps (0 = record none).
     pub sample_every_steps: u32,
+    /// End the run as [`RunEnd::Stuck`] when it has come no closer to the next gate (by
+    /// [`PROGRESS_M`]) for this long, s; `None`: never (a person in the game may hover as
+    /// long as they like). The bench uses 20 s.
+    #[serde(default)]
+    pub stuck_after_s: Option<f64>,
+}
+
+/// How much closer to the next gate counts as progress, m.
+pub const PROGRESS_M: f32 = 0.5;
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum RunEnd {
+    /// Every lap asked for was flown.
+    Completed,
+    /// The drone crashed.
+    Crashed,
+    /// The sim time limit passed first.
+    TimeLimit,
+    /// No progress toward the next gate for [`RunConfig::stuck_after_s`].
+    Stuck {
+        /// The gate it did not reach (its id).
+        gate: String,
+        /// Time without progress, s.
+        for_s: f64,
+    },
+    /// Take-off was refused for good (something above the pad): the run ended at once.
+    TakeoffRefused(TakeoffRefusal),
+    /// Stopped before any of the above (an outcome taken mid-run, or a person who left).
+    Unfinished,
+}
+
+impl RunEnd {
+    /// One line for tables and messages.
+    pub fn describe(&self) -> String {
+        match self {
+            RunEnd::Completed => "completed".into(),
+            RunEnd::Crashed => "crashed".into(),
+            RunEnd::TimeLimit => "time limit".into(),
+            RunEnd::Stuck { gate, for_s } => {
+                format!("stuck: no progress toward gate {gate} for {for_s:.0} s")
+            }
+            RunEnd::TakeoffRefused(r) => format!("take-off refused: {r:?}"),
+            RunEnd::Unfinished => "unfinished".into(),
+        }
+    }
+
+    /// The kind, without details (for counting): `completed`, `crashed`, `time-limit`,
+    /// `stuck`, `takeoff-refused`, `unfinished`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            RunEnd::Completed => "completed",
+            RunEnd::Crashed => "crashed",
+            RunEnd::TimeLimit => "time-limit",
+            RunEnd::Stuck { .. } => "stuck",
+            RunEnd::TakeoffRefused(_) => "takeoff-refused",
+            RunEnd::Unfinished => "unfinished",
+        }
+    }
 }
 
 impl RunConfig {
@@ -56,6 +115,7 @@ impl Default for RunConfig {
             laps: 1,
             max_sim_s: 600.0,
             sample_every_steps: DEFAULT_SAMPLE_EVERY_STEPS,
+            stuck_after_s: None,
         }
     }
 }
@@ -79,12 +139,19 @@ pub struct RunOutcome {
     pub steps: u64,
     /// The crash, if any.
     pub crash: Option<CrashReason>,
+    /// How the run ended.
+    #[serde(default = "unfinished")]
+    pub end: RunEnd,
     /// Sampled trajectory.
     #[serde(skip)]
     pub trajectory: Vec<TrajectorySample>,
     /// The replay of this run.
     #[serde(skip)]
     pub replay: Option<Replay>,
+}
+
+fn unfinished() -> RunEnd {
+    RunEnd::Unfinished
 }
 
 impl RunOutcome {
@@ -115,6 +182,10 @@ pub struct Run {
     trajectory: Vec<TrajectorySample>,
     replay: Replay,
     finish_s: Option<f64>,
+    /// The order index being approached, the closest it has come (m) and since when, s.
+    progress: Option<(usize, f32, f64)>,
+    /// Why the run ended early (stuck, take-off refused).
+    ended: Option<RunEnd>,
 }
 
 impl Run {
@@ -143,6 +214,8 @@ impl Run {
             trajectory: Vec::new(),
             replay,
             finish_s: None,
+            progress: None,
+            ended: None,
         }
     }
 
@@ -182,6 +255,13 @@ impl Run {
             self.trajectory
                 .push(TrajectorySample::new(t, &s, cmd, self.sim.phase()));
         }
+        if let Some(FlightEvent::TakeoffRefused(r @ TakeoffRefusal::Blocked { .. })) =
+            out.flight_event
+        {
+            self.ended = Some(RunEnd::TakeoffRefused(r));
+            self.race.abandon(t);
+        }
+        self.check_progress(t, s.position);
         if t >= self.cfg.max_sim_s {
             self.race.abandon(t);
         }
@@ -190,9 +270,48 @@ impl Run {
         }
     }
 
+    /// Ends the run as stuck when it has come no closer to the next gate for
+    /// `stuck_after_s` (before take-off, the clock runs from the start).
+    fn check_progress(&mut self, t: f64, position: glam::Vec3) {
+        let Some(limit) = self.cfg.stuck_after_s else {
+            return;
+        };
+        if self.race.finished() || self.ended.is_some() {
+            return;
+        }
+        let target = self.race.next_order_index();
+        let distance = match (self.race.started(), self.race.next_gate()) {
+            (true, Some(g)) => position.distance(glam::Vec3::from(self.track.gates[g].center)),
+            _ => f32::INFINITY,
+        };
+        match &mut self.progress {
+            Some((index, best, since)) if *index == target => {
+                if distance < *best - PROGRESS_M {
+                    *best = distance;
+                    *since = t;
+                } else if t - *since > limit {
+                    let gate = self
+                        .race
+                        .next_gate()
+                        .map(|g| self.track.gates[g].id.clone())
+                        .unwrap_or_default();
+                    self.ended = Some(RunEnd::Stuck {
+                        gate,
+                        for_s: t - *since,
+                    });
+                    self.race.abandon(t);
+                }
+            }
+            _ => self.progress = Some((target, distance, t)),
+        }
+    }
+
     /// True when the run is over: the race ended and the drone is down (or gave up landing),
-    /// or the time limit passed.
+    /// the time limit passed, or it ended early (stuck, take-off refused).
     pub fn done(&self) -> bool {
+        if self.ended.is_some() {
+            return true;
+        }
         let t = self.sim.time_s();
         match self.finish_s {
             Some(f) => {
@@ -242,9 +361,28 @@ impl Run {
             sim_seconds: self.sim.time_s(),
             steps: self.sim.step_index(),
             crash: self.sim.crash(),
+            end: self.end(),
             trajectory: self.trajectory.clone(),
             replay: Some(replay),
         }
+    }
+
+    /// How the run has ended so far.
+    fn end(&self) -> RunEnd {
+        if let Some(e) = &self.ended {
+            return e.clone();
+        }
+        if self.sim.crash().is_some() {
+            return RunEnd::Crashed;
+        }
+        let laps = self.race.laps();
+        if laps.len() as u32 == self.cfg.laps && laps.iter().all(|l| l.completed && !l.crashed) {
+            return RunEnd::Completed;
+        }
+        if self.sim.time_s() >= self.cfg.max_sim_s {
+            return RunEnd::TimeLimit;
+        }
+        RunEnd::Unfinished
     }
 
     /// Ends the run and hands over everything it produced.

@@ -31,17 +31,30 @@ fn process(
 }
 
 /// Counts unmeant `raise` onsets in a stream of filtered actions: each would toggle arming.
+/// An onset during a raise the person meant, or within [`RAISE_GRACE_S`] after it (the filter
+/// confirming a held raise just as it ends), is meant: it is the toggle they asked for.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct RaiseOnsets {
     last: Option<GazeAction>,
+    /// When the person last meant `raise`, s.
+    meant_s: Option<f64>,
 }
 
+/// How long after a meant raise ends a raise onset still counts as that raise, s: about the
+/// filter's window (a held raise is confirmed after the raise hold, once the vote has
+/// turned).
+pub const RAISE_GRACE_S: f64 = 0.3;
+
 impl RaiseOnsets {
-    /// Feeds one filtered action while the person meant `intent`; true on an unmeant onset.
-    pub fn unmeant(&mut self, filtered: Option<GazeAction>, intent: GazeAction) -> bool {
+    /// Feeds the filtered action of the frame at `t_s` while the person meant `intent`; true
+    /// on an unmeant onset.
+    pub fn unmeant(&mut self, t_s: f64, filtered: Option<GazeAction>, intent: GazeAction) -> bool {
+        if intent == GazeAction::Raise {
+            self.meant_s = Some(t_s);
+        }
         let onset = filtered == Some(GazeAction::Raise) && self.last != Some(GazeAction::Raise);
         self.last = filtered;
-        onset && intent != GazeAction::Raise
+        onset && self.meant_s.is_none_or(|m| t_s - m > RAISE_GRACE_S)
     }
 }
 
@@ -426,7 +439,7 @@ pub fn perform(
                 if t - start >= settle {
                     scores.filtered.add(intent, s.action);
                 }
-                if onsets.unmeant(s.action, intent) {
+                if onsets.unmeant(t, s.action, intent) {
                     scores.filtered_false_raises += 1;
                 }
                 t += dt;
@@ -522,4 +535,26 @@ fn evaluate_person(
     calibration_frames.append(&mut p.frames);
     p.frames = calibration_frames;
     Ok(p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_raise_confirmed_just_after_it_ends_is_meant_and_one_long_after_is_not() {
+        let (raise, left) = (Some(GazeAction::Raise), Some(GazeAction::Left));
+        let mut o = RaiseOnsets::default();
+        assert!(!o.unmeant(0.0, None, GazeAction::Raise));
+        assert!(!o.unmeant(0.97, None, GazeAction::Raise));
+        assert!(!o.unmeant(1.0, None, GazeAction::Left));
+        assert!(!o.unmeant(1.0 + RAISE_GRACE_S / 2.0, raise, GazeAction::Left));
+        assert!(!o.unmeant(2.0, left, GazeAction::Left));
+        assert!(
+            o.unmeant(3.0, raise, GazeAction::Left),
+            "nobody meant this one"
+        );
+        let mut never = RaiseOnsets::default();
+        assert!(never.unmeant(0.0, raise, GazeAction::Center));
+    }
 }

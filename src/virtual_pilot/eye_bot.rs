@@ -142,7 +142,7 @@ impl EyeBot {
         log.per_frame.push((t_s, self.intent, raw, filtered));
         log.raw.add(self.intent, raw);
         log.filtered.add(self.intent, filtered);
-        if self.onsets.unmeant(filtered, self.intent) {
+        if self.onsets.unmeant(t_s, filtered, self.intent) {
             log.false_raises += 1;
         }
         if let Some(since) = self.intent_since_s
