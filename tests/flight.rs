@@ -254,9 +254,8 @@ fn takes_off_hovers_holds_position_and_lands() {
     assert!(sim.state().height_m < 0.1);
 }
 
-#[test]
-fn no_takeoff_under_a_gate() {
-    let a = Airframe::default_iris();
+/// A start pad under a gate's bottom bar.
+fn pad_under_a_gate(a: &Airframe) -> Track {
     let text = r#"Track(
         name: "under",
         bounds: (min: (-5.0, -5.0, 0.0), max: (5.0, 5.0, 6.0)),
@@ -264,7 +263,13 @@ fn no_takeoff_under_a_gate() {
         gates: [(id: "roof", center: (0.0, 0.0, 2.4), heading_deg: 90.0, opening_m: 1.4)],
         order: [Forward("roof")],
     )"#;
-    let t = Track::from_ron_str(text, Path::new("under.ron"), a.span_m()).unwrap();
+    Track::from_ron_str(text, Path::new("under.ron"), a.span_m()).unwrap()
+}
+
+#[test]
+fn no_takeoff_under_a_gate() {
+    let a = Airframe::default_iris();
+    let t = pad_under_a_gate(&a);
     let mut sim = Sim::new(&t, &a, SimConfig::default());
     let ev = sim.step(&Command::toggle()).flight_event;
     assert!(
@@ -389,14 +394,7 @@ fn a_run_that_makes_no_progress_ends_stuck_and_a_blocked_takeoff_ends_at_once() 
     );
     assert_eq!(out.end, RunEnd::TimeLimit);
     // A pad under a gate: the take-off is refused and the run ends at once, saying why.
-    let text = r#"Track(
-        name: "under",
-        bounds: (min: (-5.0, -5.0, 0.0), max: (5.0, 5.0, 6.0)),
-        start: (position: (0.0, 0.0, 0.0)),
-        gates: [(id: "roof", center: (0.0, 0.0, 2.4), heading_deg: 90.0, opening_m: 1.4)],
-        order: [Forward("roof")],
-    )"#;
-    let under = Track::from_ron_str(text, Path::new("under.ron"), a.span_m()).unwrap();
+    let under = pad_under_a_gate(&a);
     let out = fly(&under, &a, &mut ArmThenHold(false), cfg);
     assert!(
         matches!(
