@@ -37,8 +37,9 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 1)]
     seeds: u64,
     /// End a run as `stuck` when it has come no closer to the next gate for this long, s
-    /// (0: never; the run goes on to the 600 s limit).
-    #[arg(long, default_value_t = 20.0)]
+    /// (0: never; the run goes on to the 600 s limit). 60 s: today's gaze bot can spend 20 s
+    /// lining up at a gate it then passes.
+    #[arg(long, default_value_t = 60.0)]
     stuck_after_s: f64,
     /// Worker threads (default: all cores).
     #[arg(long)]

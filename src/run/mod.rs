@@ -33,7 +33,7 @@ pub struct RunConfig {
     pub sample_every_steps: u32,
     /// End the run as [`RunEnd::Stuck`] when it has come no closer to the next gate (by
     /// [`PROGRESS_M`]) for this long, s; `None`: never (a person in the game may hover as
-    /// long as they like). The bench uses 20 s.
+    /// long as they like). The bench uses 60 s.
     #[serde(default)]
     pub stuck_after_s: Option<f64>,
 }
