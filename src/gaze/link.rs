@@ -1,7 +1,8 @@
 //! The gaze thread: frames from a camera, image files, a recorded sample stream or a source the
 //! caller makes (the virtual pilot) go through one [`GazePipeline`] on a thread of their own,
-//! and each comes back to the caller as an
-//! [`EyeMessage`] stamped with its frame's capture instant. A camera or images that will not
+//! and each comes back to the caller as an [`EyeMessage`] stamped with its frame's capture
+//! instant. The caller can prompt the source ([`EyeLink::prompt`]: what the person is asked to
+//! do, which only the virtual pilot acts on). A camera or images that will not
 //! open, or a camera that stops, is reported as a typed [`LinkProblem`] and retried every 2 s;
 //! a recorded stream that will not load is reported once and the link gives up on it (its
 //! thread ends). [`EyeLink::start`] waits for the engine to load and draining never blocks,
