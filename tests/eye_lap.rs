@@ -2,7 +2,7 @@
 //! then flies one whole lap of `tracks/gazerace.ron` with their eyes — the gaze bot's
 //! decisions performed by the rendered face, filmed at 30 frames/s in sim time, read by the
 //! real pipeline (ONNX Runtime when present, tract otherwise), and only the pipeline's
-//! filtered action flies the drone. About 1 min with ONNX Runtime on two cores (the crate is
+//! filtered action flies the drone. 1–2 min with ONNX Runtime on two cores (the crate is
 //! built with `opt-level = 1` in debug for this).
 
 use gazerace::airframe::Airframe;
