@@ -65,25 +65,8 @@ pub struct ClassifierTuning {
 /// Number of terms in the pose compensation ([`PoseCompensation::terms`]).
 pub const POSE_TERMS: usize = 11;
 
-/// Names of the pose compensation's terms, in [`PoseCompensation::terms`] order: `yaw` and
-/// `pitch` are the measured head turn from the calibrated pose (rad); `horizontal`,
-/// `vertical`, `openness` are the frame's features minus the calibrated `center`'s.
-pub const POSE_TERM_NAMES: [&str; POSE_TERMS] = [
-    "yaw",
-    "pitch",
-    "yaw*horizontal",
-    "pitch*horizontal",
-    "yaw*vertical",
-    "pitch*vertical",
-    "yaw^2",
-    "pitch^2",
-    "yaw*pitch",
-    "yaw*openness",
-    "pitch*openness",
-];
-
 /// How each classifier feature shifts with a head turn while the eyes keep looking at the
-/// same point: per feature, a weight on each of [`POSE_TERM_NAMES`]'s terms. The shift depends
+/// same point: per feature, a weight on each of [`PoseCompensation::terms`]. The shift depends
 /// on where the eye looks (an eye turned far to one side moves differently from one at the
 /// centre), hence the products with the features. A linear model, small enough to read and
 /// fitted by least squares (`scripts/gaze/fit_pose.py` on `gazerace gaze eval --frames`).
@@ -101,16 +84,10 @@ pub struct PoseCompensation {
 }
 
 impl PoseCompensation {
-    /// No compensation.
-    pub const OFF: Self = Self {
-        horizontal: [0.0; POSE_TERMS],
-        vertical: [0.0; POSE_TERMS],
-        openness: [0.0; POSE_TERMS],
-        brow: [0.0; POSE_TERMS],
-    };
-
     /// The terms for a head turned `yaw_rad`, `pitch_rad` from the calibrated pose, with
-    /// features `x` minus the calibrated `center`'s (horizontal, vertical, openness, brow).
+    /// features `x` minus the calibrated `center`'s (horizontal, vertical, openness, brow), in
+    /// this order: yaw, pitch, yaw·horizontal, pitch·horizontal, yaw·vertical, pitch·vertical,
+    /// yaw², pitch², yaw·pitch, yaw·openness, pitch·openness.
     pub fn terms(yaw_rad: f32, pitch_rad: f32, x: [f32; 4]) -> [f32; POSE_TERMS] {
         let (y, p) = (yaw_rad, pitch_rad);
         [

@@ -5,8 +5,8 @@ use super::gaze_source::{GazeSourceArgs, open_source, open_tracker, user_tuning}
 use clap::Args;
 use gazerace::control::GazeAction;
 use gazerace::gaze::{
-    Calibration, CalibrationStep, Features, GazePipeline, Profile, SetupHint, instruction,
-    mean_brightness, setup_hints,
+    Calibration, Features, GazePipeline, Profile, SetupHint, instruction, mean_brightness,
+    setup_hints,
 };
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -64,9 +64,7 @@ pub fn run(a: CalibrateArgs) -> Result<ExitCode, CliError> {
     let mut pipe = GazePipeline::new(open_tracker(a.source.engine, false)?, None, &tuning);
     let mut cal =
         Calibration::of(redo, cal_tuning).against(tuning.classifier.pose, existing.as_ref());
-    if let CalibrationStep::Settle { action, .. } | CalibrationStep::Capture { action, .. } =
-        cal.step(0.0)
-    {
+    if let Some(action) = cal.step(0.0).action() {
         source.prompt(action);
     }
     let mut shown = None;
@@ -100,25 +98,18 @@ pub fn run(a: CalibrateArgs) -> Result<ExitCode, CliError> {
             hinted = hints;
         }
         let step = cal.feed(s.t_s, f.as_ref());
-        if let CalibrationStep::Settle { action, .. } | CalibrationStep::Capture { action, .. } =
-            step
-        {
-            source.prompt(action); // a virtual pilot does what it is asked
-        }
-        match step {
-            CalibrationStep::Settle { action, .. } | CalibrationStep::Capture { action, .. }
-                if shown != Some(action) =>
-            {
-                shown = Some(action);
-                println!(
-                    "{:>9}: {} ({:.1} s to settle, then hold)",
-                    action.name(),
-                    instruction(action),
-                    cal_tuning.settle_s
-                );
-            }
-            CalibrationStep::Done => break,
-            _ => {}
+        let Some(action) = step.action() else {
+            break;
+        };
+        source.prompt(action); // a virtual pilot does what it is asked
+        if shown != Some(action) {
+            shown = Some(action);
+            println!(
+                "{:>9}: {} ({:.1} s to settle, then hold)",
+                action.name(),
+                instruction(action),
+                cal_tuning.settle_s
+            );
         }
     }
     let fresh = cal.profile(&a.user).expect("done");

@@ -90,9 +90,10 @@ pub fn run(a: PlayArgs) -> Result<ExitCode, CliError> {
             a.time_scale
         )));
     }
+    let gaze_virtual = a.gaze_input.as_deref().and_then(parse_virtual);
     if let Some(s) = a.gaze_input.as_deref()
         && s.starts_with("virtual")
-        && parse_virtual(s).is_none()
+        && gaze_virtual.is_none()
     {
         return Err(CliError::Usage(format!(
             "--gaze-input {s}: the virtual pilot is `virtual` or `virtual:SEED`"
@@ -112,10 +113,10 @@ pub fn run(a: PlayArgs) -> Result<ExitCode, CliError> {
         pilot_name: a.pilot,
         max_fps: a.max_fps,
         seed: a.seed,
-        gaze_virtual: a.gaze_input.as_deref().and_then(parse_virtual),
+        gaze_virtual,
         gaze_input: a
             .gaze_input
-            .filter(|s| parse_virtual(s).is_none())
+            .filter(|_| gaze_virtual.is_none())
             .map(PathBuf::from),
         camera_index: a.camera_index,
         profile: a.profile,

@@ -9,7 +9,6 @@ use super::records::{self, AttemptEnd};
 use super::screens::widgets::{crash_text, event_text};
 use super::session::Stage;
 use crate::control::{GazeAction, Sticks};
-use crate::gaze::CalibrationStep;
 use crate::input::GamepadEvent;
 use crate::pilot::PilotKind;
 
@@ -107,11 +106,8 @@ impl App {
             }
             // The person is asked for the action on show (the virtual pilot does it), and to
             // look at the centre once done.
-            self.eye.prompt(match view.step(now) {
-                CalibrationStep::Settle { action, .. }
-                | CalibrationStep::Capture { action, .. } => action,
-                CalibrationStep::Done => GazeAction::Center,
-            });
+            self.eye
+                .prompt(view.step(now).action().unwrap_or(GazeAction::Center));
         }
     }
 }

@@ -32,14 +32,8 @@ pub struct ActionStats {
 }
 
 impl ActionStats {
-    /// Statistics of a set of feature frames (at least one), as measured.
-    pub fn of(action: GazeAction, frames: &[Features]) -> Self {
-        let v: Vec<[f32; 4]> = frames.iter().map(Features::vector).collect();
-        Self::of_vectors(action, &v)
-    }
-
     /// Statistics of a set of classifier feature vectors (at least one).
-    pub fn of_vectors(action: GazeAction, frames: &[[f32; 4]]) -> Self {
+    pub fn of(action: GazeAction, frames: &[[f32; 4]]) -> Self {
         let n = frames.len().max(1) as f32;
         let mut mean = [0.0f32; 4];
         for f in frames {
@@ -90,7 +84,11 @@ pub struct Confusable {
 }
 
 /// The smallest spread assumed per feature: about half a pixel of landmark noise on a
-/// 30 px wide eye (horizontal, vertical, openness), and on the eye-to-eye distance (brow).
+/// 30 px wide eye (horizontal, vertical, openness), and on the eye-to-eye distance (brow): so
+/// that a very steady calibration does not make every later frame look far away. (A floor of
+/// 1/8 of the range of the action means, used before, was 3–5× the measured spread on
+/// `horizontal` and put `left`, `right` and the far actions within 2 floored standard
+/// deviations of each other.)
 pub const NOISE_FLOOR: [f32; 4] = [0.015, 0.01, 0.02, 0.01];
 
 /// Pairs separated by less than this many pooled standard deviations are reported.
@@ -102,21 +100,12 @@ impl Profile {
         self.actions.iter().find(|s| s.action == action)
     }
 
-    /// Per-feature floor on the spread used when comparing (so that a very steady calibration
-    /// does not make every later frame look far away): the landmarks' own frame-to-frame noise
-    /// ([`NOISE_FLOOR`]). (A floor of 1/8 of the range of the action means, used before,
-    /// was 3–5× the measured spread on `horizontal` and put `left`, `right` and the far
-    /// actions within 2 floored standard deviations of each other.)
-    pub fn sd_floor(&self) -> [f32; 4] {
-        NOISE_FLOOR
-    }
-
     /// The spread every action is measured in, per feature: the root-mean-square of the
     /// actions' own standard deviations (the within-action spread, pooled), floored by
-    /// [`Profile::sd_floor`]. One scale for all actions, so distances to different actions
+    /// [`NOISE_FLOOR`]. One scale for all actions, so distances to different actions
     /// compare fairly.
     pub fn pooled_sd(&self) -> [f32; 4] {
-        let floor = self.sd_floor();
+        let floor = NOISE_FLOOR;
         let n = self.actions.len().max(1) as f32;
         std::array::from_fn(|k| {
             let ms = self.actions.iter().map(|s| s.sd[k] * s.sd[k]).sum::<f32>() / n;
@@ -126,7 +115,7 @@ impl Profile {
 
     /// The pairs of actions closer than [`MIN_SEPARATION`], worst first.
     pub fn confusable(&self) -> Vec<Confusable> {
-        let floor = self.sd_floor();
+        let floor = NOISE_FLOOR;
         let mut out = Vec::new();
         for (i, a) in self.actions.iter().enumerate() {
             for b in &self.actions[i + 1..] {
@@ -243,6 +232,18 @@ pub enum CalibrationStep {
     },
     /// Every action is captured.
     Done,
+}
+
+impl CalibrationStep {
+    /// The action to hold now (`None` once done).
+    pub fn action(&self) -> Option<GazeAction> {
+        match *self {
+            CalibrationStep::Settle { action, .. } | CalibrationStep::Capture { action, .. } => {
+                Some(action)
+            }
+            CalibrationStep::Done => None,
+        }
+    }
 }
 
 /// The calibration procedure, fed one frame's features (or none, when no face) at a time.
@@ -378,7 +379,7 @@ impl Calibration {
                     .iter()
                     .map(|f| compensate(f, &reference, &self.pose))
                     .collect();
-                ActionStats::of_vectors(*action, &v)
+                ActionStats::of(*action, &v)
             })
             .collect();
         let [yaw, pitch] = reference.head_rad;

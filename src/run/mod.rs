@@ -167,8 +167,13 @@ impl RunOutcome {
 
     /// True when every lap asked for was completed without a crash.
     pub fn all_laps_completed(&self, laps: u32) -> bool {
-        self.laps.len() as u32 == laps && self.laps.iter().all(|l| l.completed && !l.crashed)
+        all_completed(&self.laps, laps)
     }
+}
+
+/// True when `laps` holds `n` laps, each completed without a crash.
+fn all_completed(laps: &[LapMetrics], n: u32) -> bool {
+    laps.len() as u32 == n && laps.iter().all(|l| l.completed && !l.crashed)
 }
 
 /// A run in progress, advanced one step at a time (the game drives it from its frame loop).
@@ -375,8 +380,7 @@ impl Run {
         if self.sim.crash().is_some() {
             return RunEnd::Crashed;
         }
-        let laps = self.race.laps();
-        if laps.len() as u32 == self.cfg.laps && laps.iter().all(|l| l.completed && !l.crashed) {
+        if all_completed(self.race.laps(), self.cfg.laps) {
             return RunEnd::Completed;
         }
         if self.sim.time_s() >= self.cfg.max_sim_s {

@@ -124,13 +124,7 @@ fn calibrate_into(
             * GazeAction::ALL.len() as f64
             * (tuning.settle_s + tuning.frames_per_action as f64 * dt)
         + 10.0;
-    loop {
-        let intent = match cal.step(t - t0_s) {
-            CalibrationStep::Settle { action, .. } | CalibrationStep::Capture { action, .. } => {
-                action
-            }
-            CalibrationStep::Done => break,
-        };
+    while let Some(intent) = cal.step(t - t0_s).action() {
         let (s, expression) = process(pipe, camera, t, intent)?;
         frames.push(FrameRecord::of(
             0,
@@ -402,31 +396,23 @@ pub fn perform(
         camera.set_pose(head, n.distance_m);
         camera.look.light = n.light;
         camera.look.noise_sd = n.noise_sd;
-        let scores = if n.is_frontal() {
-            &mut frontal
+        let (phase, scores) = if n.is_frontal() {
+            (Phase::Frontal, &mut frontal)
         } else {
-            &mut posed
+            (Phase::Posed, &mut posed)
         };
         for &intent in &b.actions {
             let start = t;
             while t < start + b.hold_s {
                 let (s, expression) = process(pipe, camera, t, intent)?;
-                let phase = if n.is_frontal() {
-                    Phase::Frontal
-                } else {
-                    Phase::Posed
-                };
                 frames.push(FrameRecord::of(
                     block, phase, t, intent, expression, camera, &s,
                 ));
                 scores.frames += 1;
                 // What the pipeline itself read: no reading when it saw no face or closed eyes
-                // (a blink the pipeline missed counts as whatever it read).
-                let raw = if s.eyes_closed {
-                    None
-                } else {
-                    s.raw.map(|r| r.action)
-                };
+                // (the sample has none then; a blink the pipeline missed counts as whatever it
+                // read).
+                let raw = s.raw.map(|r| r.action);
                 scores.raw.add(intent, raw);
                 if raw == Some(GazeAction::Raise) && intent != GazeAction::Raise {
                     scores.raw_false_raises += 1;

@@ -124,14 +124,8 @@ impl EyeBot {
             .timed();
         // A frame the pipeline cannot process reads as no face (the drone holds), and counts.
         let (raw, filtered) = match self.pipe.process(&frame) {
-            Ok(s) => (
-                if s.eyes_closed {
-                    None
-                } else {
-                    s.raw.map(|r| r.action)
-                },
-                s.action,
-            ),
+            // No reading with the eyes closed: the sample has none then.
+            Ok(s) => (s.raw.map(|r| r.action), s.action),
             Err(_) => {
                 self.log.pipeline_errors += 1;
                 (None, None)

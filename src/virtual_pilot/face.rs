@@ -108,7 +108,7 @@ impl FaceMesh {
                     let idx: Vec<u16> = it
                         .filter_map(|t| t.split('/').next()?.parse::<u16>().ok())
                         .collect();
-                    if idx.len() != 3 || idx.iter().any(|&i| i == 0) {
+                    if idx.len() != 3 || idx.contains(&0) {
                         return Err(bad(format!("line {}: not a triangle", n + 1)));
                     }
                     triangles.push([idx[0] - 1, idx[1] - 1, idx[2] - 1]);
@@ -135,13 +135,18 @@ impl FaceMesh {
     }
 }
 
-/// The vertices around eye `k`'s opening (0 = right, 1 = left).
-fn eye_ring(k: usize) -> impl Iterator<Item = usize> {
-    let (up, low) = if k == 0 {
+/// Eye `k`'s upper and lower lid vertices (0 = right, 1 = left).
+fn lids(k: usize) -> ([usize; 7], [usize; 7]) {
+    if k == 0 {
         (RIGHT_UPPER_LID, RIGHT_LOWER_LID)
     } else {
         (LEFT_UPPER_LID, LEFT_LOWER_LID)
-    };
+    }
+}
+
+/// The vertices around eye `k`'s opening (0 = right, 1 = left).
+fn eye_ring(k: usize) -> impl Iterator<Item = usize> {
+    let (up, low) = lids(k);
     up.into_iter().chain(low).chain(EYE_CORNERS[k])
 }
 
@@ -311,15 +316,11 @@ impl FaceRig {
 
     /// The mesh and eyeballs for `e`, in camera space.
     pub fn pose(&self, e: &Expression) -> PosedFace {
-        let mut v = self.mesh.vertices_cm.clone();
+        let base = &self.mesh.vertices_cm;
+        let mut v = base.clone();
         let up = e.gaze_up_deg.to_radians().sin() * EYEBALL_RADIUS_CM;
         for k in 0..2 {
-            let (upper, lower) = if k == 0 {
-                (RIGHT_UPPER_LID, RIGHT_LOWER_LID)
-            } else {
-                (LEFT_UPPER_LID, LEFT_LOWER_LID)
-            };
-            let base = self.mesh.vertices_cm.clone();
+            let (upper, lower) = lids(k);
             let line_y = |i: usize| {
                 let [a, b] = EYE_CORNERS[k].map(|c| base[c]);
                 let t = ((base[i].x - a.x) / (b.x - a.x)).clamp(0.0, 1.0);

@@ -169,10 +169,11 @@ pub fn render(
         height: cam.height,
         data,
     };
-    (frame, truth(&posed, cam))
+    (frame, truth(&posed, &screen, cam))
 }
 
-fn truth(posed: &PosedFace, cam: &Webcam) -> Truth {
+/// Where the irises and corners are; `screen` is the posed vertices already projected.
+fn truth(posed: &PosedFace, screen: &[Option<Vec2>], cam: &Webcam) -> Truth {
     use super::face::EYE_CORNERS;
     let px = |p: Vec3| cam.project(p).unwrap_or(Vec2::splat(-1.0));
     let inside =
@@ -180,7 +181,7 @@ fn truth(posed: &PosedFace, cam: &Webcam) -> Truth {
     Truth {
         iris_px: posed.eyes.map(|e| px(e.iris_center_m())),
         corners_px: EYE_CORNERS.map(|c| c.map(|i| px(posed.vertices_m[i]))),
-        face_in_frame: posed.vertices_m.iter().all(|&p| inside(px(p))),
+        face_in_frame: screen.iter().all(|p| p.is_some_and(inside)),
     }
 }
 

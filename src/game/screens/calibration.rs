@@ -18,7 +18,7 @@ const CALIBRATION_PANEL_PX: f32 = 300.0;
 pub fn view(ctx: &egui::Context, game: &GameView, cal: &CalibrationView, out: &mut Vec<Intent>) {
     let step = cal.step(game.now_s);
     let done = cal.result.is_some();
-    if let CalibrationStep::Settle { action, .. } | CalibrationStep::Capture { action, .. } = step
+    if let Some(action) = step.action()
         && !done
         && let Some(t) = target(action)
     {
