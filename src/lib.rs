@@ -42,6 +42,7 @@ pub mod input;
 pub mod parallel;
 pub mod physics;
 pub mod pilot;
+pub mod plan;
 pub mod race;
 pub mod render;
 pub mod rng;

@@ -1,7 +1,8 @@
 //! Track loading and every semantic check of `gazerace track check`.
 
 use gazerace::airframe::Airframe;
-use gazerace::track::{PathOptions, Track, TrackError, TrackProblem, shortest_path};
+use gazerace::plan::shortest_path;
+use gazerace::track::{Track, TrackError, TrackProblem};
 use std::path::Path;
 
 fn span() -> f32 {
@@ -44,12 +45,7 @@ fn gazerace_track_is_the_papers_seven_gates_and_about_58_m() {
     let t = Track::load(Path::new("tracks/gazerace.ron"), span()).unwrap();
     assert_eq!(t.gates.len(), 7);
     assert!(t.gates.iter().all(|g| (g.opening_m - 1.4).abs() < 1e-6));
-    let sp = shortest_path(
-        &t,
-        PathOptions {
-            airframe_radius_m: span() / 2.0,
-        },
-    );
+    let sp = shortest_path(&t, &Airframe::default_iris());
     assert!(
         (55.0..=60.0).contains(&sp.length_m),
         "shortest path {} m",
@@ -82,15 +78,11 @@ fn shortest_path_of_a_straight_line_is_the_distance() {
         r#"order: [Forward("a")]"#,
     );
     let track = Track::from_ron_str(&t, Path::new("t.ron"), span()).unwrap();
-    let r = 0.2;
-    let sp = shortest_path(
-        &track,
-        PathOptions {
-            airframe_radius_m: r,
-        },
-    );
+    let r = span() / 2.0;
+    let sp = shortest_path(&track, &Airframe::default_iris());
     let run = 0.05 + r;
-    assert!((sp.length_m - (5.0 + run)).abs() < 1e-3, "{}", sp.length_m);
+    // The runs keep a centimetre more than the clearance from their own gate.
+    assert!((sp.length_m - (5.0 + run)).abs() < 0.03, "{}", sp.length_m);
 }
 
 #[test]

@@ -8,6 +8,9 @@ pub enum CliError {
     /// A track file did not load or check.
     #[error(transparent)]
     Track(#[from] gazerace::track::TrackError),
+    /// A track could not be generated.
+    #[error(transparent)]
+    Generate(#[from] gazerace::plan::GenerateError),
     /// An airframe file did not load.
     #[error(transparent)]
     Airframe(#[from] gazerace::airframe::AirframeError),

@@ -10,6 +10,14 @@ use glam::{Mat3, Mat4, Quat, Vec2, Vec3, Vec4};
 
 /// Free height above the drone needed to take off, beyond the take-off height, m.
 const TAKEOFF_CLEARANCE_M: f32 = 0.5;
+
+/// Free height above the drone's centre a take-off needs, m: the take-off height plus a
+/// margin. Below it the controller refuses ([`TakeoffRefusal::Blocked`]); `track check` asks
+/// the same of the start pad.
+pub fn takeoff_headroom_needed_m(p: &ControllerParams) -> f32 {
+    p.takeoff_height_m + TAKEOFF_CLEARANCE_M
+}
+
 /// Gain of the target-velocity shaper, 1/s.
 const SHAPER_GAIN_PER_S: f32 = 2.0;
 /// Largest magnitude of the velocity integrator, m.
@@ -195,7 +203,7 @@ impl FlightController {
                     return Some(FlightEvent::TakeoffRefused(TakeoffRefusal::Moving));
                 }
                 let headroom = headroom_m();
-                if headroom < self.p.takeoff_height_m + TAKEOFF_CLEARANCE_M {
+                if headroom < takeoff_headroom_needed_m(&self.p) {
                     return Some(FlightEvent::TakeoffRefused(TakeoffRefusal::Blocked {
                         headroom_m: headroom,
                     }));

@@ -1,7 +1,7 @@
 //! A model of an eye-control user: only the ten discrete actions, chosen at a bounded rate,
 //! applied after a reaction delay, and sometimes misrecognised.
 
-use super::{Guidance, Observation, Pilot, Route};
+use super::{Guidance, Observation, Pilot, Progress, Route};
 use crate::airframe::{Airframe, ControllerParams};
 use crate::control::wrap_angle;
 use crate::control::{ActionMagnitudes, ActionMapper, Command, Confusion, FlightPhase, GazeAction};
@@ -37,12 +37,20 @@ impl Default for GazeBotParams {
     }
 }
 
+/// Distance the gaze bot's line keeps from every solid beyond the airframe's radius, m (it
+/// drifts while it yaws and overshoots by a reaction delay: more than the stick bot's).
+const CLEARANCE_MARGIN_M: f32 = 0.6;
 /// Heading error that starts a yaw correction, rad; the correction stops at a third of it.
-const YAW_START_RAD: f32 = 0.35;
+const YAW_START_RAD: f32 = 0.5;
+/// The same on the final approach, rad.
+const YAW_START_LINED_UP_RAD: f32 = 0.1;
 /// Approach speed in the last metres before a gate, m/s.
 const APPROACH_SPEED_MPS: f32 = 2.0;
 /// Weight of vertical velocity errors against horizontal ones when choosing an action.
 const VERTICAL_WEIGHT: f32 = 3.0;
+/// Share of the room between the airframe and the frame a lined-up drone may be off the
+/// gate's axis (where it would come to rest).
+const LINE_UP_TOLERANCE: f32 = 0.6;
 /// Wanted speed below which the bot holds (center), m/s.
 const HOLD_BELOW_MPS: f32 = 0.25;
 
@@ -50,12 +58,14 @@ const HOLD_BELOW_MPS: f32 = 0.25;
 pub struct GazeBot {
     params: GazeBotParams,
     route: Route,
+    progress: Progress,
     rng: Rng,
     mapper: ActionMapper,
     next_decision_s: f64,
     pending: VecDeque<(f64, GazeAction)>,
     current: GazeAction,
     controller: ControllerParams,
+    radius_m: f32,
 }
 
 impl GazeBot {
@@ -69,12 +79,14 @@ impl GazeBot {
         Self {
             mapper: ActionMapper::new(params.magnitudes),
             params,
-            route: Route::new(track, airframe.span_m() / 2.0),
+            route: Route::new(track, airframe, CLEARANCE_MARGIN_M),
+            progress: Progress::default(),
             rng: Rng::fork(seed, "gaze-bot"),
             next_decision_s: 0.0,
             pending: VecDeque::new(),
             current: GazeAction::Center,
             controller: airframe.controller.clone(),
+            radius_m: airframe.span_m() / 2.0,
         }
     }
 
@@ -85,13 +97,22 @@ impl GazeBot {
             (FlightPhase::Flying, Some(_)) => {}
             _ => return GazeAction::Center,
         }
-        let Some(g) = Guidance::compute(&self.route, obs) else {
+        let Some(mut g) = Guidance::compute(&self.route, &mut self.progress, obs) else {
             return GazeAction::Center;
         };
+        // Decide for where the drone will be when this decision takes effect, with the
+        // actions already decided but not yet felt; on the final approach, for where it would
+        // then come to rest across the gate's axis. A person anticipates like this, or
+        // overshoots every correction by the reaction delay.
         let s = obs.state;
+        let (p_effect, rest) = self.predict(s, obs.t_s);
+        if g.final_approach {
+            let off = rest - g.pass.crossing;
+            g.off_axis = off - g.pass.travel * off.dot(g.pass.travel);
+        }
         let top = self.action_velocity(GazeAction::Wide).x;
         let v_des = g.desired_velocity(
-            s.position,
+            p_effect,
             s.velocity,
             top,
             APPROACH_SPEED_MPS,
@@ -107,13 +128,23 @@ impl GazeBot {
         } else {
             GazeAction::FarRight
         };
-        let yaw_thr = if self.current == yaw_action {
-            YAW_START_RAD / 3.0
+        // Yawing stops the drone: turn only for large errors on the way, and finely once
+        // lined up (the side corrections are in the body frame).
+        let start = if g.final_approach {
+            YAW_START_LINED_UP_RAD
         } else {
             YAW_START_RAD
         };
+        let yaw_thr = if self.current == yaw_action && !g.final_approach {
+            start / 3.0
+        } else {
+            start
+        };
         if yaw_err.abs() > yaw_thr && g.along_m < -0.5 {
             return yaw_action;
+        }
+        if g.final_approach {
+            return self.line_up(&g, yaw);
         }
         // The action that moves most along the wanted velocity (height errors weigh more: the
         // openings are small and climbing is slow); the current action is favoured a little.
@@ -134,6 +165,65 @@ impl GazeBot {
             GazeAction::Center
         } else {
             best
+        }
+    }
+
+    /// Where the drone will be when a decision made at `t_s` takes effect, and where it would
+    /// come to rest if it then held (center), m: the actions already decided are played
+    /// forward, each moving the velocity toward what it asks for at the controller's
+    /// acceleration limits.
+    fn predict(&self, s: &crate::control::DroneState, t_s: f64) -> (glam::Vec3, glam::Vec3) {
+        let c = &self.controller;
+        let body = glam::Quat::from_rotation_z(s.yaw());
+        let effect_s = t_s + self.params.reaction_delay_s as f64;
+        let (mut p, mut v) = (s.position, s.velocity);
+        let mut step = |action: GazeAction, from_s: f64, to_s: f64| {
+            let dt = (to_s - from_s).max(0.0) as f32;
+            if dt <= 0.0 {
+                return;
+            }
+            let dv = body * self.action_velocity(action) - v;
+            let dv_h = dv.truncate().clamp_length_max(c.max_accel_mps2 * dt);
+            let dv_z =
+                dv.z.clamp(-c.max_accel_z_mps2 * dt, c.max_accel_z_mps2 * dt);
+            let v_next = v + dv_h.extend(dv_z);
+            p += (v + v_next) * 0.5 * dt;
+            v = v_next;
+        };
+        let mut from = t_s;
+        let mut action = self.current;
+        for &(at, next) in &self.pending {
+            let at = at.min(effect_s);
+            step(action, from, at);
+            from = at;
+            action = next;
+        }
+        step(action, from, effect_s);
+        let h = v.truncate();
+        let stop = (h * h.length() / (2.0 * c.brake_accel_mps2))
+            .extend(v.z * v.z.abs() / (2.0 * c.max_accel_z_mps2));
+        (p, p + stop)
+    }
+
+    /// On the final approach, like a person: height first, then the side, each only while
+    /// the drone would come to rest outside the tolerance; forward once lined up.
+    fn line_up(&self, g: &Guidance, yaw: f32) -> GazeAction {
+        let tol = ((g.pass.half_opening_m - self.radius_m) * LINE_UP_TOLERANCE).max(0.1);
+        let e = glam::Quat::from_rotation_z(yaw).inverse() * g.off_axis;
+        if e.z.abs() > tol {
+            if e.z > 0.0 {
+                GazeAction::Down
+            } else {
+                GazeAction::Up
+            }
+        } else if e.y.abs() > tol {
+            if e.y > 0.0 {
+                GazeAction::Right
+            } else {
+                GazeAction::Left
+            }
+        } else {
+            GazeAction::Wide
         }
     }
 

@@ -1,62 +1,72 @@
-//! Shared guidance for the bots: a racing line through the gates and the point to aim at.
+//! Shared guidance for the bots: the planned racing line ([`crate::plan`]), where along it a bot
+//! is, and the point and speed to aim at.
 
 use super::Observation;
-use crate::track::{PathOptions, Track, shortest_path};
+use crate::airframe::Airframe;
+use crate::plan::{PlanOptions, PlannedPass, RacingLine, plan};
+use crate::track::Track;
 use glam::Vec3;
 
-/// Distance before a gate at which the bots line up with its normal, m.
+/// Largest distance from a gate's axis at which the final approach (alignment first) holds, m.
 const LINE_UP_M: f32 = 3.0;
 /// Distance before a gate from which the bots face along the gate, m.
 const LOOK_AT_GATE_M: f32 = 5.0;
+/// Distance before a gate within which a drone well off its axis backs away first, m.
+const BACK_OFF_WITHIN_M: f32 = 0.9;
+/// "Well off the axis": this fraction of half the opening.
+const BACK_OFF_FRACTION: f32 = 0.6;
+/// Speed of that backing away, m/s.
+const BACK_OFF_MPS: f32 = 0.5;
+/// Slowest the line's speed limit asks for, m/s (a crawl, never a stop).
+const MIN_LINE_SPEED_MPS: f32 = 0.8;
+/// How far ahead along the line a pilot looks to choose a heading, m.
+pub const LOOK_AHEAD_M: f32 = 5.0;
 /// Distance past a gate the bots keep flying straight, m.
 const FOLLOW_THROUGH_M: f32 = 0.8;
 
-/// One pass of the racing line.
-#[derive(Debug, Clone, Copy)]
-pub struct RoutePass {
-    /// Where to cross the gate plane, m.
-    pub crossing: Vec3,
-    /// Required travel direction (unit).
-    pub travel: Vec3,
-    /// The gate's lateral axis (unit).
-    pub lateral: Vec3,
-    /// Half of the opening, m.
-    pub half_opening_m: f32,
-}
-
-/// The racing line: one crossing point per entry of the order.
+/// The racing line a bot flies, with the airframe limits the guidance respects.
 #[derive(Debug, Clone)]
 pub struct Route {
-    /// Passes in order.
-    pub passes: Vec<RoutePass>,
+    /// The plan.
+    pub line: RacingLine,
+    brake_mps2: f32,
+    max_climb_mps: f32,
+    max_descent_mps: f32,
 }
 
 impl Route {
-    /// The racing line of a checked track, from its shortest path, for an airframe radius (m).
-    pub fn new(track: &Track, airframe_radius_m: f32) -> Self {
-        // Aim a little inside the shortest line so small errors stay inside the opening.
-        let sp = shortest_path(
-            track,
-            PathOptions {
-                airframe_radius_m: airframe_radius_m + 0.2,
-            },
-        );
-        let passes = track
-            .resolved_order()
-            .into_iter()
-            .zip(sp.crossings)
-            .map(|((gi, sign), crossing)| {
-                let g = &track.gates[gi];
-                RoutePass {
-                    crossing,
-                    travel: g.normal() * sign,
-                    lateral: g.lateral(),
-                    half_opening_m: g.opening_m / 2.0,
-                }
-            })
-            .collect();
-        Self { passes }
+    /// The racing line of a checked track for an airframe ([`PlanOptions::racing`]). A track
+    /// the planner finds problems with still gets a line (straight where no way was found);
+    /// the run then ends as stuck or crashed, with a stated outcome.
+    ///
+    /// `margin_m` is kept from every solid beyond the airframe's radius: a pilot who flies
+    /// less precisely wants more.
+    pub fn new(track: &Track, airframe: &Airframe, margin_m: f32) -> Self {
+        let c = &airframe.controller;
+        let opts = PlanOptions {
+            clearance_m: airframe.span_m() / 2.0 + margin_m,
+            ..PlanOptions::racing(airframe)
+        };
+        Self {
+            line: plan(track, airframe, &opts),
+            brake_mps2: c.brake_accel_mps2,
+            max_climb_mps: c.max_climb_mps,
+            max_descent_mps: c.max_descent_mps,
+        }
     }
+}
+
+/// Where along the racing line a bot is: the pass it flies toward, whether a lap is behind it,
+/// and its arc length on that pass's path. Each bot keeps one and hands it to
+/// [`Guidance::compute`] every decision.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Progress {
+    pass: Option<usize>,
+    later_lap: bool,
+    s_m: f32,
+    /// On the final approach of this pass since the last decision (it holds until the gate is
+    /// passed, the drone ends up beside it or strays from its axis).
+    lined_up: bool,
 }
 
 /// Where a bot should go now.
@@ -65,7 +75,7 @@ pub struct Guidance {
     /// The point to fly toward, m.
     pub aim: Vec3,
     /// The pass being flown.
-    pub pass: RoutePass,
+    pub pass: PlannedPass,
     /// Signed distance of the drone along the pass's travel direction from the crossing, m
     /// (negative before the gate).
     pub along_m: f32,
@@ -73,11 +83,22 @@ pub struct Guidance {
     pub off_axis: Vec3,
     /// True in the last metres before the gate, where alignment matters.
     pub final_approach: bool,
+    /// Fastest speed the line allows here: the turns ahead and the climb or descent rate, m/s.
+    pub speed_limit_mps: f32,
+    /// Distance along the line to the start of the straight run before the gate, m (0 once
+    /// there).
+    pub to_entry_m: f32,
+    /// From the drone to the line [`LOOK_AHEAD_M`] ahead, m: where a pilot looks.
+    pub look: Vec3,
+    /// On the way between gates: the nearest point of the line (m) and its direction there
+    /// (unit), which [`Guidance::desired_velocity`] follows; `None` at and around a gate.
+    pub line: Option<(Vec3, Vec3)>,
 }
 
 impl Guidance {
-    /// A velocity to fly, m/s: toward the aim at up to `cruise_mps`, slowing to `approach_mps`
-    /// near the line-up point; on the final approach along the gate axis at `approach_mps` while
+    /// A velocity to fly, m/s: along the line (or toward the aim, around a gate) at up to
+    /// `cruise_mps` and the line's speed limit, slowing to `approach_mps` at the start of the
+    /// gate's straight run; on the final approach along the gate axis at `approach_mps` while
     /// closing any offset from the axis (damped by the drone's `velocity` across it). The speed
     /// along the axis falls linearly with the offset, to `min_fraction` of `approach_mps` at
     /// `align_tolerance_m`.
@@ -92,72 +113,133 @@ impl Guidance {
         min_fraction: f32,
     ) -> Vec3 {
         if self.final_approach {
-            // Slow down while off the axis: alignment first, speed second.
+            // Slow down while off the axis: alignment first, speed second; close to the
+            // plane and well off the axis, back away from the frame while correcting.
             let off = self.off_axis.length();
-            let along_speed =
-                approach_mps * (1.0 - off / align_tolerance_m).clamp(min_fraction, 1.0);
+            let along_speed = if self.along_m > -BACK_OFF_WITHIN_M
+                && off > BACK_OFF_FRACTION * self.pass.half_opening_m
+            {
+                -BACK_OFF_MPS
+            } else {
+                approach_mps * (1.0 - off / align_tolerance_m).clamp(min_fraction, 1.0)
+            };
             // PD on the offset: the velocity across the axis damps the correction.
             let v_across = velocity - self.pass.travel * velocity.dot(self.pass.travel);
             let correction = (-self.off_axis * 1.5 - v_across * 0.8).clamp_length_max(1.5);
             return self.pass.travel * along_speed + correction;
         }
-        // Brake early enough to arrive at the line-up distance at approach speed; the
+        // Brake early enough to arrive at the straight run at approach speed; the
         // position-hold shaper lags, so plan with part of its braking acceleration.
-        let to_aim = self.aim - position;
-        let to_line_up = (self.pass.crossing - position).length() - LINE_UP_M;
         let plan_brake = 0.5 * brake_mps2;
         let speed = cruise_mps
-            .min((approach_mps * approach_mps + 2.0 * plan_brake * to_line_up.max(0.0)).sqrt());
-        to_aim.normalize_or_zero() * speed
+            .min(self.speed_limit_mps.max(MIN_LINE_SPEED_MPS))
+            .min((approach_mps * approach_mps + 2.0 * plan_brake * self.to_entry_m).sqrt());
+        match self.line {
+            // Along the line, steering back onto it (damped by the velocity across it).
+            Some((here, tangent)) => {
+                let off = position - here;
+                let cross = off - tangent * off.dot(tangent);
+                let v_across = velocity - tangent * velocity.dot(tangent);
+                let correction = (-cross * 1.2 - v_across * 0.6).clamp_length_max(2.0);
+                tangent * speed + correction
+            }
+            None => (self.aim - position).normalize_or_zero() * speed,
+        }
     }
 
     /// Heading to hold, rad: along the gate in its last metres, or when the wanted velocity
-    /// `v_des` is slower than `min_speed_mps` horizontally; else along `v_des`.
+    /// `v_des` is slower than `min_speed_mps` horizontally; else toward the line a few metres
+    /// ahead (steadier than `v_des` where the line bends).
     pub fn wanted_heading(&self, v_des: Vec3, min_speed_mps: f32) -> f32 {
         if self.along_m > -LOOK_AT_GATE_M || v_des.truncate().length() < min_speed_mps {
             self.pass.travel.y.atan2(self.pass.travel.x)
+        } else if self.look.truncate().length() > 0.5 {
+            self.look.y.atan2(self.look.x)
         } else {
             v_des.y.atan2(v_des.x)
         }
     }
 
-    /// Guidance for the observation, or `None` once the race is over.
-    pub fn compute(route: &Route, obs: &Observation) -> Option<Guidance> {
-        let pass = *route.passes.get(obs.next_order_index?)?;
+    /// Guidance for the observation, or `None` once the race is over; moves `progress` along
+    /// the line.
+    pub fn compute(route: &Route, progress: &mut Progress, obs: &Observation) -> Option<Guidance> {
+        let k = obs.next_order_index?;
+        let pass = *route.line.passes.get(k)?;
+        if progress.pass != Some(k) {
+            progress.later_lap |= progress.pass.is_some_and(|j| k < j);
+            progress.pass = Some(k);
+            progress.s_m = 0.0;
+            progress.lined_up = false;
+        }
+        let (path, entry_s) = route.line.path(k, progress.later_lap);
         let p = obs.state.position;
+        progress.s_m = path.nearest_s(p, progress.s_m - 1.0, progress.s_m + 3.0);
         let rel = p - pass.crossing;
         let along = rel.dot(pass.travel);
         let off_line = rel - pass.travel * along;
-        let aim = if along > -0.3
-            && along < FOLLOW_THROUGH_M
-            && off_line.length() < pass.half_opening_m
-        {
+        let off = off_line.length();
+        let in_gate = along > -0.3 && along < FOLLOW_THROUGH_M && off < pass.half_opening_m;
+        // Past the plane without passing, or clearly beside the frame at it.
+        let beside =
+            !in_gate && (along > 0.0 || (along >= -0.3 && off >= pass.half_opening_m + 0.8));
+        let final_approach = !in_gate
+            && !beside
+            && off < LINE_UP_M
+            && (progress.lined_up || progress.s_m >= entry_s - 0.5);
+        progress.lined_up = final_approach;
+        let speed = obs.state.velocity.length();
+        let aim = if in_gate {
             // In the gate: keep going straight through.
             pass.crossing + pass.travel * (along + FOLLOW_THROUGH_M + 0.5)
-        } else if along >= -0.3 {
-            // On the wrong side: go round the frame, beside the gate and a little before it;
-            // once before the plane the branches below line up again.
+        } else if beside {
+            // Beside or past the gate without passing it: go round the frame, beside the gate
+            // and a little before it, then take the straight run again.
+            progress.s_m = progress.s_m.min(entry_s);
             let side = if rel.dot(pass.lateral) >= 0.0 {
                 1.0
             } else {
                 -1.0
             };
             pass.crossing - pass.travel * 0.5 + pass.lateral * side * (pass.half_opening_m + 1.5)
-        } else if along < -LINE_UP_M {
-            // Far: head for a point on the gate axis just inside the line-up distance.
-            pass.crossing - pass.travel * (LINE_UP_M - 0.5)
-        } else {
+        } else if final_approach {
             // Final approach: a point on the gate axis ahead of the drone.
             pass.crossing + pass.travel * (along + 1.5).min(FOLLOW_THROUGH_M)
+        } else {
+            // On the way: a point a little ahead on the line (closer when slow, so turns
+            // around solids are not cut).
+            path.at(progress.s_m + (0.6 + 0.3 * speed).clamp(0.8, 2.5))
         };
-        let final_approach =
-            (-LINE_UP_M..FOLLOW_THROUGH_M).contains(&along) && off_line.length() < LINE_UP_M;
+        let on_way = !in_gate && !beside && !final_approach;
+        let line = on_way.then(|| {
+            let here = path.at(progress.s_m);
+            let tangent = (path.at(progress.s_m + 0.5) - here)
+                .try_normalize()
+                .unwrap_or(pass.travel);
+            (here, tangent)
+        });
+        let dir = match line {
+            Some((_, t)) => t,
+            None => (aim - p).normalize_or_zero(),
+        };
+        let climb_limit = if dir.z > 1e-3 {
+            route.max_climb_mps / dir.z
+        } else if dir.z < -1e-3 {
+            route.max_descent_mps / -dir.z
+        } else {
+            f32::INFINITY
+        };
         Some(Guidance {
             aim,
             pass,
             along_m: along,
             off_axis: off_line,
             final_approach,
+            speed_limit_mps: path
+                .speed_limit_mps(progress.s_m, 0.5 * route.brake_mps2)
+                .min(climb_limit),
+            to_entry_m: (entry_s - progress.s_m).max(0.0),
+            look: path.at(progress.s_m + LOOK_AHEAD_M) - p,
+            line,
         })
     }
 }

@@ -10,7 +10,7 @@ mod replay;
 mod stick_bot;
 
 pub use gaze_bot::{GazeBot, GazeBotParams};
-pub use guidance::{Guidance, Route};
+pub use guidance::{Guidance, Progress, Route};
 pub use kind::{BotParams, PilotKind, PilotRecipe, RecipeError, UnknownPilot};
 pub use replay::ReplayPilot;
 pub use stick_bot::{StickBot, StickBotParams};

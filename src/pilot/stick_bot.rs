@@ -1,11 +1,14 @@
 //! A model of a gamepad pilot: continuous sticks, a racing line, a little hand noise.
 
-use super::{Guidance, Observation, Pilot, Route};
+use super::{Guidance, Observation, Pilot, Progress, Route};
 use crate::airframe::Airframe;
 use crate::control::wrap_angle;
 use crate::control::{Command, FlightPhase, Sticks};
 use crate::rng::Rng;
 use glam::Vec3;
+
+/// Distance the stick bot's line keeps from every solid beyond the airframe's radius, m.
+const CLEARANCE_MARGIN_M: f32 = 0.3;
 
 /// Tunable behaviour of the stick bot.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -32,6 +35,7 @@ impl Default for StickBotParams {
 pub struct StickBot {
     params: StickBotParams,
     route: Route,
+    progress: Progress,
     max_speed_mps: f32,
     max_climb_mps: f32,
     max_descent_mps: f32,
@@ -56,7 +60,8 @@ impl StickBot {
         let c = &airframe.controller;
         Self {
             params,
-            route: Route::new(track, airframe.span_m() / 2.0),
+            route: Route::new(track, airframe, CLEARANCE_MARGIN_M),
+            progress: Progress::default(),
             max_speed_mps: c.max_speed_mps,
             max_climb_mps: c.max_climb_mps,
             max_descent_mps: c.max_descent_mps,
@@ -90,7 +95,7 @@ impl Pilot for StickBot {
             (FlightPhase::Flying, Some(_)) => {}
             _ => return Command::HOLD,
         }
-        let Some(g) = Guidance::compute(&self.route, obs) else {
+        let Some(g) = Guidance::compute(&self.route, &mut self.progress, obs) else {
             return Command::HOLD;
         };
         let s = obs.state;

@@ -10,7 +10,7 @@ use std::fmt;
 /// Clearance a gate opening must leave around the airframe, as a factor of its span.
 pub const OPENING_MARGIN_FACTOR: f32 = 1.25;
 
-/// One reason a track cannot be flown.
+/// One reason a track cannot be flown, or (see [`TrackProblem::is_warning`]) flies badly.
 #[derive(Debug, Clone, PartialEq)]
 pub enum TrackProblem {
     /// `order` is empty.
@@ -54,6 +54,72 @@ pub enum TrackProblem {
     StartInsideObstacle(String),
     /// A number is not finite or a size is not positive.
     BadNumber(String),
+    /// The start pad has less free height above it than a take-off needs (found by the
+    /// planner, with the airframe's controller).
+    TakeoffBlocked {
+        /// Free height above the drone on the pad, m.
+        headroom_m: f32,
+        /// What the controller needs, m.
+        needed_m: f32,
+        /// What is above the pad.
+        by: String,
+    },
+    /// No collision-free way was found into `order[order_index]` from the pass before it (or
+    /// from the take-off). On the next lap's way back to the first gate it is a warning.
+    GateUnreachable {
+        /// Position in `order`.
+        order_index: usize,
+        /// Gate id.
+        gate: String,
+        /// Where the leg starts: the previous gate, or the take-off.
+        from: String,
+        /// What blocks the straight line.
+        blocked_by: String,
+        /// True for the way from the last pass back to the first, which only races of more
+        /// than one lap fly.
+        next_lap: bool,
+    },
+    /// A pass's straight run before (approach) or after (exit) its gate had to be shortened:
+    /// the bots have less room to line up or to leave.
+    ShortRun {
+        /// Position in `order`.
+        order_index: usize,
+        /// Gate id.
+        gate: String,
+        /// "approach" or "exit".
+        side: &'static str,
+        /// The run the plan got, m.
+        run_m: f32,
+        /// The run it wanted, m.
+        wanted_m: f32,
+        /// What limited it: the arena bounds or a solid.
+        limited_by: String,
+    },
+    /// A turn on the way into `order[order_index]` the airframe flies only slowly.
+    TightTurn {
+        /// Position in `order`.
+        order_index: usize,
+        /// Gate id.
+        gate: String,
+        /// How far the line turns there, degrees.
+        turn_deg: f32,
+        /// The fastest speed the turn can be flown at within the lateral acceleration the
+        /// planner allows, m/s.
+        speed_mps: f32,
+    },
+}
+
+impl TrackProblem {
+    /// True for a problem that leaves the track flyable but worse (a short run, a tight turn,
+    /// no way into the next lap); `track check` prints these as warnings and still succeeds.
+    pub fn is_warning(&self) -> bool {
+        matches!(
+            self,
+            TrackProblem::ShortRun { .. }
+                | TrackProblem::TightTurn { .. }
+                | TrackProblem::GateUnreachable { next_lap: true, .. }
+        )
+    }
 }
 
 impl fmt::Display for TrackProblem {
@@ -96,6 +162,45 @@ impl fmt::Display for TrackProblem {
                 write!(f, "the start position is inside obstacle \"{o}\"")
             }
             TrackProblem::BadNumber(what) => write!(f, "{what}"),
+            TrackProblem::TakeoffBlocked {
+                headroom_m,
+                needed_m,
+                by,
+            } => write!(
+                f,
+                "take-off blocked: {by} is {headroom_m:.2} m above the start pad; a take-off needs {needed_m:.2} m"
+            ),
+            TrackProblem::GateUnreachable {
+                order_index,
+                gate,
+                from,
+                blocked_by,
+                next_lap,
+            } => write!(
+                f,
+                "order[{order_index}] gate \"{gate}\" cannot be reached from {from}{} without touching {blocked_by}",
+                if *next_lap { " on the next lap" } else { "" }
+            ),
+            TrackProblem::ShortRun {
+                order_index,
+                gate,
+                side,
+                run_m,
+                wanted_m,
+                limited_by,
+            } => write!(
+                f,
+                "order[{order_index}] gate \"{gate}\": {side} run {run_m:.1} m of the {wanted_m:.1} m wanted, limited by {limited_by}"
+            ),
+            TrackProblem::TightTurn {
+                order_index,
+                gate,
+                turn_deg,
+                speed_mps,
+            } => write!(
+                f,
+                "order[{order_index}] gate \"{gate}\": a {turn_deg:.0}° turn on the way in can be flown at {speed_mps:.1} m/s at most"
+            ),
         }
     }
 }

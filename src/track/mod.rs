@@ -1,5 +1,5 @@
 //! Race tracks: the RON schema, loading with `path:line:col` errors, semantic checks and the
-//! shortest flyable path.
+//! best gate crossings (the planner in `crate::plan` routes between them).
 //!
 //! Coordinates are world metres, Z up (x east, y north). A heading is a yaw angle in degrees,
 //! counter-clockwise from +x seen from above; a gate's heading is the direction a drone must
@@ -24,7 +24,7 @@ mod check;
 mod path;
 
 pub use check::{TrackProblem, check_track};
-pub use path::{PathOptions, ShortestPath, shortest_path};
+pub use path::best_crossings;
 
 use glam::{Quat, Vec3};
 use serde::{Deserialize, Serialize};

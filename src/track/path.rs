@@ -1,34 +1,16 @@
-//! The shortest flyable path from the start pad through every gate of the order.
+//! Where to cross each gate: the points that make the straight-line path through the order
+//! shortest.
 //!
-//! Model: the drone passes each gate of the order through its opening, shrunk by the airframe
-//! radius, and travels straight along the gate normal (in the required direction) for the
-//! frame depth plus one airframe radius on either side. Between gates it flies straight lines.
-//! Obstacles and other gates are not avoided, so the figure is a lower bound on any real lap.
-//! The problem is convex (a sum of norms of affine functions over boxes); it is solved by
-//! projected gradient descent with backtracking, which is deterministic.
+//! Model: the drone passes each gate of the order through its opening, shrunk by an inset (the
+//! airframe radius, plus any margin), and travels straight along the gate normal (in the
+//! required direction) for half the frame depth plus the inset on either side; between gates
+//! it flies straight lines. Solids are ignored here: the planner (`crate::plan`) routes the
+//! legs between these crossings around them. The problem is convex (a sum of norms of affine
+//! functions over boxes); it is solved by projected gradient descent with backtracking, which
+//! is deterministic.
 
 use super::Track;
 use glam::{Vec2, Vec3};
-
-/// Parameters of the shortest-path model.
-#[derive(Debug, Clone, Copy)]
-pub struct PathOptions {
-    /// Airframe radius (half the rotor-tip span), m.
-    pub airframe_radius_m: f32,
-}
-
-/// The result: the polyline and its length.
-#[derive(Debug, Clone)]
-pub struct ShortestPath {
-    /// Length from the start position through the last gate of the order, m.
-    pub length_m: f32,
-    /// Length of one more lap: from the last gate's exit back through the whole order, m.
-    pub loop_length_m: f32,
-    /// Polyline: start, then for each pass its entry, crossing and exit points, m.
-    pub points: Vec<Vec3>,
-    /// For each pass of the order: the crossing point in the gate plane, m.
-    pub crossings: Vec<Vec3>,
-}
 
 struct PassGeom {
     center: Vec3,
@@ -118,8 +100,9 @@ fn solve(start: Vec3, passes: &[PassGeom], laps: usize) -> Vec<Vec2> {
     uv
 }
 
-/// Computes the shortest flyable path of a checked track.
-pub fn shortest_path(track: &Track, opts: PathOptions) -> ShortestPath {
+/// For each pass of a checked track's order, the point in the gate plane where the shortest
+/// straight-line path from the start crosses it, kept `inset_m` inside the opening, m.
+pub fn best_crossings(track: &Track, inset_m: f32) -> Vec<Vec3> {
     let passes: Vec<PassGeom> = track
         .resolved_order()
         .into_iter()
@@ -129,29 +112,15 @@ pub fn shortest_path(track: &Track, opts: PathOptions) -> ShortestPath {
                 center: g.center(),
                 lateral: g.lateral(),
                 travel: g.normal() * sign,
-                half: (g.opening_m / 2.0 - opts.airframe_radius_m).max(0.0),
-                run: g.depth_m / 2.0 + opts.airframe_radius_m,
+                half: (g.opening_m / 2.0 - inset_m).max(0.0),
+                run: g.depth_m / 2.0 + inset_m,
             }
         })
         .collect();
-    let start = track.start_position();
-    let uv = solve(start, &passes, 1);
-    let length_m = total_length(start, &passes, &uv, 1);
-    let mut points = vec![start];
-    let mut crossings = Vec::new();
-    for (p, q) in passes.iter().zip(&uv) {
-        let c = p.crossing(*q);
-        points.extend([c - p.travel * p.run, c, c + p.travel * p.run]);
-        crossings.push(c);
-    }
-    // Steady-state lap: optimise two laps from the start and take the second lap's length.
-    let uv2 = solve(start, &passes, 2);
-    let loop_length_m =
-        total_length(start, &passes, &uv2, 2) - total_length(start, &passes, &uv2, 1);
-    ShortestPath {
-        length_m,
-        loop_length_m,
-        points,
-        crossings,
-    }
+    let uv = solve(track.start_position(), &passes, 1);
+    passes
+        .iter()
+        .zip(&uv)
+        .map(|(p, q)| p.crossing(*q))
+        .collect()
 }
