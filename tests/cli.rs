@@ -184,3 +184,71 @@ fn render_replays_a_bench_run_into_png_frames() {
         assert!(!String::from_utf8_lossy(&out.stderr).contains("panicked"));
     }
 }
+
+#[test]
+fn a_sweep_run_as_three_shards_and_merged_is_the_unsharded_run() {
+    let dir = tmp("sweep");
+    let sweep = dir.join("sweep.ron");
+    let tracks = std::env::current_dir().unwrap().join("tracks/gazerace.ron");
+    std::fs::write(
+        &sweep,
+        format!(
+            "Sweep(tracks: [{tracks:?}], generated: Some((first_seed: 4, count: 1)), \
+             pilots: [\"stick-bot\", \"gaze-bot\"], seeds: 2, misclassification: [0.05, 0.2])"
+        ),
+    )
+    .unwrap();
+    let run = |extra: &[&str], json: &PathBuf| {
+        let out = gazerace()
+            .arg("bench")
+            .arg("--sweep")
+            .arg(&sweep)
+            .args(extra)
+            .arg("--json")
+            .arg(json)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let whole = dir.join("whole.json");
+    let table = run(&[], &whole);
+    // 2 tracks × (stick + gaze at 2 rates) × 2 seeds.
+    assert!(table.contains("sweep: 12 runs"), "{table}");
+    let parts: Vec<PathBuf> = (1..=3)
+        .map(|k| dir.join(format!("part-{k}.json")))
+        .collect();
+    for (k, p) in parts.iter().enumerate() {
+        run(&["--shard", &format!("{}/3", k + 1)], p);
+    }
+    let merged = dir.join("merged.json");
+    let merge = |parts: &[&PathBuf]| {
+        gazerace()
+            .args(["bench", "merge"])
+            .arg(&merged)
+            .args(parts)
+            .output()
+            .unwrap()
+    };
+    let out = merge(&[&parts[2], &parts[0], &parts[1]]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        std::fs::read(&whole).unwrap(),
+        std::fs::read(&merged).unwrap(),
+        "the merged shards differ from the unsharded run"
+    );
+    // A missing or doubled shard is refused, saying which.
+    let out = merge(&[&parts[0], &parts[1]]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("shard 3/3 missing"));
+    let out = merge(&[&parts[0], &parts[0], &parts[1]]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("given twice"));
+}

@@ -245,6 +245,8 @@ pub fn table(pilot: &str, runs: &[BenchRun]) -> String {
     s
 }
 
+pub mod sweep;
+
 mod render;
 pub use render::{RenderBenchRow, render_table, render_throughput, write_frames};
 

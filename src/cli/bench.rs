@@ -3,13 +3,15 @@
 use super::CliError;
 use super::common::{check_replay, load_airframe, parse_size, threads_or_all, write_json};
 use super::gaze_source::user_tuning;
-use clap::Args;
+use clap::{Args, Subcommand};
+use gazerace::bench::sweep::{self, Shard};
 use gazerace::bench::{
     BenchPilot, eye_table, render_table, render_throughput, run_batch, table, write_frames,
 };
 use gazerace::control::{Confusion, FlightMode};
 use gazerace::gaze::EngineChoice;
 use gazerace::pilot::{BotParams, GazeBotParams, PilotKind, PilotRecipe};
+use gazerace::plan::{PlanOptions, plan};
 use gazerace::race::write_trajectory_csv;
 use gazerace::render::Shooter;
 use gazerace::run::RunConfig;
@@ -22,14 +24,26 @@ use std::process::ExitCode;
 
 /// The arguments of `bench`.
 #[derive(Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct BenchArgs {
+    /// `bench merge`: put the shards of a sweep back together.
+    #[command(subcommand)]
+    cmd: Option<BenchCmd>,
     /// The track file.
     #[arg(long, default_value = "tracks/gazerace.ron")]
     track: PathBuf,
     /// gaze-bot | stick-bot | eye-bot | replay:FILE (repeat for several pilots). The eye bot
     /// flies the gaze bot's decisions through a rendered face and the real gaze pipeline.
-    #[arg(long, required_unless_present_any = ["render", "gaze"])]
+    #[arg(long, required_unless_present_any = ["render", "gaze", "sweep"])]
     pilot: Vec<PilotKind>,
+    /// Fly the grid of runs a sweep file describes (tracks × pilots × parameters × seeds)
+    /// instead of --track/--pilot; write it with --json.
+    #[arg(long, conflicts_with_all = ["pilot", "render", "gaze"])]
+    sweep: Option<PathBuf>,
+    /// With --sweep: fly only shard K of N (1-based), a deterministic slice of the grid; `bench
+    /// merge` puts the shards' JSON back together.
+    #[arg(long, requires = "sweep", default_value = "1/1")]
+    shard: Shard,
     /// Laps per run.
     #[arg(long, default_value_t = 1)]
     laps: u32,
@@ -37,9 +51,8 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 1)]
     seeds: u64,
     /// End a run as `stuck` when it has come no closer to the next gate for this long, s
-    /// (0: never; the run goes on to the 600 s limit). 60 s: today's gaze bot can spend 20 s
-    /// lining up at a gate it then passes.
-    #[arg(long, default_value_t = 60.0)]
+    /// (0: never; the run goes on to the 600 s limit).
+    #[arg(long, default_value_t = 20.0)]
     stuck_after_s: f64,
     /// Worker threads (default: all cores).
     #[arg(long)]
@@ -100,11 +113,58 @@ pub struct BenchArgs {
     gaze_input: Option<PathBuf>,
 }
 
+/// `bench` subcommands.
+#[derive(Subcommand)]
+pub enum BenchCmd {
+    /// Merge the JSON of every shard of one sweep into the document an unsharded run writes
+    /// (same runs, same order, same hashes). Fails on a missing, doubled or foreign shard.
+    Merge {
+        /// The merged document.
+        out: PathBuf,
+        /// The shards' documents (`bench --sweep F --shard K/N --json PART`).
+        #[arg(required = true)]
+        parts: Vec<PathBuf>,
+    },
+}
+
 /// Flies every pilot's runs and prints their tables, then the gaze and render measurements.
 /// Fails (exit 1) when a replay does not reproduce its recorded trajectory.
 pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
+    if let Some(BenchCmd::Merge { out, parts }) = &args.cmd {
+        let docs = parts
+            .iter()
+            .map(|p| sweep::load_doc(p))
+            .collect::<Result<Vec<_>, _>>()?;
+        let doc = sweep::merge(docs)?;
+        print!("{}", sweep::sweep_table(&doc));
+        write_json(out, &doc)?;
+        println!("merged {} parts into {}", parts.len(), out.display());
+        return Ok(ExitCode::SUCCESS);
+    }
     let airframe = load_airframe(args.airframe.as_deref())?;
+    if let Some(path) = &args.sweep {
+        let s = sweep::Sweep::load(path)?;
+        let t0 = std::time::Instant::now();
+        let doc = sweep::run_sweep(
+            &s,
+            path,
+            &airframe,
+            args.shard,
+            threads_or_all(args.threads),
+        )?;
+        print!("{}", sweep::sweep_table(&doc));
+        println!("in {:.1} s wall", t0.elapsed().as_secs_f64());
+        if let Some(out) = &args.json {
+            write_json(out, &doc)?;
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
     let track = Track::load(&args.track, airframe.span_m())?;
+    // What `track check` would say, before the runs show it.
+    for p in plan(&track, &airframe, &PlanOptions::racing(&airframe)).problems {
+        let level = if p.is_warning() { "warning" } else { "error" };
+        eprintln!("{}: {level}: {p}", args.track.display());
+    }
     let threads = threads_or_all(args.threads);
     let bots = BotParams {
         gaze: GazeBotParams {

@@ -8,6 +8,9 @@ pub enum CliError {
     /// A track file did not load or check.
     #[error(transparent)]
     Track(#[from] gazerace::track::TrackError),
+    /// A sweep could not be read, flown or merged.
+    #[error(transparent)]
+    Sweep(#[from] gazerace::bench::sweep::SweepError),
     /// A track could not be generated.
     #[error(transparent)]
     Generate(#[from] gazerace::plan::GenerateError),

@@ -303,7 +303,9 @@ impl<'a> Planner<'a> {
     fn plan(mut self, airframe: &Airframe) -> RacingLine {
         let t = self.track;
         let start = t.start_position();
-        let (headroom_m, by) = self.solids.headroom_m(start);
+        // From the drone's centre as it stands on the pad, as the controller measures it.
+        let on_pad = start + Vec3::Z * airframe.body_size_m[2] / 2.0;
+        let (headroom_m, by) = self.solids.headroom_m(on_pad);
         let needed_m = takeoff_headroom_needed_m(&airframe.controller);
         if headroom_m < needed_m {
             self.problems.push(TrackProblem::TakeoffBlocked {
