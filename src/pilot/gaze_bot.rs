@@ -40,6 +40,9 @@ impl Default for GazeBotParams {
 /// Distance the gaze bot's line keeps from every solid beyond the airframe's radius, m (it
 /// drifts while it yaws and overshoots by a reaction delay: more than the stick bot's).
 const CLEARANCE_MARGIN_M: f32 = 0.6;
+/// Straight room the gaze bot wants after a gate, m: about what it needs to stop from its
+/// top speed after a reaction delay. Where a gate leaves less, it goes through slower.
+const EXIT_ROOM_M: f32 = 3.0;
 /// Heading error that starts a yaw correction, rad; the correction stops at a third of it.
 const YAW_START_RAD: f32 = 0.5;
 /// The same on the final approach, rad.
@@ -79,7 +82,7 @@ impl GazeBot {
         Self {
             mapper: ActionMapper::new(params.magnitudes),
             params,
-            route: Route::new(track, airframe, CLEARANCE_MARGIN_M),
+            route: Route::new(track, airframe, CLEARANCE_MARGIN_M, EXIT_ROOM_M),
             progress: Progress::default(),
             rng: Rng::fork(seed, "gaze-bot"),
             next_decision_s: 0.0,
@@ -144,7 +147,7 @@ impl GazeBot {
             return yaw_action;
         }
         if g.final_approach {
-            return self.line_up(&g, yaw);
+            return self.line_up(&g, yaw, s.velocity);
         }
         // The action that moves most along the wanted velocity (height errors weigh more: the
         // openings are small and climbing is slow); the current action is favoured a little.
@@ -206,8 +209,9 @@ impl GazeBot {
     }
 
     /// On the final approach, like a person: height first, then the side, each only while
-    /// the drone would come to rest outside the tolerance; forward once lined up.
-    fn line_up(&self, g: &Guidance, yaw: f32) -> GazeAction {
+    /// the drone would come to rest outside the tolerance; forward once lined up, as fast as
+    /// the room after the gate allows.
+    fn line_up(&self, g: &Guidance, yaw: f32, velocity: glam::Vec3) -> GazeAction {
         let tol = ((g.pass.half_opening_m - self.radius_m) * LINE_UP_TOLERANCE).max(0.1);
         let e = glam::Quat::from_rotation_z(yaw).inverse() * g.off_axis;
         if e.z.abs() > tol {
@@ -222,9 +226,21 @@ impl GazeBot {
             } else {
                 GazeAction::Left
             }
+        } else if self.too_fast_for_the_exit(g, velocity) {
+            GazeAction::Center
         } else {
             GazeAction::Wide
         }
+    }
+
+    /// True when, at this speed along the gate, the drone could not stop within the straight
+    /// room left before and after the gate (a person eases off when something stands right
+    /// behind it).
+    fn too_fast_for_the_exit(&self, g: &Guidance, velocity: glam::Vec3) -> bool {
+        let v = velocity.dot(g.pass.travel).max(0.0);
+        let stop =
+            v * self.params.reaction_delay_s + v * v / (2.0 * self.controller.brake_accel_mps2);
+        stop > -g.along_m + g.pass.exit_run_m
     }
 
     /// Steady velocity an action holds, body frame (x forward, y left, z up), m/s.

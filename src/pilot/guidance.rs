@@ -41,10 +41,13 @@ impl Route {
     ///
     /// `margin_m` is kept from every solid beyond the airframe's radius: a pilot who flies
     /// less precisely wants more.
-    pub fn new(track: &Track, airframe: &Airframe, margin_m: f32) -> Self {
+    /// `exit_run_m` is the straight room wanted after each gate (where it is shorter, the
+    /// pass records the room there is).
+    pub fn new(track: &Track, airframe: &Airframe, margin_m: f32, exit_run_m: f32) -> Self {
         let c = &airframe.controller;
         let opts = PlanOptions {
             clearance_m: airframe.span_m() / 2.0 + margin_m,
+            exit_run_m,
             ..PlanOptions::racing(airframe)
         };
         Self {

@@ -4,6 +4,7 @@ use super::{Guidance, Observation, Pilot, Progress, Route};
 use crate::airframe::Airframe;
 use crate::control::wrap_angle;
 use crate::control::{Command, FlightPhase, Sticks};
+use crate::plan::PlanOptions;
 use crate::rng::Rng;
 use glam::Vec3;
 
@@ -60,7 +61,12 @@ impl StickBot {
         let c = &airframe.controller;
         Self {
             params,
-            route: Route::new(track, airframe, CLEARANCE_MARGIN_M),
+            route: Route::new(
+                track,
+                airframe,
+                CLEARANCE_MARGIN_M,
+                PlanOptions::racing(airframe).exit_run_m,
+            ),
             progress: Progress::default(),
             max_speed_mps: c.max_speed_mps,
             max_climb_mps: c.max_climb_mps,

@@ -502,11 +502,11 @@ impl<'a> Planner<'a> {
         for k in 0..n {
             // The direction the line leaves pass k's exit in: the next path's first segment.
             let next = if k + 1 < n {
-                Some(&line.paths[k + 1])
+                &line.paths[k + 1]
             } else {
-                Some(&line.loop_path)
+                &line.loop_path
             };
-            let after = next.and_then(|p| first_direction(p));
+            let after = first_direction(next);
             set_corners(&mut line.paths[k], a, after);
         }
         let after = line.paths.get(1).and_then(first_direction);
