@@ -231,7 +231,7 @@ fn generated_tracks_check_and_are_flown_or_end_with_an_outcome() {
             gaze_done += usize::from(z.end == RunEnd::Completed);
         }
     }
-    // Measured at this commit: the stick bot 20/20, the gaze bot 14/20 (the issue wants every
+    // Measured at this commit: the stick bot 20/20, the gaze bot 18/20 (the issue wants every
     // run; `bench --sweep sweeps/targets.ron` gives the figures over 50 tracks × 10 seeds).
     assert_eq!(stick_done, runs, "stick bot");
     assert!(gaze_done * 10 >= runs * 6, "gaze bot {gaze_done}/{runs}");

@@ -3,7 +3,19 @@
 #   gazerace bench merge sweep.json /out/part-*-of-8.json
 # `completions` is N; keep the two 8s below in step with it. The image must hold the
 # gazerace binary on PATH and the repository's tracks/ and sweeps/ under /gazerace (any
-# Debian-based image with the release binary copied in will do: the bots need no GPU).
+# Debian-based image with the release binary copied in will do: the bots need no GPU); tag it
+# (gazerace:0.1 here) so a locally built image is not pulled. The parts go to a volume every
+# pod can write at once (ReadWriteMany), claimed below.
+apiVersion: v1
+kind: PersistentVolumeClaim
+metadata:
+  name: gazerace-sweep-out
+spec:
+  accessModes: [ReadWriteMany]
+  resources:
+    requests:
+      storage: 1Gi
+---
 apiVersion: batch/v1
 kind: Job
 metadata:
@@ -18,7 +30,8 @@ spec:
       restartPolicy: Never
       containers:
         - name: shard
-          image: gazerace:latest
+          image: gazerace:0.1
+          imagePullPolicy: IfNotPresent
           workingDir: /gazerace
           command: ["/bin/sh", "-c"]
           args:

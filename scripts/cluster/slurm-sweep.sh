@@ -17,7 +17,12 @@ set -euo pipefail
 SWEEP=${SWEEP:-sweeps/targets.ron}
 OUT=${OUT:-sweep-parts}
 GAZERACE=${GAZERACE:-target/release/gazerace}
-# Shards are 1-based and contiguous whatever the array's first index is.
+# Shards are 1-based and contiguous for a plain range (--array=A-B, any A); stepped or listed
+# arrays would leave gaps, so they are refused.
+if [ "${SLURM_ARRAY_TASK_STEP:-1}" != 1 ]; then
+    echo "slurm-sweep.sh: submit a plain range (--array=1-N), not a stepped or listed one" >&2
+    exit 2
+fi
 FIRST=${SLURM_ARRAY_TASK_MIN:-1}
 N=${SLURM_ARRAY_TASK_COUNT:-$(( ${SLURM_ARRAY_TASK_MAX:-1} - FIRST + 1 ))}
 K=$(( SLURM_ARRAY_TASK_ID - FIRST + 1 ))

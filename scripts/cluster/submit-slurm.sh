@@ -12,8 +12,10 @@ export OUT=${OUT:-sweep-parts}
 export GAZERACE=${GAZERACE:-target/release/gazerace}
 here=$(dirname "$0")
 array=$(sbatch --parsable --export=ALL --array="1-$N" "$here/slurm-sweep.sh")
-parts=$(for k in $(seq 1 "$N"); do printf '%s ' "$OUT/part-$k-of-$N.json"; done)
+array=${array%%;*}   # --parsable prints "id" or "id;cluster"
+parts=$(for k in $(seq 1 "$N"); do printf '%q ' "$OUT/part-$k-of-$N.json"; done)
 merge=$(sbatch --parsable --export=ALL --dependency="afterok:$array" \
     --job-name=gazerace-merge --output=sweep-merge-%j.out \
-    --wrap="$GAZERACE bench merge $MERGED $parts")
+    --wrap="$(printf '%q ' "$GAZERACE" bench merge "$MERGED") $parts")
+merge=${merge%%;*}
 echo "array job $array ($N shards), merge job $merge -> $MERGED"

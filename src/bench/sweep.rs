@@ -87,13 +87,35 @@ fn two() -> usize {
     2
 }
 
-/// Shard `index` (1-based) of `count`: which runs of the grid one job flies.
+/// Shard `index` (1-based) of `count`: which runs of the grid one job flies. Always
+/// `1 ≤ index ≤ count` (checked when parsed or read back).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(try_from = "ShardFields")]
 pub struct Shard {
     /// 1..=count.
     pub index: usize,
     /// Number of shards.
     pub count: usize,
+}
+
+/// A shard as stored, before its check.
+#[derive(Deserialize)]
+struct ShardFields {
+    index: usize,
+    count: usize,
+}
+
+impl TryFrom<ShardFields> for Shard {
+    type Error = String;
+    fn try_from(f: ShardFields) -> Result<Self, String> {
+        if f.index == 0 || f.index > f.count {
+            return Err(format!("shard {}/{} is not 1 ≤ K ≤ N", f.index, f.count));
+        }
+        Ok(Shard {
+            index: f.index,
+            count: f.count,
+        })
+    }
 }
 
 impl Shard {
@@ -111,14 +133,11 @@ impl std::str::FromStr for Shard {
     fn from_str(s: &str) -> Result<Self, String> {
         let bad = || format!("`{s}`: a shard is K/N with 1 ≤ K ≤ N, e.g. 3/8");
         let (k, n) = s.split_once('/').ok_or_else(bad)?;
-        let (index, count) = (
-            k.trim().parse().map_err(|_| bad())?,
-            n.trim().parse().map_err(|_| bad())?,
-        );
-        if index == 0 || index > count {
-            return Err(bad());
-        }
-        Ok(Shard { index, count })
+        let fields = ShardFields {
+            index: k.trim().parse().map_err(|_| bad())?,
+            count: n.trim().parse().map_err(|_| bad())?,
+        };
+        Shard::try_from(fields).map_err(|_| bad())
     }
 }
 
@@ -164,6 +183,14 @@ pub enum SweepError {
     /// The parts do not make one whole sweep.
     #[error("cannot merge: {0}")]
     Merge(String),
+    /// The sweep file describes no runs, or impossible ones.
+    #[error("{path}: {message}")]
+    Invalid {
+        /// The sweep file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 /// One run of a sweep as written (no wall-clock figures, so documents compare exactly).
@@ -216,13 +243,41 @@ struct Cell {
 }
 
 impl Sweep {
-    /// Reads a sweep file.
+    /// Reads and checks a sweep file: at least one track, one pilot and one seed; rates
+    /// within 0–1; generated seeds that do not overflow.
     pub fn load(path: &Path) -> Result<Self, SweepError> {
         let text = std::fs::read_to_string(path).map_err(|source| SweepError::Io {
             path: path.to_owned(),
             source,
         })?;
-        Ok(crate::files::parse_ron(&text, path)?)
+        let sweep: Sweep = crate::files::parse_ron(&text, path)?;
+        let invalid = |message: &str| SweepError::Invalid {
+            path: path.to_owned(),
+            message: message.into(),
+        };
+        let generated = sweep.generated.map_or(0, |g| g.count);
+        if sweep.tracks.is_empty() && generated == 0 {
+            return Err(invalid("no tracks: give `tracks` or `generated`"));
+        }
+        if sweep.pilots.is_empty() || sweep.seeds == 0 {
+            return Err(invalid(
+                "no runs: `pilots` and `seeds` must not be empty or 0",
+            ));
+        }
+        if sweep
+            .generated
+            .is_some_and(|g| g.first_seed.checked_add(g.count).is_none())
+        {
+            return Err(invalid("`generated`: first_seed + count overflows"));
+        }
+        if !sweep
+            .misclassification
+            .iter()
+            .all(|m| (0.0..=1.0).contains(m))
+        {
+            return Err(invalid("`misclassification`: rates are within 0–1"));
+        }
+        Ok(sweep)
     }
 
     fn cells(&self, path: &Path, tracks: usize) -> Result<Vec<Cell>, SweepError> {
@@ -459,4 +514,42 @@ pub fn sweep_table(doc: &SweepDoc) -> String {
         );
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_parse_own_their_slice_and_refuse_nonsense() {
+        let s: Shard = "2/3".parse().unwrap();
+        assert_eq!(s, Shard { index: 2, count: 3 });
+        assert_eq!(
+            (0..9).filter(|&i| s.owns(i)).collect::<Vec<_>>(),
+            vec![1, 4, 7]
+        );
+        for bad in ["0/3", "4/3", "1/0", "3", "a/b"] {
+            assert!(bad.parse::<Shard>().is_err(), "{bad}");
+        }
+        // A part whose stored shard is impossible does not load.
+        assert!(serde_json::from_str::<Shard>(r#"{"index": 0, "count": 2}"#).is_err());
+        assert!(serde_json::from_str::<Shard>(r#"{"index": 1, "count": 2}"#).is_ok());
+    }
+
+    #[test]
+    fn an_empty_sweep_is_refused_with_its_path() {
+        let dir = std::env::temp_dir().join(format!("gazerace-sweep-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("empty.ron");
+        std::fs::write(
+            &f,
+            r#"Sweep(tracks: ["t.ron"], pilots: ["stick-bot"], seeds: 0)"#,
+        )
+        .unwrap();
+        let e = Sweep::load(&f).unwrap_err().to_string();
+        assert!(
+            e.starts_with(&f.display().to_string()) && e.contains("no runs"),
+            "{e}"
+        );
+    }
 }

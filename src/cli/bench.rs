@@ -11,7 +11,7 @@ use gazerace::bench::{
 use gazerace::control::{Confusion, FlightMode};
 use gazerace::gaze::EngineChoice;
 use gazerace::pilot::{BotParams, GazeBotParams, PilotKind, PilotRecipe};
-use gazerace::plan::{PlanOptions, plan};
+use gazerace::plan::bot_problems;
 use gazerace::race::write_trajectory_csv;
 use gazerace::render::Shooter;
 use gazerace::run::RunConfig;
@@ -38,7 +38,10 @@ pub struct BenchArgs {
     pilot: Vec<PilotKind>,
     /// Fly the grid of runs a sweep file describes (tracks × pilots × parameters × seeds)
     /// instead of --track/--pilot; write it with --json.
-    #[arg(long, conflicts_with_all = ["pilot", "render", "gaze"])]
+    #[arg(long, conflicts_with_all = [
+        "pilot", "render", "gaze", "track", "seeds", "laps", "stuck_after_s",
+        "misclassification", "confusion", "mode", "rate", "csv", "frames",
+    ])]
     sweep: Option<PathBuf>,
     /// With --sweep: fly only shard K of N (1-based), a deterministic slice of the grid; `bench
     /// merge` puts the shards' JSON back together.
@@ -161,9 +164,9 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
     }
     let track = Track::load(&args.track, airframe.span_m())?;
     // What `track check` would say, before the runs show it.
-    for p in plan(&track, &airframe, &PlanOptions::racing(&airframe)).problems {
+    for (who, p) in bot_problems(&track, &airframe) {
         let level = if p.is_warning() { "warning" } else { "error" };
-        eprintln!("{}: {level}: {p}", args.track.display());
+        eprintln!("{}: {level}: {who}{p}", args.track.display());
     }
     let threads = threads_or_all(args.threads);
     let bots = BotParams {

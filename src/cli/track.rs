@@ -3,7 +3,7 @@
 use super::CliError;
 use super::common::load_airframe;
 use clap::Subcommand;
-use gazerace::plan::{GenerateOptions, PlanOptions, generate, plan, shortest_path};
+use gazerace::plan::{GenerateOptions, PlanOptions, bot_problems, generate, plan, shortest_path};
 use gazerace::track::Track;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -18,7 +18,9 @@ pub enum TrackCmd {
         /// Airframe file (default: the built-in Iris).
         #[arg(long)]
         airframe: Option<PathBuf>,
-        /// Write the bots' racing line here as CSV (pass, x_m, y_m, z_m, corner_mps).
+        /// Write the stick bot's racing line here as CSV (pass, x_m, y_m, z_m, corner_mps): one
+        /// block per pass of the order, then the way back to the first gate for another lap,
+        /// as pass `loop`.
         #[arg(long)]
         line: Option<PathBuf>,
     },
@@ -90,8 +92,12 @@ fn check(file: &Path, airframe: Option<&Path>, line: Option<&Path>) -> Result<Ex
     let sp = shortest_path(&t, &a);
     if let Some(path) = line {
         let mut text = String::from("pass,x_m,y_m,z_m,corner_mps\n");
-        let paths = racing.paths.iter().enumerate();
-        for (k, p) in paths.chain(std::iter::once((racing.paths.len(), &racing.loop_path))) {
+        let paths = racing
+            .paths
+            .iter()
+            .enumerate()
+            .map(|(k, p)| (k.to_string(), p));
+        for (k, p) in paths.chain(std::iter::once(("loop".to_string(), &racing.loop_path))) {
             for (q, c) in p.points.iter().zip(&p.corner_mps) {
                 text += &format!("{k},{:.3},{:.3},{:.3},{c:.2}\n", q.x, q.y, q.z);
             }
@@ -101,10 +107,11 @@ fn check(file: &Path, airframe: Option<&Path>, line: Option<&Path>) -> Result<Ex
             source,
         })?;
     }
-    let errors = racing.problems.iter().filter(|p| !p.is_warning()).count();
-    for p in &racing.problems {
+    let problems = bot_problems(&t, &a);
+    let errors = problems.iter().filter(|(_, p)| !p.is_warning()).count();
+    for (who, p) in &problems {
         let level = if p.is_warning() { "warning" } else { "error" };
-        eprintln!("{}: {level}: {p}", file.display());
+        eprintln!("{}: {level}: {who}{p}", file.display());
     }
     if errors > 0 {
         eprintln!(
@@ -119,7 +126,7 @@ fn check(file: &Path, airframe: Option<&Path>, line: Option<&Path>) -> Result<Ex
         t.name,
         t.gates.len(),
         t.order.len(),
-        match racing.problems.len() {
+        match problems.len() {
             0 => String::new(),
             n => format!(", {n} warning(s)"),
         }

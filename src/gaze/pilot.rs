@@ -255,6 +255,7 @@ mod tests {
                 state: &self.state,
                 phase,
                 next_order_index: Some(0),
+                lap: 1,
                 track: &self.track,
             })
         }

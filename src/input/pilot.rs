@@ -90,6 +90,7 @@ mod tests {
             state: &state,
             phase: FlightPhase::Disarmed,
             next_order_index: Some(0),
+            lap: 1,
             track,
         })
     }

@@ -5,6 +5,7 @@ use super::{Guidance, Observation, Pilot, Progress, Route};
 use crate::airframe::{Airframe, ControllerParams};
 use crate::control::wrap_angle;
 use crate::control::{ActionMagnitudes, ActionMapper, Command, Confusion, FlightPhase, GazeAction};
+use crate::plan::PlanOptions;
 use crate::rng::Rng;
 use std::collections::VecDeque;
 
@@ -37,15 +38,11 @@ impl Default for GazeBotParams {
     }
 }
 
-/// Distance the gaze bot's line keeps from every solid beyond the airframe's radius, m (it
-/// drifts while it yaws and overshoots by a reaction delay: more than the stick bot's).
-const CLEARANCE_MARGIN_M: f32 = 0.6;
-/// Straight room the gaze bot wants after a gate, m: about what it needs to stop from its
-/// top speed after a reaction delay. Where a gate leaves less, it goes through slower.
-const EXIT_ROOM_M: f32 = 3.0;
-/// Heading error that starts a yaw correction, rad; the correction stops at a third of it.
+/// Heading error that starts a yaw correction on the way, rad; the correction stops at a third
+/// of it.
 const YAW_START_RAD: f32 = 0.5;
-/// The same on the final approach, rad.
+/// Heading error that starts (and, with no hysteresis, stops) a yaw correction once lined up,
+/// rad.
 const YAW_START_LINED_UP_RAD: f32 = 0.1;
 /// Approach speed in the last metres before a gate, m/s.
 const APPROACH_SPEED_MPS: f32 = 2.0;
@@ -82,7 +79,7 @@ impl GazeBot {
         Self {
             mapper: ActionMapper::new(params.magnitudes),
             params,
-            route: Route::new(track, airframe, CLEARANCE_MARGIN_M, EXIT_ROOM_M),
+            route: Route::new(track, airframe, &PlanOptions::gaze_bot(airframe)),
             progress: Progress::default(),
             rng: Rng::fork(seed, "gaze-bot"),
             next_decision_s: 0.0,

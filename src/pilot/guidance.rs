@@ -35,23 +35,14 @@ pub struct Route {
 }
 
 impl Route {
-    /// The racing line of a checked track for an airframe ([`PlanOptions::racing`]). A track
-    /// the planner finds problems with still gets a line (straight where no way was found);
-    /// the run then ends as stuck or crashed, with a stated outcome.
-    ///
-    /// `margin_m` is kept from every solid beyond the airframe's radius: a pilot who flies
-    /// less precisely wants more.
-    /// `exit_run_m` is the straight room wanted after each gate (where it is shorter, the
-    /// pass records the room there is).
-    pub fn new(track: &Track, airframe: &Airframe, margin_m: f32, exit_run_m: f32) -> Self {
+    /// The racing line of a checked track for an airframe, planned with `opts` (each bot has
+    /// its own: [`PlanOptions::racing`], [`PlanOptions::gaze_bot`]). A track the planner finds
+    /// problems with still gets a line (straight where no way was found); the run then ends as
+    /// stuck or crashed, with a stated outcome.
+    pub fn new(track: &Track, airframe: &Airframe, opts: &PlanOptions) -> Self {
         let c = &airframe.controller;
-        let opts = PlanOptions {
-            clearance_m: airframe.span_m() / 2.0 + margin_m,
-            exit_run_m,
-            ..PlanOptions::racing(airframe)
-        };
         Self {
-            line: plan(track, airframe, &opts),
+            line: plan(track, airframe, opts),
             brake_mps2: c.brake_accel_mps2,
             max_climb_mps: c.max_climb_mps,
             max_descent_mps: c.max_descent_mps,
@@ -168,8 +159,9 @@ impl Guidance {
     pub fn compute(route: &Route, progress: &mut Progress, obs: &Observation) -> Option<Guidance> {
         let k = obs.next_order_index?;
         let pass = *route.line.passes.get(k)?;
-        if progress.pass != Some(k) {
-            progress.later_lap |= progress.pass.is_some_and(|j| k < j);
+        let later_lap = obs.lap > 1;
+        if progress.pass != Some(k) || progress.later_lap != later_lap {
+            progress.later_lap = later_lap;
             progress.pass = Some(k);
             progress.s_m = 0.0;
             progress.lined_up = false;

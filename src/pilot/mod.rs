@@ -31,6 +31,8 @@ pub struct Observation<'a> {
     pub phase: FlightPhase,
     /// Index into the order of the next gate to pass; `None` once the race is over.
     pub next_order_index: Option<usize>,
+    /// The lap being flown, from 1.
+    pub lap: u32,
     /// The track.
     pub track: &'a Track,
 }

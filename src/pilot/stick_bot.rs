@@ -8,9 +8,6 @@ use crate::plan::PlanOptions;
 use crate::rng::Rng;
 use glam::Vec3;
 
-/// Distance the stick bot's line keeps from every solid beyond the airframe's radius, m.
-const CLEARANCE_MARGIN_M: f32 = 0.3;
-
 /// Tunable behaviour of the stick bot.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StickBotParams {
@@ -61,12 +58,7 @@ impl StickBot {
         let c = &airframe.controller;
         Self {
             params,
-            route: Route::new(
-                track,
-                airframe,
-                CLEARANCE_MARGIN_M,
-                PlanOptions::racing(airframe).exit_run_m,
-            ),
+            route: Route::new(track, airframe, &PlanOptions::racing(airframe)),
             progress: Progress::default(),
             max_speed_mps: c.max_speed_mps,
             max_climb_mps: c.max_climb_mps,

@@ -7,7 +7,7 @@
 //! least 5 m apart and each leaves at least 2 m to line up (other warnings are allowed). It lives
 //! beside the planner because that is what accepts it.
 
-use super::{PlanOptions, plan};
+use super::bot_problems;
 use crate::airframe::Airframe;
 use crate::rng::Rng;
 use crate::track::{
@@ -112,8 +112,7 @@ pub fn generate(
         if !spaced {
             continue;
         }
-        let line = plan(&track, airframe, &PlanOptions::racing(airframe));
-        let fair = line.problems.iter().all(|p| match p {
+        let fair = bot_problems(&track, airframe).iter().all(|(_, p)| match p {
             TrackProblem::ShortRun {
                 side: "approach",
                 run_m,

@@ -1,6 +1,6 @@
 //! A coarse occupancy grid over the arena and an A* search on it, for legs whose straight
-//! line is blocked. The search's cell path is only a corridor: [`super::smooth`] turns it into
-//! a few straight segments checked against the exact solids.
+//! line is blocked. The search's cell path is only a corridor: the planner pulls it into a
+//! few straight segments checked against the exact solids.
 
 use super::solids::Solids;
 use glam::Vec3;

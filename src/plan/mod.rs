@@ -9,8 +9,9 @@
 //! 3. **Legs.** From the previous pass's exit (or the take-off point) to this pass's entry:
 //!    the straight line when it keeps `clearance_m` from every solid ([`Solids`]: gates
 //!    closed, posts, obstacles) and stays inside the arena; else an A* search on a coarse grid
-//!    of free space ([`grid::Grid`]), shortened into a few straight segments each checked
-//!    against the exact solids.
+//!    of free space, shortened into a few straight segments checked against the exact solids
+//!    (the first and last hop, to and from the nearest free cell, may sit a few centimetres
+//!    inside the clearance).
 //! 4. **Corners.** Each vertex gets the fastest speed its turn can be flown at, from the
 //!    largest arc that fits between its neighbours and the allowed lateral acceleration.
 //!
@@ -58,7 +59,8 @@ pub struct PlanOptions {
 }
 
 impl PlanOptions {
-    /// What the bots fly: a margin around every solid, room to line up before each gate.
+    /// What the stick bot flies: a margin around every solid, room to line up before each
+    /// gate.
     pub fn racing(airframe: &Airframe) -> Self {
         let r = airframe.span_m() / 2.0;
         let c = &airframe.controller;
@@ -73,6 +75,17 @@ impl PlanOptions {
             lateral_accel_mps2: 0.5 * c.max_accel_mps2,
             tight_turn_mps: 1.0,
             cell_m: 0.3,
+        }
+    }
+
+    /// What the gaze bot flies: a wider margin around solids (it drifts while it yaws in place
+    /// and overshoots by a reaction delay) and 3 m of room after each gate (about what it needs
+    /// to stop from its top speed); where a gate leaves less, it goes through slower.
+    pub fn gaze_bot(airframe: &Airframe) -> Self {
+        Self {
+            clearance_m: airframe.span_m() / 2.0 + 0.6,
+            exit_run_m: 3.0,
+            ..Self::racing(airframe)
         }
     }
 
@@ -158,11 +171,11 @@ impl Polyline {
         self.s_m.last().copied().unwrap_or(0.0)
     }
 
-    /// The point at arc length `s_m` (clamped to the line), m.
+    /// The point at arc length `s_m` (clamped to the line), m; the origin for an empty line.
     pub fn at(&self, s_m: f32) -> Vec3 {
         let n = self.points.len();
-        if n == 1 || s_m <= 0.0 {
-            return self.points[0];
+        if n <= 1 || s_m <= 0.0 {
+            return self.points.first().copied().unwrap_or(Vec3::ZERO);
         }
         let i = self.s_m.partition_point(|&x| x <= s_m).clamp(1, n - 1);
         let (a, b) = (self.points[i - 1], self.points[i]);
@@ -258,6 +271,22 @@ impl RacingLine {
         self.length_m() - self.paths.first().map_or(0.0, Polyline::length_m)
             + self.loop_path.length_m()
     }
+}
+
+/// Everything `track check` reports about flying a track: the stick bot's plan's problems
+/// ([`PlanOptions::racing`]), then the errors only the gaze bot's wider plan
+/// ([`PlanOptions::gaze_bot`]) meets, marked `gaze bot: `.
+pub fn bot_problems(track: &Track, airframe: &Airframe) -> Vec<(&'static str, TrackProblem)> {
+    let racing = plan(track, airframe, &PlanOptions::racing(airframe)).problems;
+    let seen: Vec<String> = racing.iter().map(|p| p.to_string()).collect();
+    let gaze = plan(track, airframe, &PlanOptions::gaze_bot(airframe)).problems;
+    let mut out: Vec<(&'static str, TrackProblem)> = racing.into_iter().map(|p| ("", p)).collect();
+    out.extend(
+        gaze.into_iter()
+            .filter(|p| !p.is_warning() && !seen.contains(&p.to_string()))
+            .map(|p| ("gaze bot: ", p)),
+    );
+    out
 }
 
 /// Plans the racing line of a checked track for an airframe.
@@ -432,11 +461,11 @@ impl<'a> Planner<'a> {
             });
             vec![from, pass.entry()]
         });
+        points.dedup_by(|a, b| a.distance_squared(*b) < 1e-8);
         let entry_index = points.len() - 1;
         points.extend([pass.crossing, pass.exit()]);
-        points.dedup_by(|a, b| a.distance_squared(*b) < 1e-8);
         let line = Polyline::new(points);
-        let entry_s = line.s_m[entry_index.min(line.s_m.len() - 1)];
+        let entry_s = line.s_m[entry_index];
         (line, entry_s)
     }
 
@@ -509,7 +538,12 @@ impl<'a> Planner<'a> {
             let after = first_direction(next);
             set_corners(&mut line.paths[k], a, after);
         }
-        let after = line.paths.get(1).and_then(first_direction);
+        // After the loop path comes pass 1's path, or the loop path again with a single pass.
+        let after = line
+            .paths
+            .get(1)
+            .and_then(first_direction)
+            .or_else(|| first_direction(&line.loop_path));
         set_corners(&mut line.loop_path, a, after);
         // The start of each path is the previous one's exit: the same turn.
         for k in 1..n {
@@ -523,14 +557,21 @@ impl<'a> Planner<'a> {
             line.loop_path.corner_mps[0] = *last.corner_mps.last().unwrap_or(&f32::INFINITY);
         }
         for (k, path) in line.paths.iter().enumerate() {
-            let worst = (1..path.points.len().saturating_sub(1))
+            // Interior vertices and the exit (whose turn leads into the next path).
+            let next = line.paths.get(k + 1).unwrap_or(&line.loop_path);
+            let n = path.points.len();
+            let worst = (1..n)
                 .map(|i| (path.corner_mps[i], i))
                 .min_by(|x, y| x.0.total_cmp(&y.0));
             if let Some((speed, i)) = worst
                 && speed < self.opts.tight_turn_mps
             {
                 let d0 = (path.points[i] - path.points[i - 1]).normalize_or_zero();
-                let d1 = (path.points[i + 1] - path.points[i]).normalize_or_zero();
+                let d1 = if i + 1 < n {
+                    (path.points[i + 1] - path.points[i]).normalize_or_zero()
+                } else {
+                    first_direction(next).unwrap_or(d0)
+                };
                 self.problems.push(TrackProblem::TightTurn {
                     order_index: k,
                     gate: self.gate_id(&line.passes[k]),

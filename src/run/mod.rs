@@ -236,6 +236,7 @@ impl Run {
             } else {
                 Some(self.race.next_order_index())
             },
+            lap: self.race.current_lap(),
             track: &self.track,
         }
     }

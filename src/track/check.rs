@@ -95,7 +95,8 @@ pub enum TrackProblem {
         /// What limited it: the arena bounds or a solid.
         limited_by: String,
     },
-    /// A turn on the way into `order[order_index]` the airframe flies only slowly.
+    /// A turn on the way into `order[order_index]`, or just after it, that the airframe flies
+    /// only slowly.
     TightTurn {
         /// Position in `order`.
         order_index: usize,
@@ -199,7 +200,7 @@ impl fmt::Display for TrackProblem {
                 speed_mps,
             } => write!(
                 f,
-                "order[{order_index}] gate \"{gate}\": a {turn_deg:.0}° turn on the way in can be flown at {speed_mps:.1} m/s at most"
+                "order[{order_index}] gate \"{gate}\": a {turn_deg:.0}° turn on the way in or just after can be flown at {speed_mps:.1} m/s at most"
             ),
         }
     }
