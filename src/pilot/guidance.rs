@@ -66,7 +66,8 @@ pub struct Progress {
 /// Where a bot should go now.
 #[derive(Debug, Clone, Copy)]
 pub struct Guidance {
-    /// The point to fly toward, m.
+    /// The point to fly toward at and around a gate, m (on the way, where [`Guidance::line`]
+    /// is followed instead, the line a metre ahead).
     pub aim: Vec3,
     /// The pass being flown.
     pub pass: PlannedPass,
@@ -182,7 +183,6 @@ impl Guidance {
             && off < LINE_UP_M
             && (progress.lined_up || progress.s_m >= entry_s - 0.5);
         progress.lined_up = final_approach;
-        let speed = obs.state.velocity.length();
         let aim = if in_gate {
             // In the gate: keep going straight through.
             pass.crossing + pass.travel * (along + FOLLOW_THROUGH_M + 0.5)
@@ -200,9 +200,8 @@ impl Guidance {
             // Final approach: a point on the gate axis ahead of the drone.
             pass.crossing + pass.travel * (along + 1.5).min(FOLLOW_THROUGH_M)
         } else {
-            // On the way: a point a little ahead on the line (closer when slow, so turns
-            // around solids are not cut).
-            path.at(progress.s_m + (0.6 + 0.3 * speed).clamp(0.8, 2.5))
+            // On the way the velocity follows `line`; the aim is the line a metre ahead.
+            path.at(progress.s_m + 1.0)
         };
         let on_way = !in_gate && !beside && !final_approach;
         let line = on_way.then(|| {

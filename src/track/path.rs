@@ -29,40 +29,36 @@ impl PassGeom {
     }
 }
 
-fn total_length(start: Vec3, passes: &[PassGeom], uv: &[Vec2], laps: usize) -> f32 {
+fn total_length(start: Vec3, passes: &[PassGeom], uv: &[Vec2]) -> f32 {
     let mut len = 0.0;
     let mut prev = start;
-    for _ in 0..laps {
-        for (p, q) in passes.iter().zip(uv) {
-            let c = p.crossing(*q);
-            len += (c - p.travel * p.run - prev).length() + 2.0 * p.run;
-            prev = c + p.travel * p.run;
-        }
+    for (p, q) in passes.iter().zip(uv) {
+        let c = p.crossing(*q);
+        len += (c - p.travel * p.run - prev).length() + 2.0 * p.run;
+        prev = c + p.travel * p.run;
     }
     len
 }
 
-/// Gradient of `total_length` w.r.t. each (u, v) for the given number of laps.
-fn gradient(start: Vec3, passes: &[PassGeom], uv: &[Vec2], laps: usize) -> Vec<Vec2> {
+/// Gradient of `total_length` w.r.t. each (u, v).
+fn gradient(start: Vec3, passes: &[PassGeom], uv: &[Vec2]) -> Vec<Vec2> {
     let mut g = vec![Vec2::ZERO; passes.len()];
     let mut prev = start;
     let mut prev_idx: Option<usize> = None;
-    for _ in 0..laps {
-        for (i, (p, q)) in passes.iter().zip(uv).enumerate() {
-            let c = p.crossing(*q);
-            let entry = c - p.travel * p.run;
-            let d = entry - prev;
-            let n = d.length();
-            if n > 1e-9 {
-                let dir = d / n;
-                g[i] += Vec2::new(dir.dot(p.lateral), dir.z);
-                if let Some(j) = prev_idx {
-                    g[j] -= Vec2::new(dir.dot(passes[j].lateral), dir.z);
-                }
+    for (i, (p, q)) in passes.iter().zip(uv).enumerate() {
+        let c = p.crossing(*q);
+        let entry = c - p.travel * p.run;
+        let d = entry - prev;
+        let n = d.length();
+        if n > 1e-9 {
+            let dir = d / n;
+            g[i] += Vec2::new(dir.dot(p.lateral), dir.z);
+            if let Some(j) = prev_idx {
+                g[j] -= Vec2::new(dir.dot(passes[j].lateral), dir.z);
             }
-            prev = c + p.travel * p.run;
-            prev_idx = Some(i);
         }
+        prev = c + p.travel * p.run;
+        prev_idx = Some(i);
     }
     g
 }
@@ -73,17 +69,17 @@ fn clamp_uv(passes: &[PassGeom], uv: &mut [Vec2]) {
     }
 }
 
-fn solve(start: Vec3, passes: &[PassGeom], laps: usize) -> Vec<Vec2> {
+fn solve(start: Vec3, passes: &[PassGeom]) -> Vec<Vec2> {
     let mut uv = vec![Vec2::ZERO; passes.len()];
-    let mut f = total_length(start, passes, &uv, laps);
+    let mut f = total_length(start, passes, &uv);
     let mut step = 0.5f32;
     for _ in 0..4000 {
-        let g = gradient(start, passes, &uv, laps);
+        let g = gradient(start, passes, &uv);
         let mut improved = false;
         while step > 1e-6 {
             let mut cand: Vec<Vec2> = uv.iter().zip(&g).map(|(q, d)| *q - *d * step).collect();
             clamp_uv(passes, &mut cand);
-            let fc = total_length(start, passes, &cand, laps);
+            let fc = total_length(start, passes, &cand);
             if fc < f - 1e-7 {
                 uv = cand;
                 f = fc;
@@ -117,7 +113,7 @@ pub fn best_crossings(track: &Track, inset_m: f32) -> Vec<Vec3> {
             }
         })
         .collect();
-    let uv = solve(track.start_position(), &passes, 1);
+    let uv = solve(track.start_position(), &passes);
     passes
         .iter()
         .zip(&uv)
