@@ -348,6 +348,13 @@ fn the_eyes_fly_the_game_take_off_forward_then_a_lost_face_holds_and_lands() {
     let lat = rec.latency_ms.as_ref().expect("latency figures recorded");
     assert!(lat["n"].as_u64().unwrap() > 100, "{lat}");
     assert!(lat["p50"].as_f64().unwrap().is_finite() && lat["p95"].as_f64().unwrap().is_finite());
+    // The pipeline's share (capture → result sent) is part of the whole, never more.
+    let share = &lat["pipeline"];
+    assert_eq!(share["n"], lat["n"], "{lat}");
+    assert!(
+        share["p50"].as_f64().unwrap() <= lat["p50"].as_f64().unwrap(),
+        "{lat}"
+    );
 
     // The trajectory: the actions are recorded, wide moved the drone forward, and after the
     // face was lost it held, then landed and disarmed.

@@ -10,6 +10,7 @@ use gazerace::control::GazeAction;
 use gazerace::gaze::calibrate::ActionStats;
 use gazerace::gaze::classify::Rejection;
 use gazerace::gaze::engine::{OrtEngine, TractEngine, find_onnxruntime};
+use gazerace::gaze::litert::LiteRtEngine;
 use gazerace::gaze::source::load_image;
 use gazerace::gaze::source::{FileSource, FrameSource, TimedFrame};
 use gazerace::gaze::{
@@ -50,7 +51,8 @@ fn reference() -> Reference {
     }
 }
 
-/// The engines to test: tract always; ONNX Runtime when installed (required under CI).
+/// The engines to test: tract always; ONNX Runtime and LiteRT when installed (required under
+/// CI).
 fn engines() -> Vec<Box<dyn Engine>> {
     let models = ModelSet::builtin();
     let mut v: Vec<Box<dyn Engine>> = vec![Box::new(TractEngine::new(&models).unwrap())];
@@ -61,11 +63,18 @@ fn engines() -> Vec<Box<dyn Engine>> {
         }
         Err(e) => eprintln!("ONNX Runtime not tested: {e}"),
     }
+    match LiteRtEngine::new(&models) {
+        Ok(e) => v.push(Box::new(e)),
+        Err(e) if std::env::var_os("CI").is_some() => {
+            panic!("CI is set but LiteRT is unavailable: {e}")
+        }
+        Err(e) => eprintln!("LiteRT not tested: {e}"),
+    }
     v
 }
 
 #[test]
-fn astronaut_landmarks_and_irises_match_mediapipe_on_both_engines() {
+fn astronaut_landmarks_and_irises_match_mediapipe_on_every_engine() {
     let frame = load_image(Path::new(IMAGE)).unwrap();
     let r = reference();
     for engine in engines() {
@@ -96,15 +105,16 @@ fn astronaut_landmarks_and_irises_match_mediapipe_on_both_engines() {
             "{name}: mean landmark error {mean:.3} px (max {:.3}), iris errors {right:.3} / {left:.3} px",
             errors.iter().cloned().fold(0.0, f32::max)
         );
-        assert!(mean <= 1.5, "{name}: mean landmark error {mean} px");
+        // The bounds the inference-speed work keeps (0.50 px and 0.15 / 0.07 px measured).
+        assert!(mean <= 0.6, "{name}: mean landmark error {mean} px");
         assert!(
-            right <= 1.0,
+            right <= 0.2,
             "{name}: right iris {} vs {}",
             face.right_eye.iris_center,
             r.right_iris
         );
         assert!(
-            left <= 1.0,
+            left <= 0.2,
             "{name}: left iris {} vs {}",
             left_eye.iris_center,
             r.left_iris
@@ -123,40 +133,42 @@ fn astronaut_landmarks_and_irises_match_mediapipe_on_both_engines() {
 
 #[test]
 fn the_engines_agree_within_1e_4() {
-    let models = ModelSet::builtin();
-    let Ok(mut ort) = OrtEngine::new(&models) else {
-        assert!(std::env::var_os("CI").is_none(), "CI needs ONNX Runtime");
-        eprintln!("skipping: no ONNX Runtime");
+    let mut all = engines();
+    if all.len() < 2 {
+        eprintln!("skipping: only tract is installed");
         return;
-    };
-    let mut tract = TractEngine::new(&models).unwrap();
+    }
+    let mut tract = all.remove(0);
     let frame = load_image(Path::new(IMAGE)).unwrap();
-    for model in Model::ALL {
-        let n = model.input_size();
-        let roi = gazerace::gaze::Roi {
-            center: Vec2::new(225.0, 130.0),
-            side: if model == Model::Iris { 50.0 } else { 260.0 },
-            rotation: 0.05,
-        };
-        let mut input = Vec::new();
-        roi.sample(&frame, n, 0.0, 1.0, false, &mut input);
-        let (mut a, mut b) = (Vec::new(), Vec::new());
-        ort.run(model, &input, &mut a).unwrap();
-        tract.run(model, &input, &mut b).unwrap();
-        assert_eq!(a.len(), b.len());
-        for (x, y) in a.iter().zip(&b) {
-            assert_eq!(x.len(), y.len());
-            // Landmark outputs are in crop pixels (0..192); compare relative to their scale.
-            let scale = x.iter().fold(1.0f32, |m, v| m.max(v.abs()));
-            let worst = x
-                .iter()
-                .zip(y)
-                .map(|(p, q)| (p - q).abs())
-                .fold(0.0, f32::max);
-            assert!(
-                worst / scale <= 1e-4,
-                "{model:?}: max difference {worst} (scale {scale})"
-            );
+    for other in &mut all {
+        let name = other.describe();
+        for model in Model::ALL {
+            let n = model.input_size();
+            let roi = gazerace::gaze::Roi {
+                center: Vec2::new(225.0, 130.0),
+                side: if model == Model::Iris { 50.0 } else { 260.0 },
+                rotation: 0.05,
+            };
+            let mut input = Vec::new();
+            roi.sample(&frame, n, 0.0, 1.0, false, &mut input);
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            other.run(model, &input, &mut a).unwrap();
+            tract.run(model, &input, &mut b).unwrap();
+            assert_eq!(a.len(), b.len(), "{name}: {model:?} outputs");
+            for (x, y) in a.iter().zip(&b) {
+                assert_eq!(x.len(), y.len());
+                // Landmark outputs are in crop pixels (0..192); compare relative to their scale.
+                let scale = x.iter().fold(1.0f32, |m, v| m.max(v.abs()));
+                let worst = x
+                    .iter()
+                    .zip(y)
+                    .map(|(p, q)| (p - q).abs())
+                    .fold(0.0, f32::max);
+                assert!(
+                    worst / scale <= 1e-4,
+                    "{name} vs tract, {model:?}: max difference {worst} (scale {scale})"
+                );
+            }
         }
     }
 }
@@ -206,6 +218,7 @@ fn a_corrupt_model_file_is_a_clear_error() {
     std::fs::create_dir_all(&dir).unwrap();
     for m in Model::ALL {
         std::fs::write(dir.join(m.file_name()), b"this is not an onnx file").unwrap();
+        std::fs::write(dir.join(m.tflite_name()), b"this is not a tflite file").unwrap();
     }
     let models = ModelSet::from_dir(&dir).unwrap();
     let err = TractEngine::new(&models)
@@ -222,6 +235,33 @@ fn a_corrupt_model_file_is_a_clear_error() {
         "{err}"
     );
     assert!(err.to_string().contains("face_detection_short_range.onnx"));
+    match LiteRtEngine::new(&models) {
+        Err(GazeError::Model { model, message }) => {
+            assert_eq!(model, "face_detection_short_range.tflite", "{message}");
+        }
+        Err(GazeError::Engine(no_library)) => {
+            assert!(
+                std::env::var_os("CI").is_none(),
+                "CI needs LiteRT: {no_library}"
+            )
+        }
+        Err(other) => panic!("{other}"),
+        Ok(_) => panic!("LiteRT loaded a text file as a model"),
+    }
+    // Half a real model is refused too, not run.
+    let real = ModelSet::builtin();
+    let half = &real.tflite(Model::FaceDetector)[..real.tflite(Model::FaceDetector).len() / 2];
+    std::fs::write(dir.join(Model::FaceDetector.tflite_name()), half).unwrap();
+    if let Err(GazeError::Model { model, .. }) =
+        LiteRtEngine::new(&ModelSet::from_dir(&dir).unwrap())
+    {
+        assert_eq!(model, "face_detection_short_range.tflite");
+    } else {
+        assert!(
+            std::env::var_os("CI").is_none() && gazerace::gaze::litert::find_litert().is_none(),
+            "a truncated model was accepted"
+        );
+    }
     let missing = ModelSet::from_dir(&dir.join("nowhere")).err().unwrap();
     assert!(missing.to_string().contains("nowhere"), "{missing}");
     let _ = find_onnxruntime(); // never panics, whatever the machine has

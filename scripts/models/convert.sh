@@ -21,8 +21,9 @@ wheel=$(ls "$work"/mediapipe-0.10.21-*.whl | head -1)
 for m in face_detection/face_detection_short_range face_landmark/face_landmark iris_landmark/iris_landmark; do
     unzip -o -q -j "$wheel" "mediapipe/modules/$m.tflite" -d "$work"
     name=$(basename "$m")
+    cp "$work/$name.tflite" assets/models/   # the original, for the LiteRT engine
     "$venv/bin/python" -m tf2onnx.convert --tflite "$work/$name.tflite" \
         --output "assets/models/$name.onnx" --opset 13 >/dev/null 2>&1
     "$venv/bin/python" scripts/models/verify.py "$work/$name.tflite" "assets/models/$name.onnx"
 done
-(cd assets/models && sha256sum *.onnx > SHA256SUMS && cat SHA256SUMS)
+(cd assets/models && sha256sum *.onnx *.tflite | sort -k2 > SHA256SUMS && cat SHA256SUMS)

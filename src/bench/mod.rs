@@ -251,7 +251,7 @@ mod render;
 pub use render::{RenderBenchRow, render_table, render_throughput, write_frames};
 
 mod gaze;
-pub use gaze::{GazeBenchRow, gaze_bench, gaze_table};
+pub use gaze::{GazeBenchRow, MediaPipeTiming, Percentiles, gaze_bench, gaze_table};
 
 mod eye;
 pub use eye::{EyeSummary, eye_table, virtual_render_ms};

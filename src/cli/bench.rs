@@ -82,7 +82,7 @@ pub struct BenchArgs {
     /// reaching the sim, ms (fixed, so runs stay deterministic; `bench --gaze` measures it).
     #[arg(long, default_value_t = 8.0)]
     eye_latency_ms: f64,
-    /// Eye bot: the inference engine, auto | ort | tract.
+    /// Eye bot: the inference engine, auto | litert | ort | tract.
     #[arg(long, default_value = "auto")]
     engine: EngineChoice,
     /// Gaze bot: misread actions at the rates of this confusion matrix (the JSON written by
@@ -107,13 +107,18 @@ pub struct BenchArgs {
     /// MSAA samples for rendering, 1 or 4 (default: 4 where the adapter allows).
     #[arg(long)]
     msaa: Option<u32>,
-    /// Measure the gaze pipeline (per stage median and p95 ms, frames/s) on every engine
+    /// Measure the gaze pipeline (per stage p50/p95/p99 ms, frames/s) on every engine
     /// available, on --gaze-input (default: the test face, tracked over 200 frames).
     #[arg(long)]
     gaze: bool,
     /// Images for --gaze.
     #[arg(long)]
     gaze_input: Option<PathBuf>,
+    /// With --gaze: the JSON `scripts/gaze/mediapipe_timing.py` wrote for the same frames on
+    /// this machine; the table then gives each engine's ratio to MediaPipe. Repeat it (a
+    /// timing before and one after the bench) to compare with their mean.
+    #[arg(long, requires = "gaze")]
+    mediapipe: Vec<PathBuf>,
 }
 
 /// `bench` subcommands.
@@ -311,12 +316,21 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
             .gaze_input
             .clone()
             .unwrap_or_else(|| PathBuf::from("tests/data/astronaut.png"));
+        let timings = args
+            .mediapipe
+            .iter()
+            .map(|p| gazerace::bench::MediaPipeTiming::load(p))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mediapipe = gazerace::bench::MediaPipeTiming::mean(&timings);
         gaze_rows = gazerace::bench::gaze_bench(&input, 200)?;
-        println!("{}", gazerace::bench::gaze_table(&gaze_rows));
+        println!(
+            "{}",
+            gazerace::bench::gaze_table(&gaze_rows, mediapipe.as_ref())
+        );
         let (p50, p95) = gazerace::bench::virtual_render_ms(200)?;
         let tracked = gaze_rows
             .iter()
-            .map(|r| r.frame_ms.0)
+            .map(|r| r.frame_ms.p50)
             .fold(f64::INFINITY, f64::min);
         println!(
             "virtual pilot: a rendered 640×480 frame takes {p50:.2} ms (p95 {p95:.2}), {:.0} % of the fastest tracked frame ({tracked:.2} ms)\n",

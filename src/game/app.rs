@@ -282,6 +282,20 @@ impl App {
         self.stop(result);
     }
 
+    /// `; eye latency capture → command p50 … p95 … ms (capture → result p50 … p95 …) over N
+    /// commands` once the eyes flew (for the line a scripted run prints at its end).
+    pub fn eye_latency_summary(&self) -> Option<String> {
+        let (l, pipeline) = self.eye.latency();
+        Some(format!(
+            "; eye latency capture → command p50 {:.1} ms, p95 {:.1} ms (of which capture → result p50 {:.1}, p95 {:.1}) over {} commands",
+            l.percentile(0.5)?,
+            l.percentile(0.95)?,
+            pipeline.percentile(0.5)?,
+            pipeline.percentile(0.95)?,
+            l.len()
+        ))
+    }
+
     /// How the game ended (`Ok` when nothing stopped it).
     pub fn into_result(self) -> Result<(), GameError> {
         self.exit.unwrap_or(Ok(()))

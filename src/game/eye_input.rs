@@ -302,11 +302,20 @@ impl EyeInput {
         })
     }
 
+    /// Capture → command latency measured so far, and its pipeline share (capture → result).
+    pub fn latency(&self) -> (crate::gaze::Latency, crate::gaze::Latency) {
+        (self.feed.latency(), self.feed.pipeline_latency())
+    }
+
     /// The latency figures of the attempt flown with the eyes, for its recording (`None`
     /// before any was measured).
     pub fn latency_json(&self) -> Option<serde_json::Value> {
         let l = self.feed.latency();
-        (!l.is_empty()).then(|| l.to_json())
+        (!l.is_empty()).then(|| {
+            let mut j = l.to_json();
+            j["pipeline"] = self.feed.pipeline_latency().to_json();
+            j
+        })
     }
 
     /// What the screens show.

@@ -36,6 +36,8 @@ pub fn play(opts: PlayOptions) -> Result<(), GameError> {
         gfx: None,
         last_frame: Instant::now(),
         fps: 0.0,
+        frames: 0,
+        started: Instant::now(),
         picture: None,
         screenshot_done: false,
     };
@@ -52,6 +54,10 @@ struct Shell {
     last_frame: Instant,
     /// Frames per second, smoothed.
     fps: f64,
+    /// Frames drawn since the window opened, and when it opened: the frame rate a scripted
+    /// run reports at its end.
+    frames: u64,
+    started: Instant,
     /// The camera picture as an egui texture, once there was one.
     picture: Option<egui::TextureHandle>,
     screenshot_done: bool,
@@ -88,10 +94,18 @@ impl Shell {
                 return;
             }
         }
+        self.frames += 1;
         if let Some(r) = script {
             if let Err(e) = &r {
                 eprintln!("gazerace: {e}");
             }
+            let wall_s = self.started.elapsed().as_secs_f64();
+            eprintln!(
+                "gazerace: {} frames in {wall_s:.1} s ({:.1} frames/s){}",
+                self.frames,
+                self.frames as f64 / wall_s.max(1e-9),
+                self.app.eye_latency_summary().unwrap_or_default()
+            );
             self.app.close(r);
             event_loop.exit();
             return;

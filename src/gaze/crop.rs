@@ -90,17 +90,64 @@ impl Roi {
         mirror: bool,
         out: &mut Vec<f32>,
     ) {
-        out.clear();
-        out.reserve(n * n * 3);
-        for v in 0..n {
-            for u in 0..n {
-                let uu = if mirror { n - 1 - u } else { u };
-                let p = self.to_frame(Vec2::new(
-                    (uu as f32 + 0.5) / n as f32,
-                    (v as f32 + 0.5) / n as f32,
-                ));
-                let rgb = frame.sample(p);
-                out.extend(rgb.iter().map(|c| lo + c * (hi - lo)));
+        // The crop is an affine map of the frame: one sin/cos, then a step per pixel (each
+        // point computed from the origin, not accumulated, so no drift across 192 pixels).
+        let (s, c) = self.rotation.sin_cos();
+        let step = self.side / n as f32;
+        let du = Vec2::new(c, s) * step;
+        let dv = Vec2::new(-s, c) * step;
+        let half = (step - self.side) * 0.5;
+        // Pixel centres at +0.5: the bilinear sample works from `p − 0.5`.
+        let origin = self.center + du / step * half + dv / step * half - Vec2::splat(0.5);
+        let scale = (hi - lo) / 255.0;
+        let (w, h) = (frame.width as i32, frame.height as i32);
+        let row_len = frame.width as usize * 3;
+        let data = &frame.data;
+        // Inside the frame (the usual case) the sample is fixed point, as OpenCV's warpAffine
+        // (which MediaPipe crops with) does it, only finer: positions in 1/65536 px, bilinear
+        // weights in 1/1024 (error ≤ 0.25 of a grey level); one float conversion per channel.
+        const POS: f32 = 65536.0;
+        const W: i32 = 1024;
+        let fixed = |x: f32| (x * POS).round() as i64;
+        let (du_x, du_y, dv_x, dv_y) = (fixed(du.x), fixed(du.y), fixed(dv.x), fixed(dv.y));
+        let (o_x, o_y) = (fixed(origin.x), fixed(origin.y));
+        let (max_x, max_y) = (i64::from(w - 1) << 16, i64::from(h - 1) << 16);
+        let to_out = scale / (W * W) as f32;
+        out.resize(n * n * 3, 0.0);
+        let (step_x, step_y, first) = if mirror {
+            (-du_x, -du_y, (n - 1) as i64)
+        } else {
+            (du_x, du_y, 0)
+        };
+        for (v, row_out) in out.chunks_exact_mut(n * 3).enumerate() {
+            // Integer steps are exact: no drift along the row.
+            let mut x = o_x + dv_x * v as i64 + du_x * first;
+            let mut y = o_y + dv_y * v as i64 + du_y * first;
+            for px in row_out.chunks_exact_mut(3) {
+                if x >= 0 && y >= 0 && x < max_x && y < max_y {
+                    let (xi, yi) = ((x >> 16) as usize, (y >> 16) as usize);
+                    let fx = ((x >> 6) & 1023) as i32;
+                    let fy = ((y >> 6) & 1023) as i32;
+                    let (w00, w10) = ((W - fx) * (W - fy), fx * (W - fy));
+                    let (w01, w11) = ((W - fx) * fy, fx * fy);
+                    let i = yi * row_len + xi * 3;
+                    let (top, bottom) = (&data[i..i + 6], &data[i + row_len..i + row_len + 6]);
+                    for k in 0..3 {
+                        let sum = i32::from(top[k]) * w00
+                            + i32::from(top[k + 3]) * w10
+                            + i32::from(bottom[k]) * w01
+                            + i32::from(bottom[k + 3]) * w11;
+                        px[k] = lo + sum as f32 * to_out;
+                    }
+                } else {
+                    let p = Vec2::new(x as f32, y as f32) / POS + Vec2::splat(0.5);
+                    let rgb = frame.sample(p);
+                    for k in 0..3 {
+                        px[k] = lo + rgb[k] * (hi - lo);
+                    }
+                }
+                x += step_x;
+                y += step_y;
             }
         }
     }
@@ -177,5 +224,55 @@ mod tests {
             "mirrored and mapped to −1..1: {}",
             out[0]
         );
+    }
+
+    #[test]
+    fn the_stepped_crop_matches_a_per_pixel_mapping_inside_and_across_the_edge() {
+        // A 40×30 gradient frame with some texture.
+        let (w, h) = (40u32, 30u32);
+        let data = (0..w * h)
+            .flat_map(|i| {
+                let (x, y) = (i % w, i / w);
+                [(x * 6) as u8, (y * 8) as u8, ((x * y) % 251) as u8]
+            })
+            .collect();
+        let frame = RgbFrame {
+            width: w,
+            height: h,
+            data,
+        };
+        for (center, side, rotation, mirror) in [
+            (Vec2::new(20.0, 15.0), 12.0, 0.3, false),
+            (Vec2::new(20.0, 15.0), 12.0, -0.7, true),
+            (Vec2::new(3.0, 28.0), 20.0, 1.1, false), // partly outside: edge pixels repeat
+        ] {
+            let roi = Roi {
+                center,
+                side,
+                rotation,
+            };
+            let n = 16;
+            let mut out = Vec::new();
+            roi.sample(&frame, n, -1.0, 1.0, mirror, &mut out);
+            for v in 0..n {
+                for u in 0..n {
+                    let uu = if mirror { n - 1 - u } else { u };
+                    let p = roi.to_frame(Vec2::new(
+                        (uu as f32 + 0.5) / n as f32,
+                        (v as f32 + 0.5) / n as f32,
+                    ));
+                    let want = frame.sample(p);
+                    let i = (v * n + u) * 3;
+                    for k in 0..3 {
+                        let got = (out[i + k] + 1.0) / 2.0;
+                        assert!(
+                            (got - want[k]).abs() < 1.5e-3,
+                            "{roi:?} ({u}, {v}) channel {k}: {got} vs {}",
+                            want[k]
+                        );
+                    }
+                }
+            }
+        }
     }
 }

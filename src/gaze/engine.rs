@@ -1,6 +1,7 @@
-//! Neural-network inference behind one small seam, with two engines: ONNX Runtime (`ort`,
-//! loaded at run time — the fast path) and `tract` (pure Rust — works on a fresh machine with
-//! nothing installed). Both run the same three ONNX files.
+//! Neural-network inference behind one small seam, with three engines: LiteRT (MediaPipe's own
+//! runtime, loaded at run time — the fast path, running the original `.tflite` files; see
+//! [`super::litert`]), ONNX Runtime (`ort`, loaded at run time) and `tract` (pure Rust — works
+//! on a fresh machine with nothing installed). The last two run the same three ONNX files.
 
 use super::GazeError;
 use std::path::{Path, PathBuf};
@@ -30,7 +31,25 @@ impl Model {
         }
     }
 
-    /// File name under `assets/models/`.
+    /// Flattened length of each output, in the order [`Engine::run`] writes them.
+    pub fn output_lens(self) -> &'static [usize] {
+        match self {
+            Model::FaceDetector => &[896 * 16, 896],
+            Model::FaceLandmarks => &[468 * 3, 1],
+            Model::Iris => &[71 * 3, 5 * 3],
+        }
+    }
+
+    /// The original TFLite file's name under `assets/models/` (LiteRT runs it).
+    pub fn tflite_name(self) -> &'static str {
+        match self {
+            Model::FaceDetector => "face_detection_short_range.tflite",
+            Model::FaceLandmarks => "face_landmark.tflite",
+            Model::Iris => "iris_landmark.tflite",
+        }
+    }
+
+    /// The ONNX file's name under `assets/models/` (ONNX Runtime and tract run it).
     pub fn file_name(self) -> &'static str {
         match self {
             Model::FaceDetector => "face_detection_short_range.onnx",
@@ -44,10 +63,11 @@ impl Model {
     }
 }
 
-/// The model files' bytes.
+/// The model files' bytes: the ONNX conversions and the original TFLite files.
 #[derive(Clone)]
 pub struct ModelSet {
     bytes: [std::borrow::Cow<'static, [u8]>; 3],
+    tflite: [std::borrow::Cow<'static, [u8]>; 3],
 }
 
 impl ModelSet {
@@ -65,22 +85,38 @@ impl ModelSet {
                     .as_slice()
                     .into(),
             ],
+            tflite: [
+                include_bytes!("../../assets/models/face_detection_short_range.tflite")
+                    .as_slice()
+                    .into(),
+                include_bytes!("../../assets/models/face_landmark.tflite")
+                    .as_slice()
+                    .into(),
+                include_bytes!("../../assets/models/iris_landmark.tflite")
+                    .as_slice()
+                    .into(),
+            ],
         }
     }
 
-    /// The models read from a folder holding the three files.
+    /// The models read from a folder holding the six files (three `.onnx`, three `.tflite`).
     pub fn from_dir(dir: &Path) -> Result<Self, GazeError> {
-        let read = |m: Model| {
-            let path = dir.join(m.file_name());
+        let read = |name: &str| {
+            let path = dir.join(name);
             std::fs::read(&path)
                 .map(std::borrow::Cow::Owned)
                 .map_err(|source| GazeError::Io { path, source })
         };
         Ok(Self {
             bytes: [
-                read(Model::FaceDetector)?,
-                read(Model::FaceLandmarks)?,
-                read(Model::Iris)?,
+                read(Model::FaceDetector.file_name())?,
+                read(Model::FaceLandmarks.file_name())?,
+                read(Model::Iris.file_name())?,
+            ],
+            tflite: [
+                read(Model::FaceDetector.tflite_name())?,
+                read(Model::FaceLandmarks.tflite_name())?,
+                read(Model::Iris.tflite_name())?,
             ],
         })
     }
@@ -88,14 +124,21 @@ impl ModelSet {
     fn get(&self, m: Model) -> &[u8] {
         &self.bytes[m.index()]
     }
+
+    /// The original TFLite file of `m`.
+    pub fn tflite(&self, m: Model) -> &[u8] {
+        &self.tflite[m.index()]
+    }
 }
 
 /// Which engine to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum EngineChoice {
-    /// ONNX Runtime when its library is found, else tract.
+    /// The fastest engine whose library is found: LiteRT, then ONNX Runtime, else tract.
     #[default]
     Auto,
+    /// LiteRT only (an error if the library is missing).
+    Litert,
     /// ONNX Runtime only (an error if the library is missing).
     Ort,
     /// tract only.
@@ -104,7 +147,7 @@ pub enum EngineChoice {
 
 /// An engine name that is not one of [`EngineChoice`]'s.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown engine `{0}` (auto, ort, tract)")]
+#[error("unknown engine `{0}` (auto, litert, ort, tract)")]
 pub struct UnknownEngine(pub String);
 
 impl std::str::FromStr for EngineChoice {
@@ -112,6 +155,7 @@ impl std::str::FromStr for EngineChoice {
     fn from_str(s: &str) -> Result<Self, UnknownEngine> {
         match s {
             "auto" => Ok(Self::Auto),
+            "litert" => Ok(Self::Litert),
             "ort" => Ok(Self::Ort),
             "tract" => Ok(Self::Tract),
             _ => Err(UnknownEngine(s.to_owned())),
@@ -133,22 +177,35 @@ pub trait Engine: Send {
     ) -> Result<(), GazeError>;
 }
 
-/// Opens an engine for `models`. `Auto` tries ONNX Runtime and falls back to tract, saying why
-/// in the returned note.
+/// Opens an engine for `models`. `Auto` tries LiteRT, then ONNX Runtime, and falls back to
+/// tract, saying in the returned note which were passed over and why.
 pub fn open_engine(
     choice: EngineChoice,
     models: &ModelSet,
 ) -> Result<(Box<dyn Engine>, Option<String>), GazeError> {
+    use super::litert::LiteRtEngine;
     match choice {
         EngineChoice::Tract => Ok((Box::new(TractEngine::new(models)?), None)),
         EngineChoice::Ort => Ok((Box::new(OrtEngine::new(models)?), None)),
-        EngineChoice::Auto => match OrtEngine::new(models) {
-            Ok(e) => Ok((Box::new(e), None)),
-            Err(why) => Ok((
-                Box::new(TractEngine::new(models)?),
-                Some(format!("ONNX Runtime not used ({why}); running tract")),
-            )),
-        },
+        EngineChoice::Litert => Ok((Box::new(LiteRtEngine::new(models)?), None)),
+        EngineChoice::Auto => {
+            let litert = match LiteRtEngine::new(models) {
+                Ok(e) => return Ok((Box::new(e), None)),
+                Err(why) => why,
+            };
+            match OrtEngine::new(models) {
+                Ok(e) => Ok((
+                    Box::new(e),
+                    Some(format!("LiteRT not used ({litert}); running ONNX Runtime")),
+                )),
+                Err(why) => Ok((
+                    Box::new(TractEngine::new(models)?),
+                    Some(format!(
+                        "LiteRT not used ({litert}); ONNX Runtime not used ({why}); running tract"
+                    )),
+                )),
+            }
+        }
     }
 }
 
@@ -159,6 +216,13 @@ pub fn find_onnxruntime() -> Option<PathBuf> {
     if let Some(p) = std::env::var_os("ORT_DYLIB_PATH").filter(|p| !p.is_empty()) {
         return Some(PathBuf::from(p));
     }
+    find_in_site_packages("onnxruntime/capi", "libonnxruntime.so")
+}
+
+/// The newest file whose name starts with `prefix` in folder `package` of a Python
+/// site-packages: the active virtual environment's, then the user's, then the system's
+/// (newest Python first).
+pub(crate) fn find_in_site_packages(package: &str, prefix: &str) -> Option<PathBuf> {
     let mut roots: Vec<PathBuf> = Vec::new();
     if let Some(v) = std::env::var_os("VIRTUAL_ENV") {
         roots.push(PathBuf::from(v).join("lib"));
@@ -181,14 +245,13 @@ pub fn find_onnxruntime() -> Option<PathBuf> {
         pythons.sort();
         for py in pythons.iter().rev() {
             for site in ["site-packages", "dist-packages"] {
-                let capi = py.join(site).join("onnxruntime/capi");
-                if let Ok(files) = std::fs::read_dir(&capi) {
+                let dir = py.join(site).join(package);
+                if let Ok(files) = std::fs::read_dir(&dir) {
                     let mut libs: Vec<PathBuf> = files
                         .filter_map(|e| e.ok().map(|e| e.path()))
                         .filter(|p| {
-                            p.file_name().is_some_and(|n| {
-                                n.to_string_lossy().starts_with("libonnxruntime.so")
-                            })
+                            p.file_name()
+                                .is_some_and(|n| n.to_string_lossy().starts_with(prefix))
                         })
                         .collect();
                     libs.sort();

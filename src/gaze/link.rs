@@ -172,6 +172,9 @@ pub struct EyeMessage {
     /// When the frame was captured (read, for files; played, for a recorded stream); for a
     /// problem, when it was seen.
     pub captured: Instant,
+    /// When the gaze thread had the frame's result and sent it (`sent − captured` is the
+    /// pipeline's share of the latency; the rest is the wait for the game's next step).
+    pub sent: Instant,
     /// The frame's capture time on its source's clock, s (what the filter was timed by).
     pub t_s: f64,
     /// The frame's features, `None` when there is no face.
@@ -194,6 +197,7 @@ impl EyeMessage {
     fn of(sample: &GazeSample, captured: Instant, thumbnail: Option<Thumbnail>) -> Self {
         Self {
             captured,
+            sent: Instant::now(),
             t_s: sample.t_s,
             features: sample.features,
             action: sample.action,
@@ -206,8 +210,10 @@ impl EyeMessage {
     }
 
     fn problem(problem: LinkProblem) -> Self {
+        let now = Instant::now();
         Self {
-            captured: Instant::now(),
+            captured: now,
+            sent: now,
             t_s: f64::NAN,
             features: None,
             action: None,

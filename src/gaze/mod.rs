@@ -24,6 +24,7 @@ pub mod face;
 pub mod failsafe;
 pub mod features;
 pub mod link;
+pub mod litert;
 pub mod overlay;
 pub mod pilot;
 pub mod pipeline;

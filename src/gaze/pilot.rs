@@ -66,6 +66,7 @@ const MAX_WAITING: usize = 256;
 #[derive(Debug, Clone, Copy)]
 struct Arrival {
     captured: Instant,
+    sent: Instant,
     action: Option<GazeAction>,
 }
 
@@ -77,6 +78,8 @@ struct Feed {
     arm_pressed: bool,
     state: EyeState,
     latency: Latency,
+    /// Capture → result sent by the gaze thread, ms (the pipeline's share of `latency`).
+    pipeline: Latency,
 }
 
 /// The window's end of the eye pilot: a cheap handle (clones share one feed) that the window
@@ -100,6 +103,7 @@ impl EyeFeed {
             arm_pressed: false,
             state: EyeState::NoFace,
             latency: Latency::default(),
+            pipeline: Latency::default(),
         })))
     }
 
@@ -116,6 +120,7 @@ impl EyeFeed {
         }
         f.waiting.push_back(Arrival {
             captured: m.captured,
+            sent: m.sent,
             action: m.action,
         });
     }
@@ -136,6 +141,12 @@ impl EyeFeed {
     /// The capture → command latencies measured so far.
     pub fn latency(&self) -> Latency {
         self.0.borrow().latency.clone()
+    }
+
+    /// The same messages' capture → result-sent times: the pipeline's share of
+    /// [`Self::latency`] (the rest is the wait for the game's next sim step).
+    pub fn pipeline_latency(&self) -> Latency {
+        self.0.borrow().pipeline.clone()
     }
 
     /// The newest message's action (`None`: no face, no profile, or a problem).
@@ -184,6 +195,13 @@ impl Pilot for EyePilot {
         if let Some(newest) = arrived.back() {
             f.latency
                 .push(newest.captured.elapsed().as_secs_f64() * 1e3);
+            f.pipeline.push(
+                newest
+                    .sent
+                    .saturating_duration_since(newest.captured)
+                    .as_secs_f64()
+                    * 1e3,
+            );
         }
         cmd
     }
@@ -200,6 +218,7 @@ mod tests {
     fn message(action: Option<GazeAction>) -> EyeMessage {
         EyeMessage {
             captured: Instant::now(),
+            sent: Instant::now(),
             t_s: 0.0,
             features: None,
             action,
