@@ -25,8 +25,12 @@ fn the_eye_bot_flies_a_whole_lap_through_the_real_pipeline() {
         &BenchPilot::EyeBot(Box::new(params)),
         RunConfig::default(),
         &[seed],
-        1,
-        false,
+        gazerace::bench::Batch {
+            threads: 1,
+            progress: false,
+            keep_recordings: false,
+            keep_events: true,
+        },
     )
     .unwrap();
     let run = &runs[0];

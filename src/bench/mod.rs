@@ -5,7 +5,7 @@ use crate::airframe::Airframe;
 use crate::hash::TrajectoryHash;
 use crate::pilot::{Pilot, PilotRecipe};
 use crate::race::{LapMetrics, Replay};
-use crate::run::{RunConfig, RunEnd, RunOutcome, fly};
+use crate::run::{RunConfig, RunEnd, fly};
 use crate::sim::CrashReason;
 use crate::summary::mean_sd;
 use crate::track::Track;
@@ -38,14 +38,25 @@ pub struct BenchRun {
     pub crash: Option<CrashReason>,
     /// How the run ended (completed, crashed, time limit, stuck, take-off refused).
     pub end: RunEnd,
-    /// Race events (gates, misses, collisions), in order.
+    /// Race events (gates, misses, collisions), in order; empty unless the batch kept them
+    /// ([`Batch::keep_events`]).
     pub events: Vec<crate::race::RaceEvent>,
     /// For the eye bot: what its camera saw and the pipeline read.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub eye: Option<EyeSummary>,
-    /// Everything else the run produced (not serialised).
+    pub eye: Option<Box<EyeSummary>>,
+    /// The sampled trajectory and the replay, when the batch kept them
+    /// ([`Batch::keep_recordings`]; not serialised).
     #[serde(skip)]
-    pub outcome: RunOutcome,
+    pub recording: Option<Box<RunRecording>>,
+}
+
+/// A run's recordings: what `bench --csv` writes.
+#[derive(Debug, Clone)]
+pub struct RunRecording {
+    /// The trajectory, sampled at the run's rate.
+    pub trajectory: Vec<crate::race::TrajectorySample>,
+    /// The replay.
+    pub replay: Option<Replay>,
 }
 
 /// A pilot the bench flies: a simulated or recorded one, or the closed-loop eye bot (which
@@ -89,6 +100,21 @@ impl BenchPilot {
     }
 }
 
+/// How a batch runs.
+#[derive(Debug, Clone, Copy)]
+pub struct Batch {
+    /// Threads to fly on (runs are independent; results come back in seed order).
+    pub threads: usize,
+    /// Draw a progress bar on stderr when it is a terminal.
+    pub progress: bool,
+    /// Keep each run's sampled trajectory and replay (for `--csv`). Without it a run keeps only
+    /// its summary, not the ~0.5 MB a 30 s trajectory and its command log take.
+    pub keep_recordings: bool,
+    /// Keep each run's race events (for `--json`); without them a run's summary is a few
+    /// hundred bytes (laps, end, hash, times).
+    pub keep_events: bool,
+}
+
 /// Flies one run of `pilot` with seed `seed`.
 fn fly_one(
     track: &Track,
@@ -96,6 +122,7 @@ fn fly_one(
     pilot: &BenchPilot,
     mut cfg: RunConfig,
     seed: u64,
+    batch: Batch,
 ) -> Result<BenchRun, EvalError> {
     cfg.sim.seed = seed;
     let t0 = Instant::now();
@@ -112,43 +139,58 @@ fn fly_one(
         BenchPilot::EyeBot(p) => {
             let mut bot = EyeBot::new(track, airframe, p, seed)?;
             let outcome = fly(track, airframe, &mut bot, cfg);
-            (outcome, Some(EyeSummary::of(bot.log(), p.latency_s)))
+            (
+                outcome,
+                Some(Box::new(EyeSummary::of(bot.log(), p.latency_s))),
+            )
         }
     };
     let wall = t0.elapsed().as_secs_f64();
+    let recording = batch.keep_recordings.then(|| {
+        Box::new(RunRecording {
+            trajectory: outcome.trajectory,
+            replay: outcome.replay,
+        })
+    });
+    let mut events = if batch.keep_events {
+        outcome.events
+    } else {
+        Vec::new()
+    };
+    events.shrink_to_fit();
+    let mut laps = outcome.laps;
+    laps.shrink_to_fit();
     Ok(BenchRun {
         seed,
         pilot: pilot.name(),
-        laps: outcome.laps.clone(),
+        laps,
         trajectory_hash: outcome.trajectory_hash,
         sim_seconds: outcome.sim_seconds,
         wall_seconds: wall,
         realtime_factor: outcome.sim_seconds / wall.max(1e-9),
         steps: outcome.steps,
         crash: outcome.crash,
-        end: outcome.end.clone(),
-        events: outcome.events.clone(),
+        end: outcome.end,
+        events,
         eye,
-        outcome,
+        recording,
     })
 }
 
-/// Runs one run per seed of `seeds` on up to `threads` threads, in seed order. `progress`
-/// draws a bar on stderr when it is a terminal.
+/// Runs one run per seed of `seeds` as `batch` says, in seed order.
 pub fn run_batch(
     track: &Track,
     airframe: &Airframe,
     pilot: &BenchPilot,
     cfg: RunConfig,
     seeds: &[u64],
-    threads: usize,
-    progress: bool,
+    batch: Batch,
 ) -> Result<Vec<BenchRun>, EvalError> {
-    let show = progress && std::io::stderr().is_terminal();
+    let show = batch.progress && std::io::stderr().is_terminal();
     let runs = crate::parallel::map_in_order(
         seeds,
-        threads,
-        |&seed| fly_one(track, airframe, pilot, cfg, seed),
+        batch.threads,
+        |&seed| fly_one(track, airframe, pilot, cfg, seed, batch),
         |n| {
             if show {
                 draw_progress(n, seeds.len());
@@ -159,6 +201,15 @@ pub fn run_batch(
         eprintln!();
     }
     runs.into_iter().collect()
+}
+
+/// This process's peak resident memory so far, MB (`VmHWM` of /proc/self/status; `None`
+/// where there is no such file).
+pub fn peak_rss_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
 }
 
 fn draw_progress(done: usize, total: usize) {

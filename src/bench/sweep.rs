@@ -376,8 +376,12 @@ pub fn run_sweep(
             &BenchPilot::Recipe(recipe),
             cfg,
             &seeds,
-            threads,
-            false,
+            super::Batch {
+                threads,
+                progress: false,
+                keep_recordings: false,
+                keep_events: true,
+            },
         )?;
         for r in batch {
             runs.push(sweep_run(

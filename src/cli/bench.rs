@@ -72,8 +72,9 @@ pub struct BenchArgs {
     /// position-hold | angle.
     #[arg(long, default_value = "position-hold")]
     mode: FlightMode,
-    /// Physics rate, Hz (≥ 400).
-    #[arg(long, default_value_t = gazerace::sim::DEFAULT_PHYSICS_RATE_HZ)]
+    /// Physics rate, Hz (400..=4000).
+    #[arg(long, default_value_t = gazerace::sim::DEFAULT_PHYSICS_RATE_HZ,
+          value_parser = clap::value_parser!(u32).range(400..=4000))]
     rate: u32,
     /// Gaze bot: probability that an action is misrecognised.
     #[arg(long, default_value_t = GazeBotParams::default().misclassification_rate)]
@@ -232,7 +233,13 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
             None => (1..=args.seeds).collect(),
         };
         let t0 = std::time::Instant::now();
-        let runs = run_batch(&track, &airframe, spec, cfg, &seeds, threads, true)?;
+        let batch = gazerace::bench::Batch {
+            threads,
+            progress: true,
+            keep_recordings: args.csv.is_some(),
+            keep_events: args.json.is_some(),
+        };
+        let runs = run_batch(&track, &airframe, spec, cfg, &seeds, batch)?;
         let wall = t0.elapsed().as_secs_f64();
         println!("{}", table(&spec.name(), &runs));
         if runs.iter().any(|r| r.eye.is_some()) {
@@ -265,8 +272,9 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
         if let Some(dir) = &args.csv {
             for r in &runs {
                 let stem = format!("{}-seed{}", spec.name().replace([':', '/'], "_"), r.seed);
-                write_trajectory_csv(&dir.join(format!("{stem}.csv")), &r.outcome.trajectory)?;
-                if let Some(rep) = &r.outcome.replay {
+                let Some(rec) = &r.recording else { continue };
+                write_trajectory_csv(&dir.join(format!("{stem}.csv")), &rec.trajectory)?;
+                if let Some(rep) = &rec.replay {
                     rep.save(&dir.join(format!("{stem}.replay.json")))?;
                 }
             }
@@ -357,6 +365,19 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
             "gaze": gaze_rows,
         });
         write_json(path, &doc)?;
+    }
+    if !all.is_empty()
+        && let Some(mb) = gazerace::bench::peak_rss_mb()
+    {
+        println!(
+            "memory: peak resident {mb:.1} MB for {} runs (recordings kept: {})",
+            all.len(),
+            if args.csv.is_some() {
+                "yes, for --csv"
+            } else {
+                "no"
+            }
+        );
     }
     Ok(code)
 }

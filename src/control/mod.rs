@@ -41,6 +41,13 @@ impl Sticks {
         throttle: 0.0,
     };
 
+    /// True when every axis is a number (the controller clamps each to −1..1 as it reads it).
+    pub fn is_finite(&self) -> bool {
+        [self.roll, self.pitch, self.yaw, self.throttle]
+            .iter()
+            .all(|v| v.is_finite())
+    }
+
     /// Each axis clamped to −1..1, non-finite values read as 0.
     pub fn clamped(self) -> Sticks {
         let c = |v: f32| {

@@ -60,6 +60,42 @@ pub struct Features {
 }
 
 impl Features {
+    /// Why these features cannot have come from a face, or `None` when they can: every value
+    /// finite; the ratios within ±10 (an eye measures 0..1; ±10 is far outside any real
+    /// reading, not a claim of its range); head angles within ±π rad; the face scale within
+    /// 1..100,000 px. For data handed in from files (recorded streams, profiles).
+    pub fn implausible(&self) -> Option<String> {
+        let ratios = [
+            ("r_horizontal", self.r_horizontal),
+            ("r_vertical", self.r_vertical),
+            ("horizontal", self.horizontal),
+            ("vertical", self.vertical),
+            ("openness", self.openness),
+            ("brow", self.brow),
+        ];
+        for (name, v) in ratios {
+            if !v.is_finite() || v.abs() > 10.0 {
+                return Some(format!("{name} = {v} (a ratio within ±10)"));
+            }
+        }
+        for (name, v) in [
+            ("head_yaw", self.head_yaw),
+            ("head_pitch", self.head_pitch),
+            ("head_roll", self.head_roll),
+        ] {
+            if !v.is_finite() || v.abs() > std::f32::consts::PI {
+                return Some(format!("{name} = {v} rad (within ±π)"));
+            }
+        }
+        if !(1.0..=100_000.0).contains(&self.face_scale_px) {
+            return Some(format!(
+                "face_scale_px = {} (within 1..100000 px)",
+                self.face_scale_px
+            ));
+        }
+        None
+    }
+
     /// The features the classifier uses, in [`Features::CLASSIFIER_NAMES`] order.
     pub fn vector(&self) -> [f32; 4] {
         [self.horizontal, self.vertical, self.openness, self.brow]

@@ -417,7 +417,9 @@ impl GazeThread {
         };
         let start = Instant::now();
         for s in samples {
-            let due = start + Duration::from_secs_f64(s.t_s.max(0.0));
+            // Streams are checked on load (0 ≤ t_s ≤ a week); never panic on one that was not.
+            let due = start
+                + Duration::try_from_secs_f64(s.t_s.max(0.0)).unwrap_or(Duration::from_secs(0));
             if let Some(wait) = due.checked_duration_since(Instant::now()) {
                 std::thread::sleep(wait);
             }

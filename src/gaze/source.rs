@@ -301,12 +301,21 @@ impl FrameSource for CameraSource {
 pub struct StreamSample {
     /// Capture time, s.
     pub t_s: f64,
-    /// The frame's features, or `None` for "no face".
+    /// The frame's features, or `None` for "no face" (written `null`: the key must be there,
+    /// so that a record without it is an error, not a frame with no face).
+    #[serde(deserialize_with = "serde::Deserialize::deserialize")]
     pub features: Option<super::features::Features>,
 }
 
+/// The longest recorded stream accepted, s (a week): a later `t_s` is a broken file.
+pub const MAX_STREAM_S: f64 = 7.0 * 24.0 * 3600.0;
+
 /// Reads a recorded sample stream: the JSON that `gazerace gaze --json` writes (an array of
-/// records with `t_s` and `features`; other fields are ignored). Times must not go back.
+/// records with `t_s` and `features`; other fields are ignored). Refused, with the sample's
+/// index: an empty stream, a time that is not within 0..[`MAX_STREAM_S`] or goes back, a
+/// record without `features`, and features no face gives ([`Features::implausible`]).
+///
+/// [`Features::implausible`]: super::features::Features::implausible
 pub fn load_stream(path: &Path) -> Result<Vec<StreamSample>, GazeError> {
     let text = std::fs::read_to_string(path).map_err(|source| GazeError::Io {
         path: path.to_owned(),
@@ -318,11 +327,22 @@ pub fn load_stream(path: &Path) -> Result<Vec<StreamSample>, GazeError> {
     };
     let samples: Vec<StreamSample> = serde_json::from_str(&text)
         .map_err(|e| bad(format!("line {}, column {}: {e}", e.line(), e.column())))?;
-    if let Some(w) = samples
-        .windows(2)
-        .position(|w| w[1].t_s < w[0].t_s || !w[1].t_s.is_finite())
-    {
-        return Err(bad(format!("sample {}: time goes back", w + 1)));
+    if samples.is_empty() {
+        return Err(bad("no samples (an empty array)".into()));
+    }
+    for (i, s) in samples.iter().enumerate() {
+        if !(0.0..=MAX_STREAM_S).contains(&s.t_s) {
+            return Err(bad(format!(
+                "sample {i}: t_s = {} (within 0..{MAX_STREAM_S} s)",
+                s.t_s
+            )));
+        }
+        if i > 0 && s.t_s < samples[i - 1].t_s {
+            return Err(bad(format!("sample {i}: time goes back")));
+        }
+        if let Some(why) = s.features.as_ref().and_then(|f| f.implausible()) {
+            return Err(bad(format!("sample {i}: {why}")));
+        }
     }
     Ok(samples)
 }

@@ -14,6 +14,11 @@ use std::path::{Path, PathBuf};
 /// Version of the replay file format; bumped on incompatible changes.
 pub const REPLAY_FORMAT_VERSION: u32 = 1;
 
+/// The most laps a replay may ask for.
+pub const MAX_REPLAY_LAPS: u32 = 1000;
+/// The longest replayed run, s of sim time (a day).
+pub const MAX_REPLAY_S: u64 = 24 * 3600;
+
 /// One row of the trajectory, taken at a fixed rate.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TrajectorySample {
@@ -248,12 +253,47 @@ impl Replay {
                 found: r.version,
             });
         }
+        let corrupt = |message: String| RecordError::Corrupt {
+            path: path.to_owned(),
+            message,
+        };
         let ordered = r.commands.windows(2).all(|w| w[0].0 < w[1].0);
         if r.commands.first().map(|c| c.0) != Some(0) || !ordered {
-            return Err(RecordError::Corrupt {
-                path: path.to_owned(),
-                message: "command steps must start at 0 and increase".into(),
-            });
+            return Err(corrupt("command steps must start at 0 and increase".into()));
+        }
+        let rates = crate::sim::PHYSICS_RATE_RANGE_HZ;
+        if !rates.contains(&r.physics_rate_hz) {
+            return Err(corrupt(format!(
+                "physics_rate_hz = {} (the sim runs at {}..={} Hz)",
+                r.physics_rate_hz,
+                rates.start(),
+                rates.end()
+            )));
+        }
+        if !(1..=MAX_REPLAY_LAPS).contains(&r.laps) {
+            return Err(corrupt(format!(
+                "laps = {} (1..={MAX_REPLAY_LAPS})",
+                r.laps
+            )));
+        }
+        let max_steps = u64::from(r.physics_rate_hz) * MAX_REPLAY_S;
+        if r.steps == 0 || r.steps > max_steps {
+            return Err(corrupt(format!(
+                "steps = {} (1..={max_steps}: at most {MAX_REPLAY_S} s at {} Hz)",
+                r.steps, r.physics_rate_hz
+            )));
+        }
+        if let Some((step, _)) = r.commands.iter().find(|(s, _)| *s >= r.steps) {
+            return Err(corrupt(format!(
+                "a command at step {step}, after the run's {} steps",
+                r.steps
+            )));
+        }
+        if let Some((step, c)) = r.commands.iter().find(|(_, c)| !c.sticks.is_finite()) {
+            return Err(corrupt(format!(
+                "step {step}: sticks {:?} are not numbers",
+                c.sticks
+            )));
         }
         Ok(r)
     }

@@ -17,6 +17,11 @@ use serde::{Deserialize, Serialize};
 pub use crate::physics::GRAVITY_MPS2;
 /// Default physics and control rate, Hz (ArduPilot's main loop rate).
 pub const DEFAULT_PHYSICS_RATE_HZ: u32 = 400;
+
+/// The physics rates the sim supports, Hz: below 400 the controller and the rotor lag are not
+/// resolved; above 4000 a run is only slower (and at 10⁹ it never ends). Files and flags
+/// outside this range are refused where they come in; [`Sim::new`] clamps as a last guard.
+pub const PHYSICS_RATE_RANGE_HZ: std::ops::RangeInclusive<u32> = 400..=4000;
 /// Extra margin of the ground slab around the arena, m.
 const GROUND_MARGIN_M: f32 = 50.0;
 /// Tilt above which a drone touching something counts as flipped over, rad.
@@ -87,7 +92,7 @@ pub struct StepOutcome {
 /// Settings of a simulation that are not the track or the airframe.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SimConfig {
-    /// Physics and control rate, Hz (≥ 400).
+    /// Physics and control rate, Hz (within [`PHYSICS_RATE_RANGE_HZ`]).
     pub physics_rate_hz: u32,
     /// How the controller reads sticks.
     pub flight_mode: FlightMode,
@@ -130,7 +135,9 @@ pub struct Sim {
 impl Sim {
     /// Builds the world for a checked track. The drone sits disarmed on the start pad.
     pub fn new(track: &Track, airframe: &Airframe, cfg: SimConfig) -> Self {
-        let rate = cfg.physics_rate_hz.max(DEFAULT_PHYSICS_RATE_HZ);
+        let rate = cfg
+            .physics_rate_hz
+            .clamp(*PHYSICS_RATE_RANGE_HZ.start(), *PHYSICS_RATE_RANGE_HZ.end());
         let dt_s = 1.0 / rate as f32;
         let mut world = PhysicsWorld::default();
         world.gravity = Vector::new(0.0, 0.0, -GRAVITY_MPS2);

@@ -1,0 +1,167 @@
+//! Files a careless or hostile user hands in: each nonsensical case is refused with a message
+//! that names the file and what is wrong, never a panic, a hang or a silent default.
+
+use gazerace::airframe::Airframe;
+use gazerace::gaze::GazeError;
+use gazerace::gaze::source::load_stream;
+use gazerace::pilot::{StickBot, StickBotParams};
+use gazerace::race::{RecordError, Replay, ReplayMismatch};
+use gazerace::run::{RunConfig, fly};
+use gazerace::track::Track;
+use std::path::{Path, PathBuf};
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("gazerace-bad-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+const FEATURES: &str = r#"{"r_horizontal":0.45,"r_vertical":0.5,"horizontal":0.45,"vertical":0.0,"openness":0.3,"brow":0.3,"head_yaw":0.0,"head_pitch":0.2,"head_roll":0.0,"face_scale_px":80.0}"#;
+
+#[test]
+fn sample_streams_with_impossible_times_or_features_are_refused() {
+    let dir = temp("streams");
+    let good = format!(r#"[{{"t_s":0.0,"features":{FEATURES}}},{{"t_s":0.033,"features":null}}]"#);
+    let path = dir.join("good.json");
+    std::fs::write(&path, &good).unwrap();
+    assert_eq!(load_stream(&path).unwrap().len(), 2);
+    let cases = [
+        (
+            "huge-time",
+            r#"[{"t_s": 1e+20, "features": null}]"#.to_string(),
+            "t_s",
+        ),
+        (
+            "negative-time",
+            r#"[{"t_s": -1e30, "features": null}]"#.to_string(),
+            "t_s",
+        ),
+        ("empty", "[]".to_string(), "no samples"),
+        (
+            "no-features-key",
+            r#"[{"t_s": 0.0}]"#.to_string(),
+            "features",
+        ),
+        (
+            "back-in-time",
+            r#"[{"t_s": 1.0, "features": null}, {"t_s": 0.5, "features": null}]"#.to_string(),
+            "goes back",
+        ),
+        (
+            "huge-feature",
+            format!(
+                r#"[{{"t_s":0.0,"features":{}}}]"#,
+                FEATURES.replace("0.45,\"r_v", "1e30,\"r_v")
+            ),
+            "r_horizontal",
+        ),
+        (
+            "huge-head",
+            format!(
+                r#"[{{"t_s":0.0,"features":{}}}]"#,
+                FEATURES.replace("\"head_yaw\":0.0", "\"head_yaw\":1e30")
+            ),
+            "head_yaw",
+        ),
+        (
+            "beyond-f32",
+            format!(
+                r#"[{{"t_s":0.0,"features":{}}}]"#,
+                FEATURES.replace("\"head_yaw\":0.0", "\"head_yaw\":1e39")
+            ),
+            "out of range",
+        ),
+        (
+            "no-face-size",
+            format!(
+                r#"[{{"t_s":0.0,"features":{}}}]"#,
+                FEATURES.replace("80.0", "0.0")
+            ),
+            "face_scale_px",
+        ),
+    ];
+    for (name, text, says) in cases {
+        let path = dir.join(format!("{name}.json"));
+        std::fs::write(&path, &text).unwrap();
+        match load_stream(&path) {
+            Err(e @ GazeError::Stream { .. }) => {
+                let m = e.to_string();
+                assert!(m.contains(says) && m.contains(name), "{name}: {m}");
+            }
+            other => panic!("{name}: {other:?}"),
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A real replay of a short run, as JSON.
+fn replay_json() -> (serde_json::Value, Track, Airframe) {
+    let a = Airframe::default_iris();
+    let t = Track::load(Path::new("tracks/gazerace.ron"), a.span_m()).unwrap();
+    let mut bot = StickBot::new(&t, &a, StickBotParams::default(), 3);
+    let cfg = RunConfig {
+        max_sim_s: 4.0,
+        ..RunConfig::default()
+    };
+    let replay = fly(&t, &a, &mut bot, cfg).replay.unwrap();
+    (serde_json::to_value(&replay).unwrap(), t, a)
+}
+
+#[test]
+fn replays_with_rates_steps_or_laps_the_sim_cannot_run_are_refused() {
+    let dir = temp("replays");
+    let (good, track, airframe) = replay_json();
+    let path = dir.join("good.replay.json");
+    std::fs::write(&path, good.to_string()).unwrap();
+    let loaded = Replay::load(&path).unwrap();
+    assert_eq!(loaded.check_flyable_on(&track, &airframe), Ok(()));
+    let last_step = loaded.commands.last().unwrap().0;
+    let cases: Vec<(&str, serde_json::Value, &str)> = vec![
+        (
+            "rate-1e9",
+            serde_json::json!(1_000_000_000u32),
+            "physics_rate_hz",
+        ),
+        ("rate-0", serde_json::json!(0), "physics_rate_hz"),
+        ("rate-399", serde_json::json!(399), "physics_rate_hz"),
+    ];
+    let mut all = Vec::new();
+    for (name, v, says) in cases {
+        let mut j = good.clone();
+        j["physics_rate_hz"] = v;
+        all.push((name, j, says));
+    }
+    for (name, v) in [("steps-0", 0u64), ("steps-max", u64::MAX - 1)] {
+        let mut j = good.clone();
+        j["steps"] = serde_json::json!(v);
+        all.push((name, j, "steps"));
+    }
+    let mut j = good.clone();
+    j["steps"] = serde_json::json!(last_step);
+    all.push(("commands-after-the-end", j, "after the run"));
+    let mut j = good.clone();
+    j["laps"] = serde_json::json!(0);
+    all.push(("laps-0", j, "laps"));
+    for (name, j, says) in all {
+        let path = dir.join(format!("{name}.replay.json"));
+        std::fs::write(&path, j.to_string()).unwrap();
+        match Replay::load(&path) {
+            Err(e @ RecordError::Corrupt { .. }) => {
+                let m = e.to_string();
+                assert!(m.contains(says) && m.contains(name), "{name}: {m}");
+            }
+            other => panic!("{name}: {other:?}"),
+        }
+    }
+    // A zeroed airframe hash loads (it is a well-formed file) but is refused for flying.
+    let mut j = good.clone();
+    j["airframe_hash"] = serde_json::json!("0000000000000000");
+    let path = dir.join("zero-airframe.replay.json");
+    std::fs::write(&path, j.to_string()).unwrap();
+    let r = Replay::load(&path).unwrap();
+    assert_eq!(
+        r.check_flyable_on(&track, &airframe),
+        Err(ReplayMismatch::OtherAirframe)
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
