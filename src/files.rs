@@ -134,8 +134,44 @@ pub fn utc_stamp(t: SystemTime) -> String {
     )
 }
 
+/// The instant a [`utc_stamp`] names (`YYYY-MM-DD HH:MM:SS`, UTC), or `None` for text that is
+/// not one.
+pub fn parse_utc_stamp(text: &str) -> Option<SystemTime> {
+    let num = |r: std::ops::Range<usize>| text.get(r)?.parse::<i64>().ok();
+    if text.len() != 19 {
+        return None;
+    }
+    let (y, m, d) = (num(0..4)?, num(5..7)?, num(8..10)?);
+    let (hh, mm, ss) = (num(11..13)?, num(14..16)?, num(17..19)?);
+    if !(1..=12).contains(&m) || !(1..=31).contains(&d) || hh > 23 || mm > 59 || ss > 60 {
+        return None;
+    }
+    // Days since 1970-01-01 from a civil date (H. Hinnant's algorithm, the inverse of the one
+    // in `utc_stamp`).
+    let y = if m <= 2 { y - 1 } else { y };
+    let era = y.div_euclid(400);
+    let yoe = y - era * 400;
+    let mp = if m > 2 { m - 3 } else { m + 9 };
+    let doy = (153 * mp + 2) / 5 + d - 1;
+    let doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+    let days = era * 146_097 + doe - 719_468;
+    let secs = u64::try_from(days * 86_400 + hh * 3600 + mm * 60 + ss).ok()?;
+    Some(UNIX_EPOCH + std::time::Duration::from_secs(secs))
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn stamps_read_back_to_their_instant() {
+        for secs in [0u64, 951_782_400, 1_797_311_921, 4_102_444_799] {
+            let t = super::UNIX_EPOCH + std::time::Duration::from_secs(secs);
+            let stamp = super::utc_stamp(t);
+            assert_eq!(super::parse_utc_stamp(&stamp), Some(t), "{stamp}");
+        }
+        assert_eq!(super::parse_utc_stamp("2026-13-01 00:00:00"), None);
+        assert_eq!(super::parse_utc_stamp("yesterday"), None);
+    }
+
     use super::*;
 
     #[test]

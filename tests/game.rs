@@ -449,3 +449,134 @@ fn the_study_screen_opens_at_a_participants_questionnaires() {
         gazerace::study::NextStep::Questionnaires(Interface::RemoteController)
     );
 }
+
+/// The `gazerace` processes below `pid` (xvfb-run runs the game as its child).
+fn game_processes_under(pid: u32) -> Vec<u32> {
+    let mut found = Vec::new();
+    let mut parents = vec![pid];
+    while let Some(p) = parents.pop() {
+        let Ok(entries) = std::fs::read_dir("/proc") else {
+            break;
+        };
+        for e in entries.filter_map(|e| e.ok()) {
+            let Ok(child) = e.file_name().to_string_lossy().parse::<u32>() else {
+                continue;
+            };
+            let Ok(stat) = std::fs::read_to_string(format!("/proc/{child}/stat")) else {
+                continue;
+            };
+            // pid (comm) state ppid …: the comm may hold spaces, so read after its ')'.
+            let Some((head, rest)) = stat.rsplit_once(')') else {
+                continue;
+            };
+            let ppid = rest.split_whitespace().nth(1).and_then(|v| v.parse().ok());
+            if ppid == Some(p) {
+                parents.push(child);
+                if head.ends_with("(gazerace") {
+                    found.push(child);
+                }
+            }
+        }
+    }
+    found
+}
+
+#[test]
+fn a_flight_killed_mid_air_is_recovered_as_interrupted_at_the_next_start() {
+    let dir = tmp("kill");
+    let Some(xvfb) = ({
+        let _turn = WINDOW.lock().unwrap_or_else(|e| e.into_inner());
+        xvfb()
+    }) else {
+        return;
+    };
+    let turn = WINDOW.lock().unwrap_or_else(|e| e.into_inner());
+    let mut child = Command::new(xvfb)
+        .args(["-a", "-s", "-screen 0 1280x720x24"])
+        .arg(env!("CARGO_BIN_EXE_gazerace"))
+        .args([
+            "play",
+            "--input",
+            "stick-bot",
+            "--track",
+            "tracks/gazerace.ron",
+            // A scripted run prints its gates; 120 s bounds the test if the kill never comes.
+            "--exit-after-seconds",
+            "120",
+        ])
+        .arg("--data-dir")
+        .arg(&dir)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Read the game's gate lines until the third, then SIGKILL the game itself.
+    let stderr = child.stderr.take().unwrap();
+    let mut last_gate_s = None;
+    let mut seen = String::new();
+    for line in std::io::BufRead::lines(std::io::BufReader::new(stderr)) {
+        let line = line.unwrap();
+        seen += &line;
+        seen.push('\n');
+        // "gazerace: gate 3/7  9.52 s"
+        if let Some(rest) = line.strip_prefix("gazerace: gate ") {
+            let t: f64 = rest
+                .split_whitespace()
+                .nth(1)
+                .and_then(|v| v.parse().ok())
+                .unwrap();
+            last_gate_s = Some(t);
+            if rest.starts_with("3/") {
+                break;
+            }
+        }
+    }
+    let last_gate_s = last_gate_s.unwrap_or_else(|| panic!("no gate 3:\n{seen}"));
+    let games = game_processes_under(child.id());
+    assert_eq!(games.len(), 1, "one game process: {games:?}");
+    let killed = Command::new("kill")
+        .args(["-KILL", &games[0].to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let _ = child.kill();
+    let _ = child.wait();
+    drop(turn);
+
+    // The attempt's folder is there, with its journal and no metrics.
+    let data = DataDir::at(&dir);
+    let folder = std::fs::read_dir(data.recordings.join("gazerace"))
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .next()
+        .expect("the attempt's folder was made when it started");
+    assert!(folder.join("journal.jsonl").is_file());
+    assert!(!folder.join("metrics.json").exists());
+
+    // The next start recovers it: listed as interrupted, with every gate flown before the kill.
+    let stderr = play(&dir, &["--exit-after-seconds".as_ref(), "1".as_ref()])
+        .expect("xvfb was found a moment ago");
+    assert!(
+        stderr.contains("recovered an interrupted attempt"),
+        "{stderr}"
+    );
+    let attempts = records::attempts(&data, "GazeRace");
+    let (path, rec) = attempts.first().expect("listed");
+    assert_eq!(path, &folder);
+    assert_eq!(rec.end, AttemptEnd::Interrupted);
+    let gates = rec
+        .events
+        .iter()
+        .filter(|e| matches!(e, gazerace::race::RaceEvent::GatePassed { .. }))
+        .count();
+    assert!(gates >= 3, "{gates} gates recovered: {:?}", rec.events);
+    assert!(folder.join("replay.json").is_file() && folder.join("trajectory.csv").is_file());
+    assert!(!folder.join("journal.jsonl").exists());
+    let rows = gazerace::race::read_trajectory_positions(&folder.join("trajectory.csv")).unwrap();
+    let flown_s = rows.last().unwrap().0;
+    assert!(
+        flown_s >= last_gate_s,
+        "recovered {flown_s} s, the third gate was at {last_gate_s} s"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -129,6 +129,14 @@ impl App {
             &profile_path,
         );
         let scripted = opts.exit_after_laps.is_some() || opts.exit_after_s.is_some();
+        let recovered = super::records::recover_interrupted(&data, &airframe);
+        for line in &recovered {
+            eprintln!("gazerace: {line}");
+        }
+        let mut notices = Notices::new(scripted, banner);
+        for line in recovered {
+            notices.toast(line);
+        }
         Self {
             seed: opts.seed,
             data,
@@ -138,7 +146,7 @@ impl App {
             screens: Screens::new(study.is_some()),
             gamepads: Gamepads::open(),
             eye,
-            notices: Notices::new(scripted, banner),
+            notices,
             study,
             keyboard: KeyboardSticks::default(),
             opened: Instant::now(),

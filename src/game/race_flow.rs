@@ -100,6 +100,8 @@ impl App {
         );
         self.settings.last_track = Some(track_path.clone());
         self.tracks.watch(&track_path);
+        let started = SystemTime::now();
+        let journal = self.open_journal(&kind, &track, &track_path, started, &session);
         self.screens.show(Screen::Race(Box::new(RaceView {
             session,
             track_path,
@@ -109,8 +111,9 @@ impl App {
             ghost,
             camera: self.settings.camera,
             paused: false,
-            started: SystemTime::now(),
+            started,
             saved: None,
+            journal,
             best,
             study,
         })));
@@ -178,7 +181,7 @@ impl App {
 
     /// Records the attempt on screen (once), as it stands: for a finished or crashed one.
     pub(super) fn record(&mut self, end: AttemptEnd) {
-        let Some(race) = self.screens.current().race() else {
+        let Some(race) = self.screens.current_mut().race_mut() else {
             return;
         };
         if race.saved.is_some() {
@@ -186,9 +189,47 @@ impl App {
         }
         let outcome = race.session.outcome();
         let (path, pilot, started) = (race.track_path.clone(), race.pilot.clone(), race.started);
-        let saved = self.save_outcome(&path, &pilot, started, end, &outcome);
+        let journal = race.journal.take();
+        let saved = self.save_outcome(&path, &pilot, started, end, &outcome, journal);
         if let Some(r) = self.screens.current_mut().race_mut() {
             r.saved = saved;
+        }
+    }
+
+    /// The folder and journal of a new attempt (none for a replay, which is not recorded):
+    /// from the first step on, the flight is on the disk within half a second.
+    fn open_journal(
+        &mut self,
+        kind: &PilotKind,
+        track: &Track,
+        track_path: &Path,
+        started: SystemTime,
+        session: &crate::game::session::Session,
+    ) -> Option<(PathBuf, crate::race::Journal)> {
+        if matches!(kind, PilotKind::Replay(_)) {
+            return None;
+        }
+        let info = records::AttemptInfo {
+            track_file: track_path,
+            pilot: &self.settings.pilot_name,
+            input: kind.name(),
+            started,
+            end: AttemptEnd::Interrupted,
+            latency_ms: None,
+        };
+        let header = session.run().outcome("").replay?;
+        let opened = records::create_attempt_dir(&self.data, &track.name, &info).and_then(|dir| {
+            let j = crate::race::Journal::create(&dir, &header)?;
+            Ok((dir, j))
+        });
+        match opened {
+            Ok(j) => Some(j),
+            Err(e) => {
+                self.show_problem(format!(
+                    "the attempt is not journalled as it flies (it is saved at its end): {e}"
+                ));
+                None
+            }
         }
     }
 
@@ -200,8 +241,13 @@ impl App {
         started: SystemTime,
         end: AttemptEnd,
         outcome: &RunOutcome,
+        journal: Option<(PathBuf, crate::race::Journal)>,
     ) -> Option<PathBuf> {
         if matches!(pilot, PilotKind::Replay(_)) || outcome.steps == 0 {
+            // Nothing flew: the folder made at the start goes.
+            if let Some((dir, _)) = journal {
+                std::fs::remove_dir_all(&dir).ok();
+            }
             return None;
         }
         let latency = if *pilot == PilotKind::Eye {
@@ -209,18 +255,20 @@ impl App {
         } else {
             None
         };
-        let saved = records::save_attempt(
-            &self.data,
-            outcome,
-            records::AttemptInfo {
-                track_file: track_path,
-                pilot: &self.settings.pilot_name,
-                input: pilot.name(),
-                started,
-                end,
-                latency_ms: latency,
-            },
-        );
+        let info = records::AttemptInfo {
+            track_file: track_path,
+            pilot: &self.settings.pilot_name,
+            input: pilot.name(),
+            started,
+            end,
+            latency_ms: latency,
+        };
+        let saved = match journal {
+            Some((dir, journal)) => records::save_attempt_in(&dir, outcome, info)
+                .and_then(|()| journal.finish().map_err(Into::into))
+                .map(|()| dir),
+            None => records::save_attempt(&self.data, outcome, info),
+        };
         match saved {
             Ok(dir) => {
                 eprintln!("gazerace: attempt recorded in {}", dir.display());
@@ -249,6 +297,7 @@ impl App {
                 started,
                 saved,
                 study,
+                journal,
                 ..
             } = *race;
             let end = match session.stage() {
@@ -258,7 +307,7 @@ impl App {
             };
             let outcome = session.finish();
             if saved.is_none() {
-                self.save_outcome(&track_path, &pilot, started, end, &outcome);
+                self.save_outcome(&track_path, &pilot, started, end, &outcome, journal);
             }
             if let (Some((kind, iface)), Some(run)) = (study, self.study.as_mut())
                 && let Err(e) = run.count_attempt(kind, iface, &outcome, started)

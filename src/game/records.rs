@@ -21,6 +21,9 @@ pub enum AttemptEnd {
     Crashed,
     /// The pilot restarted, went back to the menu or closed the game.
     Abandoned,
+    /// Cut short by a kill, a crash of the game or a power cut: recovered from its journal at
+    /// the next start, with the laps flown up to the journal's last flush.
+    Interrupted,
 }
 
 /// `metrics.json` of one attempt.
@@ -122,13 +125,97 @@ pub struct AttemptInfo<'a> {
     pub latency_ms: Option<serde_json::Value>,
 }
 
-/// Writes one attempt's folder and returns it. Names never collide: a numeric suffix is added
-/// when an attempt of the same second exists.
+/// Creates the folder of a new attempt, `recordings/<track>/<date>_<time>_<pilot>_<input>`
+/// (`_2`, `_3`… when taken), and writes `attempt.json` (who, what, when, the track file) so
+/// that a flight cut short can be recovered from the journal written beside it.
+pub fn create_attempt_dir(
+    data: &DataDir,
+    track_name: &str,
+    info: &AttemptInfo,
+) -> Result<PathBuf, RecordingError> {
+    let stamp = utc_stamp(info.started);
+    let base = format!(
+        "{}_{}_{}",
+        stamp.replace([' ', ':'], "-"),
+        slug(info.pilot),
+        slug(info.input)
+    );
+    let parent = data.recordings.join(slug(track_name));
+    let mut dir = parent.join(&base);
+    let mut k = 2;
+    while dir.exists() {
+        dir = parent.join(format!("{base}_{k}"));
+        k += 1;
+    }
+    std::fs::create_dir_all(&dir).map_err(|source| RecordingError::Io {
+        path: dir.clone(),
+        source,
+    })?;
+    let start = AttemptStart {
+        pilot: info.pilot.to_owned(),
+        input: info.input.to_owned(),
+        track_file: info.track_file.to_owned(),
+        started_utc: stamp,
+    };
+    write_atomically(
+        &dir.join(ATTEMPT_FILE),
+        &serde_json::to_string_pretty(&start).expect("always serialises"),
+    )?;
+    Ok(dir)
+}
+
+/// `attempt.json`: what an attempt folder holds before its metrics exist.
+const ATTEMPT_FILE: &str = "attempt.json";
+
+/// Who flew what, where and when: written when an attempt starts.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct AttemptStart {
+    pilot: String,
+    input: String,
+    track_file: PathBuf,
+    started_utc: String,
+}
+
+/// Writes `text` to `path` through a temporary file and a rename: a reader sees the old file
+/// or the new one, never half of one.
+fn write_atomically(path: &Path, text: &str) -> Result<(), RecordingError> {
+    let tmp = path.with_extension("json.tmp");
+    let io = |source| RecordingError::Io {
+        path: path.to_owned(),
+        source,
+    };
+    {
+        use std::io::Write;
+        let mut f = std::fs::File::create(&tmp).map_err(io)?;
+        f.write_all(text.as_bytes()).map_err(io)?;
+        f.sync_all().map_err(io)?;
+    }
+    std::fs::rename(&tmp, path).map_err(io)
+}
+
+/// Saves an attempt in a new folder (see [`create_attempt_dir`]); returns the folder.
 pub fn save_attempt(
     data: &DataDir,
     outcome: &RunOutcome,
     info: AttemptInfo,
 ) -> Result<PathBuf, RecordingError> {
+    let track = outcome
+        .replay
+        .as_ref()
+        .map(|r| r.track_name.clone())
+        .unwrap_or_default();
+    let dir = create_attempt_dir(data, &track, &info)?;
+    save_attempt_in(&dir, outcome, info)?;
+    Ok(dir)
+}
+
+/// Saves an attempt into its folder: the trajectory, the replay and, last and atomically,
+/// `metrics.json` (the file that makes the folder a finished recording).
+pub fn save_attempt_in(
+    dir: &Path,
+    outcome: &RunOutcome,
+    info: AttemptInfo,
+) -> Result<(), RecordingError> {
     let AttemptInfo {
         track_file,
         pilot,
@@ -142,31 +229,13 @@ pub fn save_attempt(
         .as_ref()
         .map(|r| r.track_name.clone())
         .unwrap_or_default();
-    let stamp = utc_stamp(started);
-    let base = format!(
-        "{}_{}_{}",
-        stamp.replace([' ', ':'], "-"),
-        slug(pilot),
-        slug(input)
-    );
-    let parent = data.recordings.join(slug(&track));
-    let mut dir = parent.join(&base);
-    let mut k = 2;
-    while dir.exists() {
-        dir = parent.join(format!("{base}_{k}"));
-        k += 1;
-    }
-    std::fs::create_dir_all(&dir).map_err(|source| RecordingError::Io {
-        path: dir.clone(),
-        source,
-    })?;
-    outcome.save_files(&dir)?;
+    outcome.save_files(dir)?;
     let record = AttemptRecord {
         pilot: pilot.to_owned(),
         input: input.to_owned(),
         track,
         track_file: track_file.to_owned(),
-        started_utc: stamp,
+        started_utc: utc_stamp(started),
         end,
         seed: outcome.seed,
         laps: outcome.laps.clone(),
@@ -175,10 +244,88 @@ pub fn save_attempt(
         trajectory_hash: outcome.trajectory_hash,
         latency_ms,
     };
-    let path = dir.join("metrics.json");
     let text = serde_json::to_string_pretty(&record).expect("records always serialise");
-    std::fs::write(&path, text).map_err(|source| RecordingError::Io { path, source })?;
-    Ok(dir)
+    write_atomically(&dir.join("metrics.json"), &text)?;
+    std::fs::remove_file(dir.join(ATTEMPT_FILE)).ok();
+    Ok(())
+}
+
+/// Finds the attempts a kill or a crash cut short (a folder with a journal and no
+/// `metrics.json`) and recovers each: its journal's commands are flown again on its track
+/// (the sim is deterministic: the same trajectory, gates and laps, up to the last flush) and
+/// saved as an `Interrupted` attempt, listed and watchable like any other. An attempt that
+/// never flew is removed. Returns one line per attempt for the pilot.
+pub fn recover_interrupted(data: &DataDir, airframe: &crate::airframe::Airframe) -> Vec<String> {
+    let mut said = Vec::new();
+    let Ok(tracks) = std::fs::read_dir(&data.recordings) else {
+        return said;
+    };
+    for dir in tracks
+        .filter_map(|e| e.ok())
+        .filter_map(|t| std::fs::read_dir(t.path()).ok())
+        .flat_map(|d| d.filter_map(|e| e.ok()).map(|e| e.path()))
+    {
+        let journal = dir.join(crate::race::JOURNAL_FILE);
+        if !journal.exists() || dir.join("metrics.json").exists() {
+            continue;
+        }
+        match recover_one(&dir, &journal, airframe) {
+            Ok(Some(msg)) => said.push(msg),
+            Ok(None) => {}
+            Err(e) => said.push(format!(
+                "{}: an interrupted attempt could not be recovered: {e} (its journal is kept)",
+                dir.display()
+            )),
+        }
+    }
+    said
+}
+
+fn recover_one(
+    dir: &Path,
+    journal: &Path,
+    airframe: &crate::airframe::Airframe,
+) -> Result<Option<String>, String> {
+    let replay = crate::race::read_journal(journal).map_err(|e| e.to_string())?;
+    if replay.steps == 0 {
+        std::fs::remove_dir_all(dir).map_err(|e| e.to_string())?;
+        return Ok(None);
+    }
+    let start_path = dir.join(ATTEMPT_FILE);
+    let start: AttemptStart = std::fs::read_to_string(&start_path)
+        .map_err(|e| format!("{}: {e}", start_path.display()))
+        .and_then(|t| {
+            serde_json::from_str(&t).map_err(|e| format!("{}: {e}", start_path.display()))
+        })?;
+    let track = crate::track::Track::load(&start.track_file, airframe.span_m())
+        .map_err(|e| e.to_string())?;
+    replay
+        .check_flyable_on(&track, airframe)
+        .map_err(|e| format!("{}: {e}", start.track_file.display()))?;
+    let outcome = crate::run::refly(&track, airframe, &replay);
+    let started = crate::files::parse_utc_stamp(&start.started_utc).unwrap_or(SystemTime::now());
+    save_attempt_in(
+        dir,
+        &outcome,
+        AttemptInfo {
+            track_file: &start.track_file,
+            pilot: &start.pilot,
+            input: &start.input,
+            started,
+            end: AttemptEnd::Interrupted,
+            latency_ms: None,
+        },
+    )
+    .map_err(|e| e.to_string())?;
+    std::fs::remove_file(journal).map_err(|e| e.to_string())?;
+    Ok(Some(format!(
+        "recovered an interrupted attempt ({} by {}, {:.1} s flown, {} laps): {}",
+        start.input,
+        start.pilot,
+        outcome.sim_seconds,
+        outcome.laps.iter().filter(|l| l.completed).count(),
+        dir.display()
+    )))
 }
 
 /// Every attempt recorded on `track_name`, newest first. Unreadable folders are skipped.

@@ -49,6 +49,21 @@ impl App {
         }
         let before = race.session.stage().clone();
         let events = race.session.advance(dt_s * self.opts.time_scale);
+        // The flight on the disk: every half second of sim time, at once at a race event.
+        let mut journal_failed = None;
+        if let Some((_, journal)) = race.journal.as_mut() {
+            let run = race.session.run();
+            if let Err(e) = journal.update(run.commands(), run.steps(), !events.is_empty()) {
+                journal_failed = Some(e);
+            }
+        }
+        if let Some(e) = journal_failed {
+            race.journal = None;
+            self.show_problem(format!(
+                "the journal stopped (the attempt is still saved at its end): {e}"
+            ));
+            return;
+        }
         let track = race.session.run().track();
         let said: Vec<String> = events.iter().filter_map(|e| event_text(e, track)).collect();
         let after = race.session.stage().clone();

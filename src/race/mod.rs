@@ -2,8 +2,10 @@
 //!
 //! Pure: fed one step at a time with the drone's path segment and the sim's outcome.
 
+pub mod journal;
 mod record;
 
+pub use journal::{JOURNAL_FILE, Journal, read_journal};
 pub use record::{
     REPLAY_FORMAT_VERSION, RecordError, Replay, ReplayMismatch, TrajectoryHasher, TrajectorySample,
     read_trajectory_positions, write_trajectory_csv,

@@ -352,6 +352,16 @@ impl Run {
         &self.trajectory
     }
 
+    /// The command changes so far: (step, command from that step on), step 0 first.
+    pub fn commands(&self) -> &[(u64, Command)] {
+        &self.replay.commands
+    }
+
+    /// Steps flown so far.
+    pub fn steps(&self) -> u64 {
+        self.sim.step_index()
+    }
+
     /// What the run has produced so far, without ending it: as [`Run::finish`] gives once the
     /// race is over (for a race still on, the lap in progress is left out).
     pub fn outcome(&self, pilot: &str) -> RunOutcome {
@@ -412,4 +422,22 @@ pub fn fly(
         run.step(cmd);
     }
     run.finish(&name)
+}
+
+/// Flies `replay` again for exactly its `steps` (or until the run ends sooner) and ends the
+/// run there: the deterministic sim gives back the trajectory, gates and laps it had at that
+/// step. For an attempt cut short whose journal holds the commands
+/// ([`crate::race::read_journal`]); the replay must be flyable on `track` and `airframe`.
+pub fn refly(track: &Track, airframe: &Airframe, replay: &Replay) -> RunOutcome {
+    let mut cfg = RunConfig::of_replay(replay);
+    // The journal's steps bound the run, not a time limit.
+    cfg.max_sim_s = f64::INFINITY;
+    cfg.stuck_after_s = None;
+    let mut pilot = crate::pilot::ReplayPilot::new(replay);
+    let mut run = Run::new(track, airframe, &replay.pilot, cfg);
+    while run.steps() < replay.steps && !run.done() {
+        let cmd = pilot.command(&run.observation());
+        run.step(cmd);
+    }
+    run.finish(&replay.pilot)
 }

@@ -1,0 +1,81 @@
+//! Flights written as they happen: a run cut off mid-flight is rebuilt from its journal, the
+//! same trajectory up to the last flush, with at most half a second lost.
+
+use gazerace::airframe::Airframe;
+use gazerace::pilot::{Pilot, StickBot, StickBotParams};
+use gazerace::race::{JOURNAL_FILE, Journal, RaceEvent, read_journal};
+use gazerace::run::{Run, RunConfig, refly};
+use gazerace::track::Track;
+use std::path::Path;
+
+#[test]
+fn a_run_cut_off_mid_flight_is_rebuilt_from_its_journal() {
+    let airframe = Airframe::default_iris();
+    let track = Track::load(Path::new("tracks/gazerace.ron"), airframe.span_m()).unwrap();
+    let dir = std::env::temp_dir().join(format!("gazerace-journal-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = RunConfig::default();
+    let mut bot = StickBot::new(&track, &airframe, StickBotParams::default(), 5);
+    let mut run = Run::new(&track, &airframe, "stick-bot", cfg);
+    let header = run.outcome("stick-bot").replay.unwrap();
+    let mut journal = Journal::create(&dir, &header).unwrap();
+    // Fly 12.3 s (past a few gates), journalling as the game does, then stop without
+    // finishing: what a kill leaves.
+    let cut = (12.3 * 400.0) as u64;
+    let mut gates_seen = 0;
+    while run.steps() < cut {
+        let before = run.race().events().len();
+        let cmd = bot.command(&run.observation());
+        run.step(cmd);
+        let event = run.race().events().len() > before;
+        journal.update(run.commands(), run.steps(), event).unwrap();
+        gates_seen = run
+            .race()
+            .events()
+            .iter()
+            .filter(|e| matches!(e, RaceEvent::GatePassed { .. }))
+            .count();
+    }
+    drop(journal);
+    // A torn last line (a kill mid-write) is ignored.
+    let path = dir.join(JOURNAL_FILE);
+    let mut text = std::fs::read_to_string(&path).unwrap();
+    text.push_str("{\"step\": 99999, \"comm");
+    std::fs::write(&path, text).unwrap();
+
+    let replay = read_journal(&path).unwrap();
+    assert!(
+        gates_seen >= 2,
+        "the cut comes after some gates ({gates_seen})"
+    );
+    assert!(replay.steps <= cut, "{} > {cut}", replay.steps);
+    assert!(
+        cut - replay.steps <= 200,
+        "at most half a second lost: {} steps",
+        cut - replay.steps
+    );
+    let recovered = refly(&track, &airframe, &replay);
+    assert_eq!(recovered.steps, replay.steps);
+    // The same flight as the original, to the step: the trajectory hash of a run flown to
+    // exactly that step.
+    let mut bot = StickBot::new(&track, &airframe, StickBotParams::default(), 5);
+    let mut again = Run::new(&track, &airframe, "stick-bot", cfg);
+    while again.steps() < replay.steps {
+        let cmd = bot.command(&again.observation());
+        again.step(cmd);
+    }
+    let straight = again.finish("stick-bot");
+    assert_eq!(recovered.trajectory_hash, straight.trajectory_hash);
+    let passed = |events: &[RaceEvent]| {
+        events
+            .iter()
+            .filter(|e| matches!(e, RaceEvent::GatePassed { .. }))
+            .count()
+    };
+    assert_eq!(
+        passed(&recovered.events),
+        gates_seen,
+        "every gate seen was journalled"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
