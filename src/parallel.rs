@@ -12,6 +12,49 @@ pub fn default_threads() -> usize {
         .unwrap_or(1)
 }
 
+/// Runs `job` on every item on up to `threads` threads and hands each result to `consume` in
+/// the items' order, as soon as it and every earlier one are done: only the results that
+/// finished ahead of their turn are held (about one per thread), so a long batch holds O(1)
+/// results, not one per item. `consume` runs under a lock, on whichever worker completed the
+/// run of ready results.
+pub fn for_each_in_order<T: Sync, R: Send>(
+    items: &[T],
+    threads: usize,
+    job: impl Fn(&T) -> R + Sync,
+    consume: impl FnMut(usize, R) + Send,
+) {
+    struct Pending<R, C> {
+        ready: std::collections::BTreeMap<usize, R>,
+        next: usize,
+        consume: C,
+    }
+    let next_item = AtomicUsize::new(0);
+    let pending = Mutex::new(Pending {
+        ready: std::collections::BTreeMap::new(),
+        next: 0,
+        consume,
+    });
+    std::thread::scope(|scope| {
+        for _ in 0..threads.clamp(1, items.len().max(1)) {
+            scope.spawn(|| {
+                loop {
+                    let i = next_item.fetch_add(1, Ordering::Relaxed);
+                    let Some(item) = items.get(i) else { break };
+                    let r = job(item);
+                    let mut p = pending.lock().unwrap_or_else(|e| e.into_inner());
+                    p.ready.insert(i, r);
+                    loop {
+                        let n = p.next;
+                        let Some(r) = p.ready.remove(&n) else { break };
+                        (p.consume)(n, r);
+                        p.next += 1;
+                    }
+                }
+            });
+        }
+    });
+}
+
 /// Runs `job` on every item on up to `threads` threads (each takes the next item when it is
 /// free) and returns the results in the items' order. `on_done(n)` is called after each job
 /// with the number finished so far (for a progress bar).
@@ -66,5 +109,12 @@ mod tests {
             assert_eq!(count.load(Ordering::Relaxed), items.len());
         }
         assert!(map_in_order(&[] as &[u8], 4, |x| *x, |_| {}).is_empty());
+        for threads in [1, 3, 8] {
+            let items: Vec<u64> = (0..57).collect();
+            let mut seen = Vec::new();
+            for_each_in_order(&items, threads, |x| x * 3, |i, r| seen.push((i, r)));
+            let want: Vec<(usize, u64)> = items.iter().map(|&x| (x as usize, x * 3)).collect();
+            assert_eq!(seen, want, "{threads} threads");
+        }
     }
 }

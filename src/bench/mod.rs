@@ -186,21 +186,46 @@ pub fn run_batch(
     seeds: &[u64],
     batch: Batch,
 ) -> Result<Vec<BenchRun>, EvalError> {
+    let mut runs = Vec::with_capacity(seeds.len());
+    run_batch_each(track, airframe, pilot, cfg, seeds, batch, |r| runs.push(r))?;
+    Ok(runs)
+}
+
+/// As [`run_batch`], handing each run to `on_run` in seed order as soon as it is flown
+/// instead of keeping them: a batch of any length then holds only the runs that finished
+/// ahead of their turn. Stops at the first error (runs after it are not handed over).
+pub fn run_batch_each(
+    track: &Track,
+    airframe: &Airframe,
+    pilot: &BenchPilot,
+    cfg: RunConfig,
+    seeds: &[u64],
+    batch: Batch,
+    mut on_run: impl FnMut(BenchRun) + Send,
+) -> Result<(), EvalError> {
     let show = batch.progress && std::io::stderr().is_terminal();
-    let runs = crate::parallel::map_in_order(
+    let mut first_error = None;
+    crate::parallel::for_each_in_order(
         seeds,
         batch.threads,
         |&seed| fly_one(track, airframe, pilot, cfg, seed, batch),
-        |n| {
+        |i, r| {
             if show {
-                draw_progress(n, seeds.len());
+                draw_progress(i + 1, seeds.len());
+            }
+            match r {
+                Ok(run) if first_error.is_none() => on_run(run),
+                Ok(_) => {}
+                Err(e) => {
+                    first_error.get_or_insert(e);
+                }
             }
         },
     );
     if show {
         eprintln!();
     }
-    runs.into_iter().collect()
+    first_error.map_or(Ok(()), Err)
 }
 
 /// This process's peak resident memory so far, MB (`VmHWM` of /proc/self/status; `None`
@@ -225,75 +250,124 @@ fn draw_progress(done: usize, total: usize) {
 
 /// The Table I summary of a batch as text: mean ± sd over completed laps, and the best lap.
 pub fn table(pilot: &str, runs: &[BenchRun]) -> String {
-    let laps: Vec<&LapMetrics> = runs
-        .iter()
-        .flat_map(|r| &r.laps)
-        .filter(|l| l.completed && !l.crashed)
-        .collect();
-    let all_laps: usize = runs.iter().map(|r| r.laps.len()).sum();
-    let col =
-        |f: &dyn Fn(&LapMetrics) -> f64| mean_sd(&laps.iter().map(|l| f(l)).collect::<Vec<_>>());
-    let pm = |v: Option<(f64, f64)>, digits: usize| match v {
-        Some((m, sd)) => format!("{m:.digits$} ± {sd:.digits$}"),
-        None => "no completed laps".into(),
-    };
-    let mut s = String::new();
-    s += &format!(
-        "pilot: {pilot}   runs: {}   laps completed: {}/{}\n",
-        runs.len(),
-        laps.len(),
-        all_laps
-    );
-    s += &format!("{:<24}{:>18}\n", "metric", "mean ± sd");
-    let rows: [(&str, &dyn Fn(&LapMetrics) -> f64); 7] = [
-        ("Time, s", &|l| l.time_s),
-        ("Path length, m", &|l| l.path_length_m),
-        ("Average velocity, m/s", &|l| l.avg_speed_mps),
-        ("Maximal velocity, m/s", &|l| l.max_speed_mps),
-        ("Gates passed", &|l| l.gates_passed as f64),
-        ("Gates missed", &|l| l.gates_missed as f64),
-        ("Collisions", &|l| l.collisions as f64),
-    ];
-    for (name, f) in rows {
-        s += &format!("{name:<24}{:>18}\n", pm(col(f), 2));
-    }
-    if let Some(best) = laps.iter().min_by(|a, b| a.time_s.total_cmp(&b.time_s)) {
-        s += &format!(
-            "best lap: {:.2} s, {:.2} m, {:.2} m/s average\n",
-            best.time_s, best.path_length_m, best.avg_speed_mps
-        );
-    }
-    let mut ends: Vec<(&str, usize)> = Vec::new();
+    let mut t = Tally::default();
     for r in runs {
-        match ends.iter_mut().find(|(k, _)| *k == r.end.kind()) {
-            Some((_, n)) => *n += 1,
-            None => ends.push((r.end.kind(), 1)),
+        t.add(r);
+    }
+    t.text(pilot)
+}
+
+/// What [`table`] reports, gathered one run at a time (for batches not kept in memory): per
+/// completed lap its seven metrics, per run its end and real-time factor.
+#[derive(Debug, Clone, Default)]
+pub struct Tally {
+    runs: usize,
+    all_laps: usize,
+    /// Per completed, uncrashed lap: time, path, average and top speed, gates passed and
+    /// missed, collisions.
+    laps: Vec<[f64; 7]>,
+    ends: Vec<(&'static str, usize)>,
+    /// "seed N: why" for runs that ended stuck or refused to take off.
+    notes: Vec<String>,
+    crashes: usize,
+    realtime_factors: Vec<f64>,
+    sim_s: f64,
+}
+
+impl Tally {
+    /// Counts one run.
+    pub fn add(&mut self, r: &BenchRun) {
+        self.runs += 1;
+        self.all_laps += r.laps.len();
+        for l in r.laps.iter().filter(|l| l.completed && !l.crashed) {
+            self.laps.push([
+                l.time_s,
+                l.path_length_m,
+                l.avg_speed_mps,
+                l.max_speed_mps,
+                l.gates_passed as f64,
+                l.gates_missed as f64,
+                l.collisions as f64,
+            ]);
         }
+        match self.ends.iter_mut().find(|(k, _)| *k == r.end.kind()) {
+            Some((_, n)) => *n += 1,
+            None => self.ends.push((r.end.kind(), 1)),
+        }
+        if matches!(r.end, RunEnd::Stuck { .. } | RunEnd::TakeoffRefused(_)) {
+            self.notes
+                .push(format!("  seed {}: {}\n", r.seed, r.end.describe()));
+        }
+        self.crashes += usize::from(r.crash.is_some());
+        self.realtime_factors.push(r.realtime_factor);
+        self.sim_s += r.sim_seconds;
     }
-    let ends = ends
-        .iter()
-        .map(|(k, n)| format!("{k} {n}"))
-        .collect::<Vec<_>>()
-        .join(", ");
-    s += &format!("runs ended: {ends}\n");
-    for r in runs
-        .iter()
-        .filter(|r| matches!(r.end, RunEnd::Stuck { .. } | RunEnd::TakeoffRefused(_)))
-    {
-        s += &format!("  seed {}: {}\n", r.seed, r.end.describe());
+
+    /// Runs counted.
+    pub fn runs(&self) -> usize {
+        self.runs
     }
-    let crashes = runs.iter().filter(|r| r.crash.is_some()).count();
-    let rtf = mean_sd(&runs.iter().map(|r| r.realtime_factor).collect::<Vec<_>>())
-        .map(|(m, sd)| {
-            let d = if m < 10.0 { 2 } else { 0 };
-            format!("{m:.d$}× ± {sd:.d$}")
-        })
-        .unwrap_or_else(|| "—".into());
-    let sim: f64 = runs.iter().map(|r| r.sim_seconds).sum();
-    s += &format!(
-        "crashed runs: {crashes}   sim time: {sim:.1} s   realtime factor per run: {rtf}\n"
-    );
-    s
+
+    /// Sim time of every run counted, s.
+    pub fn sim_seconds(&self) -> f64 {
+        self.sim_s
+    }
+
+    /// The table's text, headed by `pilot`.
+    pub fn text(&self, pilot: &str) -> String {
+        let col = |k: usize| mean_sd(&self.laps.iter().map(|l| l[k]).collect::<Vec<_>>());
+        let pm = |v: Option<(f64, f64)>, digits: usize| match v {
+            Some((m, sd)) => format!("{m:.digits$} ± {sd:.digits$}"),
+            None => "no completed laps".into(),
+        };
+        let mut s = String::new();
+        s += &format!(
+            "pilot: {pilot}   runs: {}   laps completed: {}/{}\n",
+            self.runs,
+            self.laps.len(),
+            self.all_laps
+        );
+        s += &format!("{:<24}{:>18}\n", "metric", "mean ± sd");
+        let names = [
+            "Time, s",
+            "Path length, m",
+            "Average velocity, m/s",
+            "Maximal velocity, m/s",
+            "Gates passed",
+            "Gates missed",
+            "Collisions",
+        ];
+        for (k, name) in names.iter().enumerate() {
+            s += &format!("{name:<24}{:>18}\n", pm(col(k), 2));
+        }
+        if let Some(best) = self.laps.iter().min_by(|a, b| a[0].total_cmp(&b[0])) {
+            s += &format!(
+                "best lap: {:.2} s, {:.2} m, {:.2} m/s average\n",
+                best[0], best[1], best[2]
+            );
+        }
+        let ends = self
+            .ends
+            .iter()
+            .map(|(k, n)| format!("{k} {n}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        s += &format!("runs ended: {ends}\n");
+        for n in &self.notes {
+            s += n;
+        }
+        let rtf = mean_sd(&self.realtime_factors)
+            .map(|(m, sd)| {
+                let d = if m < 10.0 { 2 } else { 0 };
+                format!("{m:.d$}× ± {sd:.d$}")
+            })
+            .unwrap_or_else(|| "—".into());
+        s += &format!(
+            "crashed runs: {}   sim time: {:.1} s   realtime factor per run: {rtf}\n",
+            self.crashes, self.sim_s
+        );
+        s
+    }
 }
 
 pub mod sweep;

@@ -6,7 +6,7 @@ use super::gaze_source::user_tuning;
 use clap::{Args, Subcommand};
 use gazerace::bench::sweep::{self, Shard};
 use gazerace::bench::{
-    BenchPilot, eye_table, render_table, render_throughput, run_batch, table, write_frames,
+    BenchPilot, Tally, eye_table, render_table, render_throughput, run_batch_each, write_frames,
 };
 use gazerace::control::{Confusion, FlightMode};
 use gazerace::gaze::EngineChoice;
@@ -211,7 +211,9 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
             source,
         })?;
     }
+    // Every run, for --json only.
     let mut all = Vec::new();
+    let mut runs_flown = 0;
     let mut code = ExitCode::SUCCESS;
     let mut shooter: Option<Shooter> = None;
     for spec in &specs {
@@ -239,44 +241,64 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
             keep_recordings: args.csv.is_some(),
             keep_events: args.json.is_some(),
         };
-        let runs = run_batch(&track, &airframe, spec, cfg, &seeds, batch)?;
-        let wall = t0.elapsed().as_secs_f64();
-        println!("{}", table(&spec.name(), &runs));
-        if runs.iter().any(|r| r.eye.is_some()) {
-            println!("{}", eye_table(&runs));
+        // Each run is counted, written (--csv) and kept (--json, the eye bot's table) as it
+        // comes, then dropped: a batch of any length holds only its tally.
+        let mut tally = Tally::default();
+        let mut eye_runs = Vec::new();
+        let mut first_hash = None;
+        let mut csv_error = None;
+        let stem = |seed: u64| format!("{}-seed{}", spec.name().replace([':', '/'], "_"), seed);
+        run_batch_each(&track, &airframe, spec, cfg, &seeds, batch, |mut r| {
+            tally.add(&r);
+            first_hash.get_or_insert(r.trajectory_hash);
+            if let (Some(dir), Some(rec)) = (&args.csv, r.recording.take())
+                && csv_error.is_none()
+            {
+                let written = write_trajectory_csv(
+                    &dir.join(format!("{}.csv", stem(r.seed))),
+                    &rec.trajectory,
+                )
+                .and_then(|()| match &rec.replay {
+                    Some(rep) => rep.save(&dir.join(format!("{}.replay.json", stem(r.seed)))),
+                    None => Ok(()),
+                });
+                csv_error = written.err();
+            }
+            if r.eye.is_some() {
+                eye_runs.push(r.clone());
+            }
+            if args.json.is_some() {
+                all.push(r);
+            }
+        })?;
+        if let Some(e) = csv_error {
+            return Err(e.into());
         }
-        let sim: f64 = runs.iter().map(|r| r.sim_seconds).sum();
+        let wall = t0.elapsed().as_secs_f64();
+        println!("{}", tally.text(&spec.name()));
+        if !eye_runs.is_empty() {
+            println!("{}", eye_table(&eye_runs));
+        }
+        let sim = tally.sim_seconds();
         println!(
             "batch: {} runs on {threads} threads in {wall:.2} s wall: {:.prec$}× real time overall\n",
-            runs.len(),
+            tally.runs(),
             sim / wall,
             prec = if sim / wall < 10.0 { 2 } else { 0 }
         );
+        runs_flown += tally.runs();
         if let Some(r) = spec.replay() {
-            let same = runs
-                .first()
-                .map(|x| x.trajectory_hash == r.trajectory_hash)
-                .unwrap_or(false);
+            let same = first_hash == Some(r.trajectory_hash);
             println!(
                 "replay: trajectory hash {} (recorded {}): {}",
-                runs.first()
-                    .map(|x| x.trajectory_hash.to_string())
+                first_hash
+                    .map(|h| h.to_string())
                     .unwrap_or_else(|| "-".into()),
                 r.trajectory_hash,
                 if same { "identical" } else { "DIFFERENT" }
             );
             if !same {
                 code = ExitCode::FAILURE;
-            }
-        }
-        if let Some(dir) = &args.csv {
-            for r in &runs {
-                let stem = format!("{}-seed{}", spec.name().replace([':', '/'], "_"), r.seed);
-                let Some(rec) = &r.recording else { continue };
-                write_trajectory_csv(&dir.join(format!("{stem}.csv")), &rec.trajectory)?;
-                if let Some(rep) = &rec.replay {
-                    rep.save(&dir.join(format!("{stem}.replay.json")))?;
-                }
             }
         }
         if let Some(dir) = &args.frames {
@@ -289,14 +311,11 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
                     args.msaa,
                 )?),
             };
-            for r in &runs {
-                let stem = format!("{}-seed{}", spec.name().replace([':', '/'], "_"), r.seed);
-                let mut pilot = spec.build(&track, &airframe, r.seed)?;
+            for &seed in &seeds {
+                let stem = stem(seed);
+                let mut pilot = spec.build(&track, &airframe, seed)?;
                 let run_cfg = RunConfig {
-                    sim: SimConfig {
-                        seed: r.seed,
-                        ..cfg.sim
-                    },
+                    sim: SimConfig { seed, ..cfg.sim },
                     ..cfg
                 };
                 let t0 = std::time::Instant::now();
@@ -316,7 +335,6 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
                 );
             }
         }
-        all.extend(runs);
     }
     let mut gaze_rows = Vec::new();
     if args.gaze {
@@ -366,17 +384,12 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
         });
         write_json(path, &doc)?;
     }
-    if !all.is_empty()
+    if runs_flown > 0
         && let Some(mb) = gazerace::bench::peak_rss_mb()
     {
         println!(
-            "memory: peak resident {mb:.1} MB for {} runs (recordings kept: {})",
-            all.len(),
-            if args.csv.is_some() {
-                "yes, for --csv"
-            } else {
-                "no"
-            }
+            "memory: peak resident {mb:.1} MB for {runs_flown} runs (runs kept for --json: {})",
+            if args.json.is_some() { "yes" } else { "no" }
         );
     }
     Ok(code)
