@@ -165,3 +165,134 @@ fn replays_with_rates_steps_or_laps_the_sim_cannot_run_are_refused() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn tracks_with_numbers_outside_their_physical_range_are_refused_by_field() {
+    let base = std::fs::read_to_string("tracks/gazerace.ron").unwrap();
+    let span = Airframe::default_iris().span_m();
+    assert!(Track::from_ron_str(&base, Path::new("base.ron"), span).is_ok());
+    let tower = r#"(name: "tower", center: (11.0, 9.0, 3.0), shape: Pillar(radius_m: 1.0, height_m: 6.0)),"#;
+    let with_wind = |w: &str| {
+        base.replace(
+            "    obstacles: [",
+            &format!("    wind: Some({w}),\n    obstacles: ["),
+        )
+    };
+    let cases: Vec<(&str, String, &str)> = vec![
+        (
+            "wind-nan",
+            with_wind("(mean_mps: (NaN, 0.0, 0.0))"),
+            "mean_mps",
+        ),
+        (
+            "wind-huge",
+            with_wind("(mean_mps: (1e30, 0.0, 0.0))"),
+            "mean_mps",
+        ),
+        ("gust-inf", with_wind("(gust_sd_mps: inf)"), "gust_sd_mps"),
+        (
+            "gust-negative",
+            with_wind("(gust_sd_mps: -1.0)"),
+            "gust_sd_mps",
+        ),
+        (
+            "gust-time-0",
+            with_wind("(gust_sd_mps: 1.0, gust_time_s: 0.0)"),
+            "gust_time_s",
+        ),
+        (
+            "gust-time-neg",
+            with_wind("(gust_sd_mps: 1.0, gust_time_s: -2.0)"),
+            "gust_time_s",
+        ),
+        (
+            "bounds-max",
+            base.replace("max: (30.0, 26.0, 8.0)", "max: (3.4e38, 26.0, 8.0)"),
+            "bounds",
+        ),
+        (
+            "bounds-1e30",
+            base.replace("min: (-8.0, -8.0, 0.0)", "min: (-1e30, -8.0, 0.0)"),
+            "bounds",
+        ),
+        (
+            "start-at-ceiling",
+            base.replace("position: (0.0, 0.0, 0.0)", "position: (0.0, 0.0, 8.0)"),
+            "ceiling",
+        ),
+        (
+            "obstacle-far",
+            base.replace(
+                tower,
+                &tower.replace("(11.0, 9.0, 3.0)", "(1e30, 9.0, 3.0)"),
+            ),
+            "tower",
+        ),
+        (
+            "obstacle-underground",
+            base.replace(
+                tower,
+                &tower.replace("(11.0, 9.0, 3.0)", "(11.0, 9.0, -50.0)"),
+            ),
+            "above the ground",
+        ),
+        (
+            "obstacle-outside",
+            base.replace(
+                tower,
+                &tower.replace("(11.0, 9.0, 3.0)", "(100.0, 9.0, 3.0)"),
+            ),
+            "inside the bounds",
+        ),
+        (
+            "obstacle-tiny",
+            base.replace(tower, &tower.replace("radius_m: 1.0", "radius_m: 1e-30")),
+            "sizes",
+        ),
+        (
+            "obstacle-nan-heading",
+            base.replace(
+                tower,
+                &tower.replace(
+                    "center: (11.0, 9.0, 3.0),",
+                    "center: (11.0, 9.0, 3.0), heading_deg: NaN,",
+                ),
+            ),
+            "heading",
+        ),
+        (
+            "gate-thin",
+            base.replace(
+                "(id: \"g1\", center: (6.0, 0.0, 1.5), heading_deg: 0.0)",
+                "(id: \"g1\", center: (6.0, 0.0, 1.5), heading_deg: 0.0, depth_m: 1e-30)",
+            ),
+            "depth",
+        ),
+        (
+            "gate-heading",
+            base.replace("heading_deg: 10.0", "heading_deg: 1e30"),
+            "heading",
+        ),
+        (
+            "gate-no-id",
+            base.replace("(id: \"g7\"", "(id: \"\"")
+                .replace("Forward(\"g7\")", "Forward(\"\")"),
+            "id must not be empty",
+        ),
+        (
+            "no-name",
+            base.replace("name: \"GazeRace\"", "name: \"\""),
+            "name",
+        ),
+    ];
+    for (name, text, says) in cases {
+        assert_ne!(text, base, "{name}: the mutation applies");
+        match Track::from_ron_str(&text, Path::new(&format!("{name}.ron")), span) {
+            Err(e) => {
+                let m = e.to_string();
+                assert!(m.contains(says) && m.contains(name), "{name}: {m}");
+            }
+            Ok(_) => panic!("{name}: accepted"),
+        }
+    }
+}

@@ -248,25 +248,88 @@ fn obstacle_name(t: &Track, i: usize) -> String {
     }
 }
 
-/// Checks a parsed track for an airframe of the given span (rotor tip to rotor tip), m.
+/// The physical ranges a track's numbers must lie in (beyond them a file is a mistake, not a
+/// track): coordinates within ±[`MAX_COORD_M`]; gate opening, frame and depth and obstacle
+/// sizes within [`SIZE_RANGE_M`]; headings within ±[`MAX_HEADING_DEG`]; the wind's mean within
+/// ±[`MAX_WIND_MPS`] per axis, its gusts' sd within 0..=[`MAX_GUST_SD_MPS`] and their
+/// correlation time within [`GUST_TIME_RANGE_S`].
+pub const MAX_COORD_M: f32 = 10_000.0;
+/// See [`MAX_COORD_M`], m.
+pub const SIZE_RANGE_M: std::ops::RangeInclusive<f32> = 0.01..=1000.0;
+/// See [`MAX_COORD_M`], deg (ten turns).
+pub const MAX_HEADING_DEG: f32 = 3600.0;
+/// See [`MAX_COORD_M`], m/s (a gale).
+pub const MAX_WIND_MPS: f32 = 30.0;
+/// See [`MAX_COORD_M`], m/s.
+pub const MAX_GUST_SD_MPS: f32 = 20.0;
+/// See [`MAX_COORD_M`], s.
+pub const GUST_TIME_RANGE_S: std::ops::RangeInclusive<f32> = 0.05..=600.0;
+/// The start pad must sit this far below the arena's ceiling, m (room to take off).
+pub const START_CEILING_CLEARANCE_M: f32 = 1.0;
+
+/// Checks a parsed track for an airframe of the given span (rotor tip to rotor tip), m: every
+/// number finite and within the ranges above, every id non-empty and unique, every reference
+/// resolved, then the geometry.
 ///
 /// Returns every problem found, in a stable order; an empty list means the track is flyable.
 pub fn check_track(t: &Track, airframe_span_m: f32) -> Vec<TrackProblem> {
     let mut out = Vec::new();
-    let finite3 = |v: &[f32; 3]| v.iter().all(|x| x.is_finite());
+    let coord = |x: &f32| x.is_finite() && x.abs() <= MAX_COORD_M;
+    let finite3 = |v: &[f32; 3]| v.iter().all(coord);
+    let heading = |h: f32| h.is_finite() && h.abs() <= MAX_HEADING_DEG;
+    let size = |x: f32| SIZE_RANGE_M.contains(&x);
+    let (lo, hi) = (SIZE_RANGE_M.start(), SIZE_RANGE_M.end());
+    if t.name.trim().is_empty() {
+        out.push(TrackProblem::BadNumber("name: must not be empty".into()));
+    }
+    if let Some(w) = &t.wind {
+        if !w
+            .mean_mps
+            .iter()
+            .all(|v| v.is_finite() && v.abs() <= MAX_WIND_MPS)
+        {
+            out.push(TrackProblem::BadNumber(format!(
+                "wind: mean_mps {:?} must be numbers within ±{MAX_WIND_MPS} m/s",
+                w.mean_mps
+            )));
+        }
+        if !(0.0..=MAX_GUST_SD_MPS).contains(&w.gust_sd_mps) {
+            out.push(TrackProblem::BadNumber(format!(
+                "wind: gust_sd_mps {} must be within 0..={MAX_GUST_SD_MPS} m/s",
+                w.gust_sd_mps
+            )));
+        }
+        if !GUST_TIME_RANGE_S.contains(&w.gust_time_s) {
+            out.push(TrackProblem::BadNumber(format!(
+                "wind: gust_time_s {} must be within {}..={} s",
+                w.gust_time_s,
+                GUST_TIME_RANGE_S.start(),
+                GUST_TIME_RANGE_S.end()
+            )));
+        }
+    }
 
     if !finite3(&t.bounds.min)
         || !finite3(&t.bounds.max)
         || (0..3).any(|i| t.bounds.min[i] >= t.bounds.max[i])
     {
-        out.push(TrackProblem::BadNumber(
-            "bounds: `min` must be below `max` on every axis".into(),
-        ));
+        out.push(TrackProblem::BadNumber(format!(
+            "bounds: `min` must be below `max` on every axis, each within ±{MAX_COORD_M} m"
+        )));
     }
-    if !finite3(&t.start.position) || !t.start.heading_deg.is_finite() {
-        out.push(TrackProblem::BadNumber(
-            "start: position and heading must be finite".into(),
-        ));
+    if !finite3(&t.start.position) || !heading(t.start.heading_deg) {
+        out.push(TrackProblem::BadNumber(format!(
+            "start: position within ±{MAX_COORD_M} m and heading within ±{MAX_HEADING_DEG}°"
+        )));
+    } else if finite3(&t.bounds.min) && finite3(&t.bounds.max) {
+        let p = t.start.position;
+        // Outside the bounds is `StartOutOfBounds`, below; inside, the pad needs headroom.
+        let inside = (0..3).all(|i| p[i] >= t.bounds.min[i] && p[i] <= t.bounds.max[i]);
+        if inside && p[2] > t.bounds.max[2] - START_CEILING_CLEARANCE_M {
+            out.push(TrackProblem::BadNumber(format!(
+                "start: {p:?} must be {START_CEILING_CLEARANCE_M} m below the bounds' ceiling"
+            )));
+        }
     }
     if t.gates.is_empty() {
         out.push(TrackProblem::NoGates);
@@ -275,26 +338,45 @@ pub fn check_track(t: &Track, airframe_span_m: f32) -> Vec<TrackProblem> {
         out.push(TrackProblem::EmptyOrder);
     }
     for (i, g) in t.gates.iter().enumerate() {
+        if g.id.trim().is_empty() {
+            out.push(TrackProblem::BadNumber(format!(
+                "gate {}: its id must not be empty",
+                i + 1
+            )));
+        }
         if t.gates[..i].iter().any(|o| o.id == g.id) {
             out.push(TrackProblem::DuplicateGateId(g.id.clone()));
         }
         if !finite3(&g.center)
-            || !g.heading_deg.is_finite()
-            || !(g.opening_m > 0.0 && g.frame_m > 0.0 && g.depth_m > 0.0)
+            || !heading(g.heading_deg)
+            || !(size(g.opening_m) && size(g.frame_m) && size(g.depth_m))
         {
             out.push(TrackProblem::BadNumber(format!(
-                "gate \"{}\": centre and heading must be finite, opening/frame/depth positive",
+                "gate \"{}\": centre within ±{MAX_COORD_M} m, heading within ±{MAX_HEADING_DEG}°, opening/frame/depth within {lo}..={hi} m",
                 g.id
             )));
         }
     }
     for (i, o) in t.obstacles.iter().enumerate() {
         let h = o.half_extents();
-        if !finite3(&o.center) || !(h.min_element() > 0.0) || !h.is_finite() {
+        if !finite3(&o.center)
+            || !heading(o.heading_deg)
+            || !h.is_finite()
+            || !(size(2.0 * h.min_element()) && size(2.0 * h.max_element()))
+        {
             out.push(TrackProblem::BadNumber(format!(
-                "obstacle \"{}\": centre must be finite and sizes positive",
+                "obstacle \"{}\": centre within ±{MAX_COORD_M} m, heading within ±{MAX_HEADING_DEG}° (a number), sizes within {lo}..={hi} m",
                 obstacle_name(t, i)
             )));
+        } else if finite3(&t.bounds.min) && finite3(&t.bounds.max) {
+            let c = o.center;
+            let inside = (0..3).all(|k| c[k] >= t.bounds.min[k] && c[k] <= t.bounds.max[k]);
+            if !inside || c[2] + h.z < 0.0 {
+                out.push(TrackProblem::BadNumber(format!(
+                    "obstacle \"{}\": its centre {c:?} must be inside the bounds and it must reach above the ground",
+                    obstacle_name(t, i)
+                )));
+            }
         }
     }
     if !out.is_empty() {
