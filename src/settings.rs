@@ -140,7 +140,8 @@ impl Settings {
 
     /// Writes the settings (creating the folder); an input the settings do not keep
     /// ([`Settings::keeps_input`]) is written as the default. A file there that does not parse
-    /// is first renamed to `*.broken`, so a hand edit is never silently lost.
+    /// is first renamed to `settings.ron.broken-<UTC date>-<time>` (never over an earlier
+    /// one), so a hand edit is never silently lost.
     pub fn save(&self, path: &Path) -> Result<(), SettingsError> {
         let io = |source| SettingsError::Io {
             path: path.to_owned(),
@@ -152,7 +153,7 @@ impl Settings {
         if let Ok(old) = std::fs::read_to_string(path)
             && Self::from_ron_str(&old, path).is_err()
         {
-            std::fs::rename(path, path.with_extension("ron.broken")).map_err(io)?;
+            std::fs::rename(path, broken_name(path)).map_err(io)?;
         }
         let kept;
         let settings = if Self::keeps_input(&self.input) {
@@ -168,6 +169,24 @@ impl Settings {
             .expect("settings always serialise");
         std::fs::write(path, text).map_err(io)
     }
+}
+
+/// A free name for a broken settings file beside `path`: `NAME.broken-YYYY-MM-DD-HH-MM-SS`,
+/// with `-2`, `-3`… when that is taken.
+fn broken_name(path: &Path) -> PathBuf {
+    let stamp = crate::files::utc_stamp(std::time::SystemTime::now()).replace([' ', ':'], "-");
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "settings.ron".into());
+    let base = path.with_file_name(format!("{name}.broken-{stamp}"));
+    let mut candidate = base.clone();
+    let mut k = 2;
+    while candidate.exists() {
+        candidate = path.with_file_name(format!("{name}.broken-{stamp}-{k}"));
+        k += 1;
+    }
+    candidate
 }
 
 #[cfg(test)]

@@ -185,8 +185,29 @@ fn settings_round_trip_and_a_broken_file_gives_defaults_and_a_message() {
     assert!(msg.starts_with(&format!("{}:3:", path.display())), "{msg}");
     // Saving keeps the broken file aside rather than losing the edit.
     loaded.save(&path).unwrap();
-    assert!(path.with_extension("ron.broken").is_file());
+    let kept = |dir: &Path| {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n.starts_with("settings.ron.broken-"))
+            .collect();
+        v.sort();
+        v
+    };
+    let dir = path.parent().unwrap();
+    assert_eq!(kept(dir).len(), 1, "{:?}", kept(dir));
     assert_eq!(Settings::load_or_default(&path).0, Settings::default());
+    // A second broken edit is kept beside the first, never over it.
+    std::fs::write(&path, "(laps: \"four\")").unwrap();
+    loaded.save(&path).unwrap();
+    let both = kept(dir);
+    assert_eq!(both.len(), 2, "{both:?}");
+    let texts: Vec<String> = both
+        .iter()
+        .map(|n| std::fs::read_to_string(dir.join(n)).unwrap())
+        .collect();
+    assert!(texts.iter().any(|t| t.contains("three")) && texts.iter().any(|t| t.contains("four")));
 }
 
 /// The window tests take turns: each runs a game on a software rasteriser, and the eye test
