@@ -252,3 +252,39 @@ fn a_sweep_run_as_three_shards_and_merged_is_the_unsharded_run() {
     let out = merge(&[&parts[0], &parts[0], &parts[1]]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("given twice"));
 }
+
+#[test]
+fn gaze_exits_non_zero_on_an_input_it_cannot_use_and_zero_on_a_face_it_does_not_find() {
+    let dir = std::env::temp_dir().join(format!("gazerace-cli-gaze-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let empty = dir.join("empty.png");
+    std::fs::write(&empty, b"").unwrap();
+    let truncated = dir.join("truncated.png");
+    let png = std::fs::read("tests/data/astronaut.png").unwrap();
+    std::fs::write(&truncated, &png[..png.len() / 3]).unwrap();
+    let stream = dir.join("stream.json");
+    std::fs::write(&stream, r#"[{"t_s": 0.0, "features": null}]"#).unwrap();
+    let grey = dir.join("grey.png");
+    image::RgbImage::from_pixel(64, 48, image::Rgb([128, 128, 128]))
+        .save(&grey)
+        .unwrap();
+    let run = |p: &std::path::Path| {
+        gazerace()
+            .args(["gaze", "--engine", "tract", "--input"])
+            .arg(p)
+            .output()
+            .unwrap()
+    };
+    for bad in [&empty, &truncated] {
+        let out = run(bad);
+        assert_eq!(out.status.code(), Some(1), "{}", bad.display());
+        assert!(String::from_utf8_lossy(&out.stderr).contains("could not be read"));
+    }
+    let out = run(&stream);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--gaze-input"));
+    let out = run(&grey);
+    assert!(out.status.success(), "no face is a reading, not an error");
+    assert!(String::from_utf8_lossy(&out.stdout).contains("no face"));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -64,6 +64,19 @@ pub fn run(a: GazeArgs) -> Result<ExitCode, CliError> {
         Some(p) => Some(Profile::load(p)?),
         None => None,
     };
+    if let Some(p) = &a.source.input
+        && p.extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("json"))
+    {
+        eprintln!(
+            "{}: a recorded sample stream holds features, not images: `gaze --input` reads \
+             images (a file or a folder); replay a stream with `gazerace play --input eye \
+             --gaze-input {}`",
+            p.display(),
+            p.display()
+        );
+        return Ok(ExitCode::FAILURE);
+    }
     let mut source = open_source(&a.source)?;
     eprintln!("source: {}", source.describe());
     let tracker = open_tracker(a.source.engine, a.both_eyes)?;
@@ -72,6 +85,8 @@ pub fn run(a: GazeArgs) -> Result<ExitCode, CliError> {
     let mut records = Vec::new();
     let mut last = None;
     let mut n = 0;
+    // Frames of the input that could not be decoded (a camera's are retried, not counted).
+    let mut unreadable = 0usize;
     while a.frames.is_none_or(|max| n < max) {
         let Some(item) = source.next_frame() else {
             break;
@@ -80,6 +95,7 @@ pub fn run(a: GazeArgs) -> Result<ExitCode, CliError> {
             Ok(f) => f,
             Err(e) => {
                 eprintln!("{e}: holding");
+                unreadable += 1;
                 continue;
             }
         };
@@ -103,6 +119,12 @@ pub fn run(a: GazeArgs) -> Result<ExitCode, CliError> {
             source,
         })?;
         eprintln!("overlay written to {}", path.display());
+    }
+    // An input file that could not be used is a failure (a face not found on a good image is
+    // not: that is a reading).
+    if a.source.input.is_some() && unreadable > 0 {
+        eprintln!("{unreadable} input frame(s) could not be read ({n} read)");
+        return Ok(ExitCode::FAILURE);
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -20,7 +20,7 @@ pub struct GazeSourceArgs {
     /// An image, or a folder of images (played at --fps), or `virtual[:SEED]` (a rendered
     /// virtual pilot), instead of a camera.
     #[arg(long)]
-    input: Option<PathBuf>,
+    pub input: Option<PathBuf>,
     /// Frame rate of file input, or the rate asked of the camera, frames/s.
     #[arg(long, default_value_t = 30.0)]
     fps: f64,
