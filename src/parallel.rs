@@ -14,8 +14,8 @@ pub fn default_threads() -> usize {
 
 /// Runs `job` on every item on up to `threads` threads and hands each result to `consume` in
 /// the items' order, as soon as it and every earlier one are done: only the results that
-/// finished ahead of their turn are held (about one per thread), so a long batch holds O(1)
-/// results, not one per item. `consume` runs under a lock, on whichever worker completed the
+/// finished ahead of their turn are held (about one per thread while the jobs take similar
+/// times; more behind one slow job), not one per item. `consume` runs under a lock, on whichever worker completed the
 /// run of ready results.
 pub fn for_each_in_order<T: Sync, R: Send>(
     items: &[T],

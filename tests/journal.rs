@@ -36,9 +36,14 @@ fn a_run_cut_off_mid_flight_is_rebuilt_from_its_journal() {
             .filter(|e| matches!(e, RaceEvent::GatePassed { .. }))
             .count();
     }
-    drop(journal);
-    // A torn last line (a kill mid-write) is ignored.
     let path = dir.join(JOURNAL_FILE);
+    assert!(
+        gazerace::race::journal::is_in_use(&path),
+        "an open journal is locked"
+    );
+    drop(journal);
+    assert!(!gazerace::race::journal::is_in_use(&path));
+    // A torn last line (a kill mid-write) is ignored.
     let mut text = std::fs::read_to_string(&path).unwrap();
     text.push_str("{\"step\": 99999, \"comm");
     std::fs::write(&path, text).unwrap();

@@ -193,7 +193,8 @@ pub fn run_batch(
 
 /// As [`run_batch`], handing each run to `on_run` in seed order as soon as it is flown
 /// instead of keeping them: a batch of any length then holds only the runs that finished
-/// ahead of their turn. Stops at the first error (runs after it are not handed over).
+/// ahead of their turn. Returns the first error (the runs after it are still flown, and not
+/// handed over).
 pub fn run_batch_each(
     track: &Track,
     airframe: &Airframe,

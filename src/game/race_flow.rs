@@ -101,7 +101,11 @@ impl App {
         self.settings.last_track = Some(track_path.clone());
         self.tracks.watch(&track_path);
         let started = SystemTime::now();
-        let journal = self.open_journal(&kind, &track, &track_path, started, &session);
+        let (folder, journal) =
+            match self.open_journal(&kind, &track, &track_path, started, &session) {
+                Some((dir, j)) => (Some(dir), Some(j)),
+                None => (None, None),
+            };
         self.screens.show(Screen::Race(Box::new(RaceView {
             session,
             track_path,
@@ -113,6 +117,7 @@ impl App {
             paused: false,
             started,
             saved: None,
+            folder,
             journal,
             best,
             study,
@@ -189,8 +194,9 @@ impl App {
         }
         let outcome = race.session.outcome();
         let (path, pilot, started) = (race.track_path.clone(), race.pilot.clone(), race.started);
+        let folder = race.folder.clone();
         let journal = race.journal.take();
-        let saved = self.save_outcome(&path, &pilot, started, end, &outcome, journal);
+        let saved = self.save_outcome(&path, &pilot, started, end, &outcome, folder, journal);
         if let Some(r) = self.screens.current_mut().race_mut() {
             r.saved = saved;
         }
@@ -241,11 +247,15 @@ impl App {
         started: SystemTime,
         end: AttemptEnd,
         outcome: &RunOutcome,
-        journal: Option<(PathBuf, crate::race::Journal)>,
+        folder: Option<PathBuf>,
+        journal: Option<crate::race::Journal>,
     ) -> Option<PathBuf> {
+        // The journal's file stays on the disk until the attempt is saved; the open handle
+        // (and its lock) goes now.
+        drop(journal);
         if matches!(pilot, PilotKind::Replay(_)) || outcome.steps == 0 {
             // Nothing flew: the folder made at the start goes.
-            if let Some((dir, _)) = journal {
+            if let Some(dir) = folder {
                 std::fs::remove_dir_all(&dir).ok();
             }
             return None;
@@ -263,10 +273,12 @@ impl App {
             end,
             latency_ms: latency,
         };
-        let saved = match journal {
-            Some((dir, journal)) => records::save_attempt_in(&dir, outcome, info)
-                .and_then(|()| journal.finish().map_err(Into::into))
-                .map(|()| dir),
+        let saved = match folder {
+            Some(dir) => records::save_attempt_in(&dir, outcome, info).map(|()| {
+                // Saved whole: the journal is no longer needed.
+                std::fs::remove_file(dir.join(crate::race::JOURNAL_FILE)).ok();
+                dir
+            }),
             None => records::save_attempt(&self.data, outcome, info),
         };
         match saved {
@@ -297,6 +309,7 @@ impl App {
                 started,
                 saved,
                 study,
+                folder,
                 journal,
                 ..
             } = *race;
@@ -307,7 +320,7 @@ impl App {
             };
             let outcome = session.finish();
             if saved.is_none() {
-                self.save_outcome(&track_path, &pilot, started, end, &outcome, journal);
+                self.save_outcome(&track_path, &pilot, started, end, &outcome, folder, journal);
             }
             if let (Some((kind, iface)), Some(run)) = (study, self.study.as_mut())
                 && let Err(e) = run.count_attempt(kind, iface, &outcome, started)

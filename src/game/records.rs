@@ -269,6 +269,9 @@ pub fn recover_interrupted(data: &DataDir, airframe: &crate::airframe::Airframe)
         if !journal.exists() || dir.join("metrics.json").exists() {
             continue;
         }
+        if crate::race::journal::is_in_use(&journal) {
+            continue; // a game flying right now (another instance) writes it
+        }
         match recover_one(&dir, &journal, airframe) {
             Ok(Some(msg)) => said.push(msg),
             Ok(None) => {}

@@ -147,9 +147,12 @@ pub struct RaceView {
     pub started: SystemTime,
     /// Where the attempt was recorded, once it was.
     pub saved: Option<PathBuf>,
-    /// The attempt's folder and its journal, written as it flies (none for a replay, or
-    /// when the folder could not be made: the attempt is then saved at its end only).
-    pub journal: Option<(PathBuf, crate::race::Journal)>,
+    /// The attempt's folder, made when it started (none for a replay, or when it could not be
+    /// made: the attempt is then saved in a new folder at its end). It is saved there.
+    pub folder: Option<PathBuf>,
+    /// The journal in that folder, written as the attempt flies (none once a write failed:
+    /// the attempt is still saved at its end).
+    pub journal: Option<crate::race::Journal>,
     /// The pilot's best laps on this track, refreshed when the attempt ends.
     pub best: Vec<BestLap>,
     /// In a study: what this attempt is (a counted flight or practice) with which interface.

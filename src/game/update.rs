@@ -50,19 +50,15 @@ impl App {
         let before = race.session.stage().clone();
         let events = race.session.advance(dt_s * self.opts.time_scale);
         // The flight on the disk: every half second of sim time, at once at a race event.
-        let mut journal_failed = None;
-        if let Some((_, journal)) = race.journal.as_mut() {
+        let mut journal_problem = None;
+        if let Some(journal) = race.journal.as_mut() {
             let run = race.session.run();
             if let Err(e) = journal.update(run.commands(), run.steps(), !events.is_empty()) {
-                journal_failed = Some(e);
+                journal_problem = Some(format!(
+                    "the journal stopped (the attempt is still saved at its end): {e}"
+                ));
+                race.journal = None;
             }
-        }
-        if let Some(e) = journal_failed {
-            race.journal = None;
-            self.show_problem(format!(
-                "the journal stopped (the attempt is still saved at its end): {e}"
-            ));
-            return;
         }
         let track = race.session.run().track();
         let said: Vec<String> = events.iter().filter_map(|e| event_text(e, track)).collect();
@@ -70,6 +66,9 @@ impl App {
         let track_name = track.name.clone();
         for msg in said {
             self.toast(msg);
+        }
+        if let Some(m) = journal_problem {
+            self.show_problem(m);
         }
         if before != after {
             match &after {

@@ -90,15 +90,31 @@ impl Roi {
         mirror: bool,
         out: &mut Vec<f32>,
     ) {
-        // The crop is an affine map of the frame: one sin/cos, then a step per pixel (each
-        // point computed from the origin, not accumulated, so no drift across 192 pixels).
+        if !(self.side.is_finite() && self.side.abs() < 1e6 && self.center.is_finite()) {
+            // Beyond what fixed point holds (never a real crop): point by point.
+            out.clear();
+            for v in 0..n {
+                for u in 0..n {
+                    let uu = if mirror { n - 1 - u } else { u };
+                    let p = self.to_frame(Vec2::new(
+                        (uu as f32 + 0.5) / n as f32,
+                        (v as f32 + 0.5) / n as f32,
+                    ));
+                    out.extend(frame.sample(p).iter().map(|c| lo + c * (hi - lo)));
+                }
+            }
+            return;
+        }
+        // The crop is an affine map of the frame: one sin/cos, then a fixed-point step per
+        // pixel.
         let (s, c) = self.rotation.sin_cos();
         let step = self.side / n as f32;
         let du = Vec2::new(c, s) * step;
         let dv = Vec2::new(-s, c) * step;
         let half = (step - self.side) * 0.5;
         // Pixel centres at +0.5: the bilinear sample works from `p − 0.5`.
-        let origin = self.center + du / step * half + dv / step * half - Vec2::splat(0.5);
+        let origin =
+            self.center + Vec2::new(c, s) * half + Vec2::new(-s, c) * half - Vec2::splat(0.5);
         let scale = (hi - lo) / 255.0;
         let (w, h) = (frame.width as i32, frame.height as i32);
         let row_len = frame.width as usize * 3;
@@ -120,7 +136,7 @@ impl Roi {
             (du_x, du_y, 0)
         };
         for (v, row_out) in out.chunks_exact_mut(n * 3).enumerate() {
-            // Integer steps are exact: no drift along the row.
+            // Integer steps: at most ~0.002 px from the exact map across a 192 px row.
             let mut x = o_x + dv_x * v as i64 + du_x * first;
             let mut y = o_y + dv_y * v as i64 + du_y * first;
             for px in row_out.chunks_exact_mut(3) {

@@ -123,6 +123,7 @@ struct Api {
         *mut Handle,
     ) -> Status,
     add_opaque_options: unsafe extern "C" fn(Handle, Handle) -> Status,
+    destroy_opaque_options: unsafe extern "C" fn(Handle),
     create_compiled_model: unsafe extern "C" fn(Handle, Handle, Handle, *mut Handle) -> Status,
     destroy_compiled_model: unsafe extern "C" fn(Handle),
     input_requirements: unsafe extern "C" fn(Handle, usize, usize, *mut Handle) -> Status,
@@ -145,8 +146,8 @@ struct Runtime {
     path: PathBuf,
 }
 
-// SAFETY: the environment is created once and only read afterwards; LiteRT's environment is
-// shared by compiled models on any thread.
+// SAFETY: the environment is created once and only read afterwards. LiteRT shares it between
+// compiled models; each engine (and so each compiled model) is used by one thread at a time.
 unsafe impl Send for Runtime {}
 unsafe impl Sync for Runtime {}
 
@@ -190,6 +191,56 @@ pub fn find_litert() -> Option<PathBuf> {
     super::engine::find_in_site_packages("ai_edge_litert", "libLiteRt.so")
 }
 
+/// The oldest `ai-edge-litert` whose C API matches the one declared here: 2.1.6 added the
+/// environment argument of `LiteRtCreateModelFromBuffer` and the TOML CPU options (an older
+/// library would read our arguments wrongly and crash, not fail).
+const MIN_WHEEL_VERSION: (u32, u32, u32) = (2, 1, 6);
+
+/// Refuses a library from an `ai-edge-litert` wheel older than [`MIN_WHEEL_VERSION`] (or of
+/// another major version), read from the `ai_edge_litert-X.Y.Z.dist-info` folder beside its
+/// package. A library with no such folder (one pointed at with `LITERT_LIB_PATH`) is taken on
+/// trust.
+fn check_wheel_version(lib: &std::path::Path) -> Result<(), String> {
+    let Some(site) = lib.parent().and_then(|p| p.parent()) else {
+        return Ok(());
+    };
+    let Ok(entries) = std::fs::read_dir(site) else {
+        return Ok(());
+    };
+    for e in entries.filter_map(|e| e.ok()) {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(version) = name
+            .strip_prefix("ai_edge_litert-")
+            .and_then(|v| v.strip_suffix(".dist-info"))
+        else {
+            continue;
+        };
+        let nums: Vec<u32> = version
+            .split('.')
+            .map(|p| {
+                p.chars()
+                    .take_while(char::is_ascii_digit)
+                    .collect::<String>()
+                    .parse()
+                    .unwrap_or(0)
+            })
+            .collect();
+        let v = (
+            nums.first().copied().unwrap_or(0),
+            nums.get(1).copied().unwrap_or(0),
+            nums.get(2).copied().unwrap_or(0),
+        );
+        if v.0 != MIN_WHEEL_VERSION.0 || v < MIN_WHEEL_VERSION {
+            let (a, b, c) = MIN_WHEEL_VERSION;
+            return Err(format!(
+                "ai-edge-litert {version} is not supported (2.x from {a}.{b}.{c}; \
+                 `pip install ai-edge-litert==2.3.0`)"
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn runtime() -> Result<&'static Runtime, String> {
     RUNTIME
         .get_or_init(|| {
@@ -198,6 +249,7 @@ fn runtime() -> Result<&'static Runtime, String> {
                     .to_string(),
             )?;
             let at = |e: String| format!("{}: {e}", path.display());
+            check_wheel_version(&path).map_err(at)?;
             // SAFETY: loading runs the library's initialisers; libLiteRt.so is a plain C API
             // library with no unusual load-time behaviour.
             let library =
@@ -249,6 +301,7 @@ unsafe fn load_api(library: libloading::Library) -> Result<Api, String> {
         set_accelerators: sym!("LiteRtSetOptionsHardwareAccelerators"),
         create_opaque_options: sym!("LiteRtCreateOpaqueOptions"),
         add_opaque_options: sym!("LiteRtAddOpaqueOptions"),
+        destroy_opaque_options: sym!("LiteRtDestroyOpaqueOptions"),
         create_compiled_model: sym!("LiteRtCreateCompiledModel"),
         destroy_compiled_model: sym!("LiteRtDestroyCompiledModel"),
         input_requirements: sym!("LiteRtGetCompiledModelInputBufferRequirements"),
@@ -395,10 +448,12 @@ impl Compiled {
                     free_cstring(payload.cast());
                     return Err(format!("CPU options: {}", status_name(s)));
                 }
-                check(
-                    "adding the CPU options",
-                    (api.add_opaque_options)(options, opaque),
-                )?;
+                let s = (api.add_opaque_options)(options, opaque);
+                if s != 0 {
+                    // Not taken by the options: ours to free (its destructor frees the text).
+                    (api.destroy_opaque_options)(opaque);
+                    return Err(format!("adding the CPU options: {}", status_name(s)));
+                }
                 let mut compiled: Handle = null_mut();
                 check(
                     "compiling the model",

@@ -55,6 +55,9 @@ impl Journal {
         header.commands.clear();
         header.steps = 0;
         let mut file = std::fs::File::create(&path).map_err(io)?;
+        // Held while the attempt flies: a second game starting meanwhile sees a journal in use,
+        // not one to recover ([`is_in_use`]).
+        file.try_lock().map_err(|e| io(e.into()))?;
         let line = serde_json::to_string(&header).expect("replays always serialise");
         writeln!(file, "{line}").map_err(io)?;
         file.sync_data().map_err(io)?;
@@ -112,14 +115,25 @@ impl Journal {
     }
 }
 
+/// True while another open [`Journal`] (this game's or another instance's) holds `path`.
+pub fn is_in_use(path: &Path) -> bool {
+    match std::fs::File::open(path) {
+        Ok(f) => matches!(f.try_lock(), Err(std::fs::TryLockError::WouldBlock)),
+        Err(_) => false,
+    }
+}
+
 /// The replay a journal holds: its header with every flushed command and, as `steps`, the
 /// steps flown at the last flush (its `trajectory_hash` is not known: re-flying gives it).
 /// A torn last line is skipped; a broken header or a broken line before the last is an error.
 pub fn read_journal(path: &Path) -> Result<Replay, RecordError> {
-    let text = std::fs::read_to_string(path).map_err(|source| RecordError::Io {
+    let bytes = std::fs::read(path).map_err(|source| RecordError::Io {
         path: path.to_owned(),
         source,
     })?;
+    // A power cut can leave garbage after the last whole line: read it as text regardless
+    // (a broken last line is a torn one; a broken earlier line is an error).
+    let text = String::from_utf8_lossy(&bytes);
     let corrupt = |message: String| RecordError::Corrupt {
         path: path.to_owned(),
         message,
@@ -149,9 +163,10 @@ pub fn read_journal(path: &Path) -> Result<Replay, RecordError> {
         replay.commands.extend(entry.commands);
         replay.steps = entry.step;
     }
-    let ordered = replay.commands.windows(2).all(|w| w[0].0 < w[1].0);
-    if !ordered || replay.commands.first().is_some_and(|c| c.0 != 0) {
-        return Err(corrupt("command steps must start at 0 and increase".into()));
+    if replay.steps > 0 {
+        // The same limits as a replay file's: a corrupt step count must not make the recovery
+        // fly for ever.
+        replay.check().map_err(corrupt)?;
     }
     Ok(replay)
 }

@@ -237,7 +237,49 @@ impl Replay {
         std::fs::write(path, text).map_err(io)
     }
 
-    /// Reads a replay file, checking its version and structure.
+    /// Why this replay cannot be flown by the sim, or `Ok`: command steps from 0, increasing,
+    /// before `steps`, sticks numbers; a rate within [`crate::sim::PHYSICS_RATE_RANGE_HZ`];
+    /// 1..=[`MAX_REPLAY_LAPS`] laps; 1 step up to [`MAX_REPLAY_S`] of sim time.
+    pub fn check(&self) -> Result<(), String> {
+        let ordered = self.commands.windows(2).all(|w| w[0].0 < w[1].0);
+        if self.commands.first().map(|c| c.0) != Some(0) || !ordered {
+            return Err("command steps must start at 0 and increase".into());
+        }
+        let rates = crate::sim::PHYSICS_RATE_RANGE_HZ;
+        if !rates.contains(&self.physics_rate_hz) {
+            return Err(format!(
+                "physics_rate_hz = {} (the sim runs at {}..={} Hz)",
+                self.physics_rate_hz,
+                rates.start(),
+                rates.end()
+            ));
+        }
+        if !(1..=MAX_REPLAY_LAPS).contains(&self.laps) {
+            return Err(format!("laps = {} (1..={MAX_REPLAY_LAPS})", self.laps));
+        }
+        let max_steps = u64::from(self.physics_rate_hz) * MAX_REPLAY_S;
+        if self.steps == 0 || self.steps > max_steps {
+            return Err(format!(
+                "steps = {} (1..={max_steps}: at most {MAX_REPLAY_S} s at {} Hz)",
+                self.steps, self.physics_rate_hz
+            ));
+        }
+        if let Some((step, _)) = self.commands.iter().find(|(s, _)| *s >= self.steps) {
+            return Err(format!(
+                "a command at step {step}, after the run's {} steps",
+                self.steps
+            ));
+        }
+        if let Some((step, c)) = self.commands.iter().find(|(_, c)| !c.sticks.is_finite()) {
+            return Err(format!(
+                "step {step}: sticks {:?} are not numbers",
+                c.sticks
+            ));
+        }
+        Ok(())
+    }
+
+    /// Reads a replay file, checking its version and structure ([`Replay::check`]).
     pub fn load(path: &Path) -> Result<Self, RecordError> {
         let text = std::fs::read_to_string(path).map_err(|source| RecordError::Io {
             path: path.to_owned(),
@@ -253,48 +295,10 @@ impl Replay {
                 found: r.version,
             });
         }
-        let corrupt = |message: String| RecordError::Corrupt {
+        r.check().map_err(|message| RecordError::Corrupt {
             path: path.to_owned(),
             message,
-        };
-        let ordered = r.commands.windows(2).all(|w| w[0].0 < w[1].0);
-        if r.commands.first().map(|c| c.0) != Some(0) || !ordered {
-            return Err(corrupt("command steps must start at 0 and increase".into()));
-        }
-        let rates = crate::sim::PHYSICS_RATE_RANGE_HZ;
-        if !rates.contains(&r.physics_rate_hz) {
-            return Err(corrupt(format!(
-                "physics_rate_hz = {} (the sim runs at {}..={} Hz)",
-                r.physics_rate_hz,
-                rates.start(),
-                rates.end()
-            )));
-        }
-        if !(1..=MAX_REPLAY_LAPS).contains(&r.laps) {
-            return Err(corrupt(format!(
-                "laps = {} (1..={MAX_REPLAY_LAPS})",
-                r.laps
-            )));
-        }
-        let max_steps = u64::from(r.physics_rate_hz) * MAX_REPLAY_S;
-        if r.steps == 0 || r.steps > max_steps {
-            return Err(corrupt(format!(
-                "steps = {} (1..={max_steps}: at most {MAX_REPLAY_S} s at {} Hz)",
-                r.steps, r.physics_rate_hz
-            )));
-        }
-        if let Some((step, _)) = r.commands.iter().find(|(s, _)| *s >= r.steps) {
-            return Err(corrupt(format!(
-                "a command at step {step}, after the run's {} steps",
-                r.steps
-            )));
-        }
-        if let Some((step, c)) = r.commands.iter().find(|(_, c)| !c.sticks.is_finite()) {
-            return Err(corrupt(format!(
-                "step {step}: sticks {:?} are not numbers",
-                c.sticks
-            )));
-        }
+        })?;
         Ok(r)
     }
 }
