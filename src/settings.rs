@@ -93,12 +93,149 @@ pub enum SettingsError {
         /// The input it named.
         input: PilotKind,
     },
+    /// Numbers outside their range were clamped into it (a non-number takes the default):
+    /// the rest of the file is used as written.
+    #[error("{}: {} — clamped", path.display(), fields.join("; "))]
+    Clamped {
+        /// The file.
+        path: PathBuf,
+        /// Each field changed: `name value → kept (range)`.
+        fields: Vec<String>,
+    },
+}
+
+/// Clamps `v` into `range` (a non-number takes `default`), noting the change in `out`.
+fn clamp_field(
+    v: &mut f32,
+    range: std::ops::RangeInclusive<f32>,
+    default: f32,
+    name: &str,
+    out: &mut Vec<String>,
+) {
+    let was = *v;
+    let kept = if was.is_finite() {
+        was.clamp(*range.start(), *range.end())
+    } else {
+        default
+    };
+    if kept != was {
+        out.push(format!(
+            "{name} {was} → {kept} ({}..={})",
+            range.start(),
+            range.end()
+        ));
+        *v = kept;
+    }
 }
 
 impl Settings {
     /// Whether `input` may be kept as [`Settings::input`]: one of [`PilotKind::MENU`].
     pub fn keeps_input(input: &PilotKind) -> bool {
         PilotKind::MENU.contains(input)
+    }
+
+    /// Every number clamped into the range where it makes sense (a camera behind the drone, a
+    /// deadzone below half the stick, …); returns what was changed, empty when nothing was.
+    pub fn clamp_ranges(&mut self) -> Vec<String> {
+        let d = Settings::default();
+        let mut out = Vec::new();
+        let (c, dc) = (&mut self.camera_settings, d.camera_settings);
+        clamp_field(
+            &mut c.fpv_uptilt_deg,
+            0.0..=80.0,
+            dc.fpv_uptilt_deg,
+            "camera_settings.fpv_uptilt_deg",
+            &mut out,
+        );
+        clamp_field(
+            &mut c.fpv_fov_deg,
+            30.0..=150.0,
+            dc.fpv_fov_deg,
+            "camera_settings.fpv_fov_deg",
+            &mut out,
+        );
+        clamp_field(
+            &mut c.chase_distance_m,
+            0.5..=50.0,
+            dc.chase_distance_m,
+            "camera_settings.chase_distance_m",
+            &mut out,
+        );
+        clamp_field(
+            &mut c.chase_height_m,
+            -10.0..=20.0,
+            dc.chase_height_m,
+            "camera_settings.chase_height_m",
+            &mut out,
+        );
+        clamp_field(
+            &mut c.chase_fov_deg,
+            30.0..=150.0,
+            dc.chase_fov_deg,
+            "camera_settings.chase_fov_deg",
+            &mut out,
+        );
+        let axes = &mut self.gamepad.axes;
+        for (name, a) in [
+            ("throttle", &mut axes.throttle),
+            ("yaw", &mut axes.yaw),
+            ("pitch", &mut axes.pitch),
+            ("roll", &mut axes.roll),
+        ] {
+            let sh = &mut a.shaping;
+            clamp_field(
+                &mut sh.deadzone,
+                0.0..=0.5,
+                0.05,
+                &format!("gamepad.axes.{name}.deadzone"),
+                &mut out,
+            );
+            clamp_field(
+                &mut sh.expo,
+                0.0..=1.0,
+                0.0,
+                &format!("gamepad.axes.{name}.expo"),
+                &mut out,
+            );
+            clamp_field(
+                &mut sh.rate,
+                0.05..=1.0,
+                1.0,
+                &format!("gamepad.axes.{name}.rate"),
+                &mut out,
+            );
+        }
+        let (k, dk) = (&mut self.keyboard, d.keyboard);
+        clamp_field(
+            &mut k.deflection,
+            0.05..=1.0,
+            dk.deflection,
+            "keyboard.deflection",
+            &mut out,
+        );
+        clamp_field(
+            &mut k.ramp_per_s,
+            0.1..=100.0,
+            dk.ramp_per_s,
+            "keyboard.ramp_per_s",
+            &mut out,
+        );
+        if !(1..=100).contains(&self.laps) {
+            out.push(format!(
+                "laps {} → {} (1..=100)",
+                self.laps,
+                self.laps.clamp(1, 100)
+            ));
+            self.laps = self.laps.clamp(1, 100);
+        }
+        if self.max_fps > 1000 {
+            out.push(format!(
+                "max_fps {} → 1000 (0..=1000, 0 = uncapped)",
+                self.max_fps
+            ));
+            self.max_fps = 1000;
+        }
+        out
     }
 
     /// Parses settings text (RON); `path` is for messages.
@@ -132,7 +269,14 @@ impl Settings {
                     };
                     (s, Some(e))
                 }
-                Ok(s) => (s, None),
+                Ok(mut s) => {
+                    let fields = s.clamp_ranges();
+                    let e = (!fields.is_empty()).then(|| SettingsError::Clamped {
+                        path: path.to_owned(),
+                        fields,
+                    });
+                    (s, e)
+                }
                 Err(e) => (Self::default(), Some(e)),
             },
         }
@@ -192,6 +336,44 @@ fn broken_name(path: &Path) -> PathBuf {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn numbers_out_of_range_are_clamped_with_a_message_and_defaults_are_in_range() {
+        assert_eq!(Settings::default().clamp_ranges(), Vec::<String>::new());
+        let mut s = Settings::default();
+        s.camera_settings.chase_distance_m = -1e30;
+        s.camera_settings.fpv_fov_deg = f32::NAN;
+        s.gamepad.axes.roll.shaping.deadzone = 5.0;
+        s.laps = 0;
+        let changed = s.clamp_ranges();
+        assert_eq!(changed.len(), 4, "{changed:?}");
+        assert_eq!(s.camera_settings.chase_distance_m, 0.5);
+        assert_eq!(
+            s.camera_settings.fpv_fov_deg,
+            Settings::default().camera_settings.fpv_fov_deg
+        );
+        assert_eq!(s.gamepad.axes.roll.shaping.deadzone, 0.5);
+        assert_eq!(s.laps, 1);
+        assert!(changed[0].contains("chase_distance_m") || changed[1].contains("chase_distance_m"));
+        // Loaded from a file: the message names the file and the fields; the rest is used.
+        let dir = std::env::temp_dir().join(format!("gazerace-settings-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("settings.ron");
+        std::fs::write(
+            &path,
+            "(pilot_name: \"Ana\", camera_settings: (chase_distance_m: -1e30))",
+        )
+        .unwrap();
+        let (loaded, err) = Settings::load_or_default(&path);
+        assert_eq!(loaded.pilot_name, "Ana");
+        assert_eq!(loaded.camera_settings.chase_distance_m, 0.5);
+        let msg = err.expect("a message").to_string();
+        assert!(
+            msg.contains("settings.ron") && msg.contains("chase_distance_m"),
+            "{msg}"
+        );
+        std::fs::remove_dir_all(&dir).ok();
+    }
 
     #[test]
     fn only_a_live_input_is_kept_and_another_loads_as_the_default_with_a_message() {

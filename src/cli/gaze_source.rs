@@ -74,7 +74,7 @@ pub fn user_tuning() -> Tuning {
     let (settings, problem) = Settings::load_or_default(&file);
     match problem {
         // Only the input was not kept: the file's tuning is in use.
-        None | Some(SettingsError::Input { .. }) => {}
+        None | Some(SettingsError::Input { .. } | SettingsError::Clamped { .. }) => {}
         Some(e) => eprintln!("gazerace: {e} — using the default tuning"),
     }
     settings.tuning

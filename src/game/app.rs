@@ -79,7 +79,8 @@ impl App {
             .unwrap_or_else(DataDir::for_user);
         let (mut settings, problem) = Settings::load_or_default(&data.settings_file);
         let banner = problem.map(|e| match e {
-            SettingsError::Input { .. } => e.to_string(), // the rest of the file is in use
+            // The rest of the file is in use.
+            SettingsError::Input { .. } | SettingsError::Clamped { .. } => e.to_string(),
             e => format!("{e} — using default settings"),
         });
         if let Some(b) = &banner {
