@@ -1,0 +1,176 @@
+//! Mutation fuzzing of every parser a user or another program feeds: a real file of each kind
+//! is mutated (bytes flipped, cut, numbers swapped for extremes, fields dropped) and parsed;
+//! each must give an error or a value, never panic, and within a bounded time.
+//!
+//! CI runs `GAZERACE_FUZZ_INPUTS` (default 300) inputs per parser; `scripts/fuzz.sh` runs a
+//! million and prints the counts.
+
+mod common;
+
+use gazerace::airframe::Airframe;
+use gazerace::gaze::Profile;
+use gazerace::gaze::source::load_stream;
+use gazerace::pilot::{StickBot, StickBotParams};
+use gazerace::race::{Replay, read_journal};
+use gazerace::rng::Rng;
+use gazerace::run::{RunConfig, fly};
+use gazerace::settings::Settings;
+use gazerace::track::Track;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// The most one input may take to be refused or accepted.
+const PER_INPUT: Duration = Duration::from_secs(5);
+
+fn inputs() -> usize {
+    std::env::var("GAZERACE_FUZZ_INPUTS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(300)
+}
+
+/// Extremes a careless or hostile file holds.
+const NUMBERS: [&str; 12] = [
+    "NaN",
+    "inf",
+    "-inf",
+    "1e30",
+    "-1e30",
+    "1e+20",
+    "0",
+    "-1",
+    "1e-30",
+    "3.4e38",
+    "18446744073709551615",
+    "1000000000",
+];
+
+/// One mutant of `base`: 1–4 edits, each a byte flip, a cut, a number swapped for an extreme,
+/// a deleted span or a duplicated span.
+fn mutate(base: &[u8], rng: &mut Rng) -> Vec<u8> {
+    let mut v = base.to_vec();
+    for _ in 0..1 + rng.below(4) {
+        if v.is_empty() {
+            break;
+        }
+        let at = rng.below(v.len() as u32) as usize;
+        match rng.below(5) {
+            0 => v[at] ^= 1 << rng.below(8),
+            1 => v.truncate(at),
+            2 => {
+                // Replace the number starting at or after `at` with an extreme.
+                let start = (at..v.len()).find(|&i| v[i].is_ascii_digit());
+                if let Some(s) = start {
+                    let end = (s..v.len())
+                        .find(|&i| !(v[i].is_ascii_digit() || b".eE+-".contains(&v[i])))
+                        .unwrap_or(v.len());
+                    let n = NUMBERS[rng.below(NUMBERS.len() as u32) as usize];
+                    v.splice(s..end, n.bytes());
+                }
+            }
+            3 => {
+                let end = (at + 1 + rng.below(40) as usize).min(v.len());
+                v.drain(at..end);
+            }
+            _ => {
+                let end = (at + 1 + rng.below(40) as usize).min(v.len());
+                let span: Vec<u8> = v[at..end].to_vec();
+                v.splice(at..at, span);
+            }
+        }
+    }
+    v
+}
+
+/// Feeds `n` mutants of `base` to `parse` (given the mutant's file); returns (accepted,
+/// refused). Panics (failing the test) on a panic or an input over [`PER_INPUT`].
+fn fuzz(
+    name: &str,
+    base: &[u8],
+    n: usize,
+    dir: &Path,
+    parse: impl Fn(&Path) -> bool,
+) -> (usize, usize) {
+    let mut rng = Rng::new(0xF022 ^ name.len() as u64);
+    let path = dir.join(format!("{name}.in"));
+    std::fs::write(&path, base).unwrap();
+    assert!(parse(&path), "{name}: the unmutated file is accepted");
+    let (mut ok, mut refused) = (0, 0);
+    for i in 0..n {
+        let input = mutate(base, &mut rng);
+        std::fs::write(&path, &input).unwrap();
+        let t = Instant::now();
+        let accepted = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| parse(&path)))
+            .unwrap_or_else(|_| {
+                let keep = dir.join(format!("{name}-panic-{i}.in"));
+                std::fs::write(&keep, &input).unwrap();
+                panic!("{name}: input {i} panicked (kept in {})", keep.display())
+            });
+        assert!(
+            t.elapsed() < PER_INPUT,
+            "{name}: input {i} took {:?}",
+            t.elapsed()
+        );
+        if accepted {
+            ok += 1;
+        } else {
+            refused += 1;
+        }
+    }
+    eprintln!("fuzz {name}: {n} inputs, {ok} accepted, {refused} refused, 0 panics, 0 hangs");
+    (ok, refused)
+}
+
+fn temp() -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gazerace-fuzz-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn every_parser_survives_mutated_files() {
+    let dir = temp();
+    let n = inputs();
+    let airframe = Airframe::default_iris();
+    let span = airframe.span_m();
+    let track_text = std::fs::read("tracks/gazerace.ron").unwrap();
+    let track = Track::load(Path::new("tracks/gazerace.ron"), span).unwrap();
+    let mut bot = StickBot::new(&track, &airframe, StickBotParams::default(), 2);
+    let cfg = RunConfig {
+        max_sim_s: 3.0,
+        ..RunConfig::default()
+    };
+    let replay = fly(&track, &airframe, &mut bot, cfg).replay.unwrap();
+    let replay_text = serde_json::to_vec(&replay).unwrap();
+    let mut header = replay.clone();
+    header.commands.clear();
+    header.steps = 0;
+    let mut journal = serde_json::to_vec(&header).unwrap();
+    journal.push(b'\n');
+    journal.extend(
+        serde_json::to_vec(&serde_json::json!({"step": replay.steps, "commands": replay.commands}))
+            .unwrap(),
+    );
+    journal.push(b'\n');
+    let stream = br#"[{"t_s":0.0,"features":{"r_horizontal":0.45,"r_vertical":0.5,"horizontal":0.45,"vertical":0.0,"openness":0.3,"brow":0.3,"head_yaw":0.0,"head_pitch":0.2,"head_roll":0.0,"face_scale_px":80.0}},{"t_s":0.033,"features":null}]"#;
+    let settings = ron::ser::to_string_pretty(&Settings::default(), Default::default()).unwrap();
+
+    fuzz("track", &track_text, n, &dir, |p| {
+        let text = String::from_utf8_lossy(&std::fs::read(p).unwrap()).into_owned();
+        Track::from_ron_str(&text, p, span).is_ok()
+    });
+    fuzz("replay", &replay_text, n, &dir, |p| {
+        Replay::load(p).is_ok_and(|r| r.check_flyable_on(&track, &airframe).is_ok())
+    });
+    fuzz("journal", &journal, n, &dir, |p| read_journal(p).is_ok());
+    fuzz("stream", stream, n, &dir, |p| load_stream(p).is_ok());
+    fuzz("settings", settings.as_bytes(), n, &dir, |p| {
+        Settings::load_or_default(p).1.is_none()
+    });
+    let profile_path = dir.join("base.profile.json");
+    common::synthetic_profile().save(&profile_path).unwrap();
+    let profile = std::fs::read(&profile_path).unwrap();
+    assert!(Profile::load(&profile_path).is_ok());
+    fuzz("profile", &profile, n, &dir, |p| Profile::load(p).is_ok());
+    std::fs::remove_dir_all(&dir).ok();
+}
