@@ -249,16 +249,8 @@ fn draw_progress(done: usize, total: usize) {
     let _ = std::io::stderr().flush();
 }
 
-/// The Table I summary of a batch as text: mean ± sd over completed laps, and the best lap.
-pub fn table(pilot: &str, runs: &[BenchRun]) -> String {
-    let mut t = Tally::default();
-    for r in runs {
-        t.add(r);
-    }
-    t.text(pilot)
-}
-
-/// What [`table`] reports, gathered one run at a time (for batches not kept in memory): per
+/// The Table I summary of a batch (mean ± sd over completed laps, the best lap, how runs
+/// ended), gathered one run at a time so a batch need not be kept in memory: per
 /// completed lap its seven metrics, per run its end and real-time factor.
 #[derive(Debug, Clone, Default)]
 pub struct Tally {

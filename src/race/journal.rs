@@ -26,7 +26,8 @@ struct Entry {
     commands: Vec<(u64, Command)>,
 }
 
-/// An open journal. Dropping it without [`Journal::finish`] leaves the file for recovery.
+/// An open journal (its file locked while open). Dropping it leaves the file: the attempt's
+/// saver removes it once the attempt is saved whole, and recovery reads it otherwise.
 #[derive(Debug)]
 pub struct Journal {
     path: PathBuf,
@@ -104,14 +105,6 @@ impl Journal {
         self.written = commands.len();
         self.flushed_step = step;
         Ok(true)
-    }
-
-    /// The attempt was saved whole: the journal is no longer needed and is removed.
-    pub fn finish(self) -> Result<(), RecordError> {
-        std::fs::remove_file(&self.path).map_err(|source| RecordError::Io {
-            path: self.path.clone(),
-            source,
-        })
     }
 }
 
