@@ -67,6 +67,54 @@ pub struct Airframe {
     pub crash_speed_mps: f32,
     /// Flight-controller tuning and limits.
     pub controller: ControllerParams,
+    /// How a motor's PWM command becomes thrust, for an outside autopilot (ArduPilot) that
+    /// drives the motors itself; the built-in controller commands thrust directly.
+    #[serde(default)]
+    pub esc: EscParams,
+}
+
+/// The speed controllers and motors seen from an autopilot's PWM outputs, in ArduPilot's
+/// own terms (its `MOT_*` parameters), so the same numbers go into ArduPilot's parameter
+/// file and into the sim: command `c = (pwm − pwm_min) / (pwm_max − pwm_min)`; below
+/// `spin_min` the props idle with no thrust; above, `x = (c − spin_min) / (spin_max − spin_min)`
+/// gives thrust `max · ((1 − expo)·x + expo·x²)`, the curve ArduPilot linearises.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EscParams {
+    /// PWM at zero command, µs (MOT_PWM_MIN).
+    pub pwm_min_us: u16,
+    /// PWM at full command, µs (MOT_PWM_MAX).
+    pub pwm_max_us: u16,
+    /// Command fraction where thrust starts (MOT_SPIN_MIN).
+    pub spin_min: f32,
+    /// Command fraction that gives full thrust (MOT_SPIN_MAX).
+    pub spin_max: f32,
+    /// Curvature of thrust against command, 0 = linear, 1 = quadratic (MOT_THST_EXPO).
+    pub thrust_expo: f32,
+}
+
+impl Default for EscParams {
+    /// ArduPilot's defaults for a copter (and its SITL parameter file's expo).
+    fn default() -> Self {
+        Self {
+            pwm_min_us: 1000,
+            pwm_max_us: 2000,
+            spin_min: 0.15,
+            spin_max: 0.95,
+            thrust_expo: 0.65,
+        }
+    }
+}
+
+impl EscParams {
+    /// Fraction of full thrust (0..1) that a PWM pulse of `pwm_us` µs gives; out-of-range
+    /// pulses are clamped.
+    pub fn thrust_fraction(&self, pwm_us: u16) -> f32 {
+        let span = (self.pwm_max_us.saturating_sub(self.pwm_min_us)).max(1) as f32;
+        let c = ((pwm_us as f32 - self.pwm_min_us as f32) / span).clamp(0.0, 1.0);
+        let x = ((c - self.spin_min) / (self.spin_max - self.spin_min).max(1e-3)).clamp(0.0, 1.0);
+        (1.0 - self.thrust_expo) * x + self.thrust_expo * x * x
+    }
 }
 
 /// Flight-controller limits and gains (ArduPilot Loiter / PX4 Position defaults where they exist).
@@ -203,6 +251,17 @@ impl Airframe {
         }
         if !pos(self.crash_speed_mps) {
             return Err("crash speed must be positive".into());
+        }
+        let e = &self.esc;
+        if e.pwm_max_us <= e.pwm_min_us
+            || !(0.0..1.0).contains(&e.spin_min)
+            || !(e.spin_min < e.spin_max && e.spin_max <= 1.0)
+            || !(0.0..=1.0).contains(&e.thrust_expo)
+        {
+            return Err(
+                "esc: need pwm_min_us < pwm_max_us, 0 ≤ spin_min < spin_max ≤ 1, 0 ≤ thrust_expo ≤ 1"
+                    .into(),
+            );
         }
         Ok(())
     }

@@ -31,6 +31,7 @@
 //! ```
 
 pub mod airframe;
+pub mod autopilot;
 pub mod bench;
 pub mod control;
 pub mod figure;

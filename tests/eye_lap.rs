@@ -30,6 +30,7 @@ fn the_eye_bot_flies_a_whole_lap_through_the_real_pipeline() {
             progress: false,
             keep_recordings: false,
             keep_events: true,
+            ..Default::default()
         },
     )
     .unwrap();

@@ -9,6 +9,7 @@ use crate::run::{RunConfig, RunEnd, fly};
 use crate::sim::CrashReason;
 use crate::summary::mean_sd;
 use crate::track::Track;
+use crate::autopilot::{ArduPilotOptions, AutopilotError, AutopilotReport};
 use crate::virtual_pilot::eval::EvalError;
 use crate::virtual_pilot::eye_bot::{EyeBot, EyeBotParams};
 use serde::Serialize;
@@ -44,6 +45,9 @@ pub struct BenchRun {
     /// For the eye bot: what its camera saw and the pipeline read.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub eye: Option<Box<EyeSummary>>,
+    /// For a run through ArduPilot: its modes, texts and folder.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub autopilot: Option<Box<AutopilotReport>>,
     /// The sampled trajectory and the replay, when the batch kept them
     /// ([`Batch::keep_recordings`]; not serialised).
     #[serde(skip)]
@@ -101,7 +105,7 @@ impl BenchPilot {
 }
 
 /// How a batch runs.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Default)]
 pub struct Batch {
     /// Threads to fly on (runs are independent; results come back in seed order).
     pub threads: usize,
@@ -113,6 +117,27 @@ pub struct Batch {
     /// Keep each run's race events (for `--json`); without them a run's summary is a few
     /// hundred bytes (laps, end, hash, times).
     pub keep_events: bool,
+    /// Fly through ArduPilot SITL instead of the built-in controller: one process per run,
+    /// each in its own folder under this one's `work_dir` (`PILOT-seedN`).
+    pub ardupilot: Option<ArduPilotOptions>,
+}
+
+/// What can stop a batch.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    /// A pilot could not be built (the eye bot's face or pipeline).
+    #[error(transparent)]
+    Pilot(#[from] EvalError),
+    /// ArduPilot failed during a run.
+    #[error("{pilot}, seed {seed}, through ArduPilot: {source}")]
+    Autopilot {
+        /// The pilot.
+        pilot: String,
+        /// The seed.
+        seed: u64,
+        /// What went wrong.
+        source: AutopilotError,
+    },
 }
 
 /// Flies one run of `pilot` with seed `seed`.
@@ -122,23 +147,32 @@ fn fly_one(
     pilot: &BenchPilot,
     mut cfg: RunConfig,
     seed: u64,
-    batch: Batch,
-) -> Result<BenchRun, EvalError> {
+    batch: &Batch,
+) -> Result<BenchRun, BenchError> {
     cfg.sim.seed = seed;
     let t0 = Instant::now();
+    let mut autopilot = None;
+    let mut fly_with = |p: &mut dyn Pilot| -> Result<crate::run::RunOutcome, BenchError> {
+        let Some(ap) = &batch.ardupilot else {
+            return Ok(fly(track, airframe, p, cfg));
+        };
+        let mut opts = ap.clone();
+        let folder = format!("{}-seed{seed}", pilot.name().replace([':', '/'], "_"));
+        opts.work_dir = ap.work_dir.join(folder);
+        let (outcome, report) = crate::autopilot::fly(track, airframe, p, cfg, &opts)
+            .map_err(|source| BenchError::Autopilot {
+                pilot: pilot.name(),
+                seed,
+                source,
+            })?;
+        autopilot = Some(Box::new(report));
+        Ok(outcome)
+    };
     let (outcome, eye) = match pilot {
-        BenchPilot::Recipe(r) => (
-            fly(
-                track,
-                airframe,
-                r.build(track, airframe, seed).as_mut(),
-                cfg,
-            ),
-            None,
-        ),
+        BenchPilot::Recipe(r) => (fly_with(r.build(track, airframe, seed).as_mut())?, None),
         BenchPilot::EyeBot(p) => {
             let mut bot = EyeBot::new(track, airframe, p, seed)?;
-            let outcome = fly(track, airframe, &mut bot, cfg);
+            let outcome = fly_with(&mut bot)?;
             (
                 outcome,
                 Some(Box::new(EyeSummary::of(bot.log(), p.latency_s))),
@@ -173,6 +207,7 @@ fn fly_one(
         end: outcome.end,
         events,
         eye,
+        autopilot,
         recording,
     })
 }
@@ -185,7 +220,7 @@ pub fn run_batch(
     cfg: RunConfig,
     seeds: &[u64],
     batch: Batch,
-) -> Result<Vec<BenchRun>, EvalError> {
+) -> Result<Vec<BenchRun>, BenchError> {
     let mut runs = Vec::with_capacity(seeds.len());
     run_batch_each(track, airframe, pilot, cfg, seeds, batch, |r| runs.push(r))?;
     Ok(runs)
@@ -203,13 +238,13 @@ pub fn run_batch_each(
     seeds: &[u64],
     batch: Batch,
     mut on_run: impl FnMut(BenchRun) + Send,
-) -> Result<(), EvalError> {
+) -> Result<(), BenchError> {
     let show = batch.progress && std::io::stderr().is_terminal();
     let mut first_error = None;
     crate::parallel::for_each_in_order(
         seeds,
         batch.threads,
-        |&seed| fly_one(track, airframe, pilot, cfg, seed, batch),
+        |&seed| fly_one(track, airframe, pilot, cfg, seed, &batch),
         |i, r| {
             if show {
                 draw_progress(i + 1, seeds.len());

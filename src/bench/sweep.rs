@@ -171,7 +171,7 @@ pub enum SweepError {
     },
     /// A run failed.
     #[error(transparent)]
-    Run(#[from] crate::virtual_pilot::eval::EvalError),
+    Run(#[from] super::BenchError),
     /// A part is not JSON of a sweep.
     #[error("{path}: not a sweep part: {source}")]
     Json {
@@ -381,6 +381,7 @@ pub fn run_sweep(
                 progress: false,
                 keep_recordings: false,
                 keep_events: true,
+                ..Default::default()
             },
         )?;
         for r in batch {

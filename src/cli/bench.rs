@@ -4,6 +4,7 @@ use super::CliError;
 use super::common::{check_replay, load_airframe, parse_size, threads_or_all, write_json};
 use super::gaze_source::user_tuning;
 use clap::{Args, Subcommand};
+use gazerace::autopilot::AutopilotChoice;
 use gazerace::bench::sweep::{self, Shard};
 use gazerace::bench::{
     BenchPilot, Tally, eye_table, render_table, render_throughput, run_batch_each, write_frames,
@@ -72,10 +73,19 @@ pub struct BenchArgs {
     /// position-hold | angle.
     #[arg(long, default_value = "position-hold")]
     mode: FlightMode,
-    /// Physics rate, Hz (400..=4000).
-    #[arg(long, default_value_t = gazerace::sim::DEFAULT_PHYSICS_RATE_HZ,
-          value_parser = clap::value_parser!(u32).range(400..=4000))]
-    rate: u32,
+    /// The flight controller: builtin (GazeRace's own, deterministic) | ardupilot |
+    /// ardupilot:PATH (ArduPilot SITL's arducopter in lockstep with the sim, one process per
+    /// run; without PATH: $ARDUPILOT_SITL, then `arducopter` on PATH).
+    #[arg(long, default_value = "builtin", conflicts_with = "sweep")]
+    autopilot: AutopilotChoice,
+    /// With --autopilot ardupilot: keep each run's ArduPilot folder (parameters, console
+    /// output, its own logs) under this directory (default: the system's temporary one).
+    #[arg(long)]
+    autopilot_dir: Option<PathBuf>,
+    /// Physics rate, Hz (400..=4000; default 400, or 1200 through ArduPilot, which needs
+    /// at least 720).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(400..=4000))]
+    rate: Option<u32>,
     /// Gaze bot: probability that an action is misrecognised.
     #[arg(long, default_value_t = GazeBotParams::default().misclassification_rate)]
     misclassification: f32,
@@ -174,6 +184,26 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
         let level = if p.is_warning() { "warning" } else { "error" };
         eprintln!("{}: {level}: {who}{p}", args.track.display());
     }
+    let ardupilot = match &args.autopilot {
+        AutopilotChoice::BuiltIn => None,
+        AutopilotChoice::ArduPilot(binary) => {
+            // Fail before flying when there is no binary.
+            gazerace::autopilot::sitl::find_binary(binary.as_deref())?;
+            let dir = args
+                .autopilot_dir
+                .clone()
+                .unwrap_or_else(|| std::env::temp_dir().join("gazerace-ardupilot"));
+            Some(gazerace::autopilot::ArduPilotOptions {
+                binary: binary.clone(),
+                ..gazerace::autopilot::ArduPilotOptions::in_dir(dir)
+            })
+        }
+    };
+    let rate = args.rate.unwrap_or(if ardupilot.is_some() {
+        gazerace::autopilot::SITL_PHYSICS_RATE_HZ
+    } else {
+        gazerace::sim::DEFAULT_PHYSICS_RATE_HZ
+    });
     let threads = threads_or_all(args.threads);
     let bots = BotParams {
         gaze: GazeBotParams {
@@ -219,7 +249,7 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
     for spec in &specs {
         let mut cfg = RunConfig {
             sim: SimConfig {
-                physics_rate_hz: args.rate,
+                physics_rate_hz: rate,
                 flight_mode: args.mode,
                 seed: 0,
             },
@@ -240,6 +270,7 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
             progress: true,
             keep_recordings: args.csv.is_some(),
             keep_events: args.json.is_some(),
+            ardupilot: ardupilot.clone(),
         };
         // Each run is counted, written (--csv) and kept (--json, the eye bot's table) as it
         // comes, then dropped: a batch of any length holds only its tally.
@@ -376,7 +407,7 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
         let doc = serde_json::json!({
             "track": track.name,
             "airframe": airframe.name,
-            "physics_rate_hz": args.rate,
+            "physics_rate_hz": rate,
             "threads": threads,
             "runs": all,
             "render": render_rows,

@@ -41,6 +41,12 @@ pub enum CliError {
     /// A virtual-pilot evaluation failed.
     #[error(transparent)]
     Eval(#[from] gazerace::virtual_pilot::eval::EvalError),
+    /// The outside autopilot cannot be used.
+    #[error(transparent)]
+    Autopilot(#[from] gazerace::autopilot::AutopilotError),
+    /// A bench batch failed.
+    #[error(transparent)]
+    Bench(#[from] gazerace::bench::BenchError),
     /// A figure could not be written.
     #[error(transparent)]
     Figure(#[from] gazerace::figure::FigureError),

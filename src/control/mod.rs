@@ -7,11 +7,13 @@
 mod action;
 mod confusion;
 mod controller;
+mod external;
 mod state;
 
 pub use action::{ActionMagnitudes, ActionMapper, GazeAction};
 pub use confusion::{Confusion, ConfusionError, action_index};
 pub use controller::{FlightController, takeoff_headroom_needed_m, wrap_angle};
+pub use external::{ExternalController, MotorInput};
 pub use state::{DroneState, FlightEvent, FlightPhase, TakeoffRefusal};
 
 use serde::{Deserialize, Serialize};

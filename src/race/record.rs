@@ -182,6 +182,11 @@ pub struct Replay {
     pub trajectory_hash: TrajectoryHash,
     /// Command changes: (step index, command from that step on). Step 0 is always present.
     pub commands: Vec<(u64, Command)>,
+    /// The outside autopilot that flew the drone (e.g. "ArduPilot"), if not the built-in
+    /// controller: its commands then tell what the pilot did, but the sim alone cannot fly
+    /// them again.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub autopilot: Option<String>,
 }
 
 /// Why a replay cannot be flown on the track and airframe at hand.
@@ -196,6 +201,9 @@ pub enum ReplayMismatch {
     /// The airframe's content is not the one the replay was flown with.
     #[error("this replay was flown with another airframe")]
     OtherAirframe,
+    /// An outside autopilot flew it: only that autopilot gives its trajectory again.
+    #[error("this replay was flown through {0}, not the built-in controller")]
+    OutsideAutopilot(String),
 }
 
 impl Replay {
@@ -213,6 +221,9 @@ impl Replay {
         }
         if self.airframe_hash != airframe.content_hash() {
             return Err(ReplayMismatch::OtherAirframe);
+        }
+        if let Some(a) = &self.autopilot {
+            return Err(ReplayMismatch::OutsideAutopilot(a.clone()));
         }
         Ok(())
     }

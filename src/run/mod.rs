@@ -196,6 +196,37 @@ pub struct Run {
 impl Run {
     /// A run on a checked track; the drone sits disarmed on the start pad.
     pub fn new(track: &Track, airframe: &Airframe, pilot_name: &str, cfg: RunConfig) -> Self {
+        let sim = Sim::new(track, airframe, cfg.sim);
+        Self::with_sim(track, airframe, pilot_name, cfg, sim, None)
+    }
+
+    /// As [`Run::new`], with the motors driven by the outside autopilot `autopilot` (its
+    /// name goes into the replay): call [`Run::set_motor_input`] before each step
+    /// ([`Sim::with_external_autopilot`]).
+    pub fn with_external_autopilot(
+        track: &Track,
+        airframe: &Airframe,
+        pilot_name: &str,
+        cfg: RunConfig,
+        autopilot: &str,
+    ) -> Self {
+        let sim = Sim::with_external_autopilot(track, airframe, cfg.sim);
+        Self::with_sim(track, airframe, pilot_name, cfg, sim, Some(autopilot.to_owned()))
+    }
+
+    /// The motor commands of an outside autopilot for the next steps.
+    pub fn set_motor_input(&mut self, input: crate::control::MotorInput) {
+        self.sim.set_motor_input(input);
+    }
+
+    fn with_sim(
+        track: &Track,
+        airframe: &Airframe,
+        pilot_name: &str,
+        cfg: RunConfig,
+        sim: Sim,
+        autopilot: Option<String>,
+    ) -> Self {
         let replay = Replay {
             version: REPLAY_FORMAT_VERSION,
             seed: cfg.sim.seed,
@@ -209,11 +240,12 @@ impl Run {
             steps: 0,
             trajectory_hash: TrajectoryHash::default(),
             commands: Vec::new(),
+            autopilot,
         };
         Self {
             track: track.clone(),
             cfg,
-            sim: Sim::new(track, airframe, cfg.sim),
+            sim,
             race: Race::new(track, cfg.laps),
             hasher: TrajectoryHasher::default(),
             trajectory: Vec::new(),

@@ -8,7 +8,10 @@ mod wind;
 pub use wind::Wind;
 
 use crate::airframe::Airframe;
-use crate::control::{Command, DroneState, FlightController, FlightEvent, FlightMode, FlightPhase};
+use crate::control::{
+    Command, DroneState, ExternalController, FlightController, FlightEvent, FlightMode, FlightPhase,
+    MotorInput,
+};
 use crate::track::{ObstacleShape, Track};
 use glam::{Quat, Vec3};
 use rapier3d::prelude::*;
@@ -119,6 +122,8 @@ pub struct Sim {
     rotors: [Vec3; 4],
     torque_signs: [f32; 4],
     fc: FlightController,
+    /// Set when an outside autopilot drives the motors ([`Sim::with_external_autopilot`]).
+    external: Option<(ExternalController, MotorInput)>,
     thrust_n: [f32; 4],
     motor_alpha: f32,
     wind: Wind,
@@ -217,6 +222,7 @@ impl Sim {
                 .rotors
                 .map(|r| r.spin.body_torque_sign() * airframe.yaw_moment_per_thrust_m),
             fc,
+            external: None,
             thrust_n: [0.0; 4],
             motor_alpha: 1.0 - (-dt_s / airframe.motor_time_constant_s).exp(),
             wind: Wind::new(track.wind, cfg.seed),
@@ -242,14 +248,42 @@ impl Sim {
         sim
     }
 
+    /// As [`Sim::new`], for a drone whose motors an outside autopilot drives: each step then
+    /// uses the last [`Sim::set_motor_input`] and ignores the command's sticks and arming
+    /// (the autopilot reads those itself). The built-in controller is not run.
+    pub fn with_external_autopilot(track: &Track, airframe: &Airframe, cfg: SimConfig) -> Self {
+        let mut sim = Self::new(track, airframe, cfg);
+        sim.external = Some((
+            ExternalController::new(airframe.controller.takeoff_height_m),
+            MotorInput::default(),
+        ));
+        sim
+    }
+
+    /// The motor commands for the next steps, from an outside autopilot; ignored by a sim
+    /// made with [`Sim::new`].
+    pub fn set_motor_input(&mut self, input: MotorInput) {
+        if let Some((_, held)) = &mut self.external {
+            *held = input;
+        }
+    }
+
+    /// True when an outside autopilot drives the motors.
+    pub fn is_externally_controlled(&self) -> bool {
+        self.external.is_some()
+    }
+
     /// Advances one fixed step with this command.
     pub fn step(&mut self, cmd: &Command) -> StepOutcome {
         let mut out = StepOutcome::default();
         let state = self.state;
         let (world, drone) = (&self.world, self.drone);
-        let (targets, ev) = self
-            .fc
-            .update(cmd, &state, self.dt_s, || headroom(world, drone, &state));
+        let (targets, ev) = match &mut self.external {
+            Some((ext, input)) => ext.update(input, &state),
+            None => self
+                .fc
+                .update(cmd, &state, self.dt_s, || headroom(world, drone, &state)),
+        };
         out.flight_event = ev;
         for (t, c) in self.thrust_n.iter_mut().zip(targets) {
             *t += (c - *t) * self.motor_alpha;
@@ -316,7 +350,7 @@ impl Sim {
     }
 
     fn after_step(&mut self, before: &DroneState, out: &mut StepOutcome) {
-        let phase = self.fc.phase();
+        let phase = self.phase();
         let impact_speed = before.velocity.length();
         for &h in &self.touching_now {
             if self.touching.contains(&h) {
@@ -352,7 +386,11 @@ impl Sim {
             out.crash = self.crashed;
         }
         if out.crash.is_some() {
-            if let Some(ev) = self.fc.crash() {
+            let ev = match &mut self.external {
+                Some((ext, _)) => ext.crash(),
+                None => self.fc.crash(),
+            };
+            if let Some(ev) = ev {
                 out.flight_event = out.flight_event.or(Some(ev));
             }
         }
@@ -376,7 +414,10 @@ impl Sim {
     }
     /// Flight phase.
     pub fn phase(&self) -> FlightPhase {
-        self.fc.phase()
+        match &self.external {
+            Some((ext, _)) => ext.phase(),
+            None => self.fc.phase(),
+        }
     }
     /// The flight controller (read-only).
     pub fn controller(&self) -> &FlightController {

@@ -1,0 +1,345 @@
+//! One run flown through ArduPilot SITL: the lockstep loop and the arming sequence.
+//!
+//! A frame is: the autopilot's servo packet arrives → its status messages are read → the
+//! pilot decides → its sticks go out as RC → the PWM becomes rotor thrust → the sim steps one
+//! fixed step → the new state goes back as the JSON reply. The autopilot's clock advances
+//! only by the replies' timestamps, so the sim owns time.
+
+use super::AutopilotError;
+use super::mavlink::{MAV_CMD_COMPONENT_ARM_DISARM, MAV_MODE_FLAG_SAFETY_ARMED, Message};
+use super::sitl::{MODE_SWITCH_LAND_US, MODE_SWITCH_LOITER_US, Sitl, find_binary, modes};
+use super::sitl_json::{SitlState, rc_channels, throttle_us};
+use crate::airframe::Airframe;
+use crate::control::{MotorInput, Sticks};
+use crate::pilot::Pilot;
+use crate::run::{Run, RunConfig, RunOutcome};
+use crate::track::Track;
+use glam::Vec3;
+use serde::Serialize;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+/// Slowest physics rate ArduPilot accepts: its IMU must sample at 1.8× its 400 Hz loop
+/// ("Gyro rate < loop rate" pre-arm failure below), Hz.
+pub const MIN_PHYSICS_RATE_HZ: u32 = 720;
+/// The physics rate runs through ArduPilot use unless told otherwise (its SIM_RATE_HZ), Hz.
+pub const SITL_PHYSICS_RATE_HZ: u32 = 1200;
+/// The autopilot's name in replays and tables.
+pub const ARDUPILOT_NAME: &str = "ArduPilot";
+/// Throttle PWM while disarmed or arming (stick down, as arming wants it), µs.
+const THROTTLE_DOWN_US: u16 = 1000;
+/// Throttle PWM during the take-off (full up: Loiter climbs to PILOT_TKOFF_ALT), µs.
+const THROTTLE_TAKEOFF_US: u16 = 2000;
+/// Height below the take-off height at which the pilot gets the sticks, m.
+const TAKEOFF_HANDOVER_MARGIN_M: f32 = 0.3;
+/// Sim time between retries of a mode change or an arm request, s.
+const RETRY_S: f64 = 1.0;
+/// Status texts kept for an error message.
+const SAID_KEPT: usize = 4;
+
+/// How to run ArduPilot.
+#[derive(Debug, Clone)]
+pub struct ArduPilotOptions {
+    /// The `arducopter` binary; `None`: found as [`super::sitl::find_binary`] says.
+    pub binary: Option<PathBuf>,
+    /// The SITL's working directory (parameters, console output, ArduPilot's own logs);
+    /// kept after the run.
+    pub work_dir: PathBuf,
+    /// Longest wait for any answer, wall-clock s.
+    pub wall_timeout_s: f64,
+    /// Longest wait for the pre-arm checks to pass (GPS, EKF) after start, sim s.
+    pub ready_timeout_s: f64,
+    /// Longest wait from the pilot's arm request to armed, sim s.
+    pub arm_timeout_s: f64,
+}
+
+impl ArduPilotOptions {
+    /// Defaults with the working directory `work_dir`.
+    pub fn in_dir(work_dir: PathBuf) -> Self {
+        Self {
+            binary: None,
+            work_dir,
+            wall_timeout_s: 10.0,
+            ready_timeout_s: 120.0,
+            arm_timeout_s: 60.0,
+        }
+    }
+}
+
+/// A text the autopilot sent, with its time.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StatusText {
+    /// Sim time of the run when it arrived, s (negative: before the run, while warming up).
+    pub t_s: f64,
+    /// MAV_SEVERITY (0 emergency … 7 debug).
+    pub severity: u8,
+    /// The text.
+    pub text: String,
+}
+
+/// What the autopilot did during a run.
+#[derive(Debug, Clone, Serialize)]
+pub struct AutopilotReport {
+    /// Its working directory (console log, ArduPilot's own logs).
+    pub dir: PathBuf,
+    /// Its instance number.
+    pub instance: u32,
+    /// Sim time it took to pass its pre-arm checks (GPS, EKF) before the run began, s.
+    pub ready_after_s: f64,
+    /// Lockstep frames answered during the run.
+    pub frames: u64,
+    /// Its status texts, in order.
+    pub texts: Vec<StatusText>,
+    /// Mode and armed changes: (run time s, ArduCopter mode, armed).
+    pub modes: Vec<(f64, u32, bool)>,
+    /// Wall time of the whole run, start-up included, s.
+    pub wall_s: f64,
+}
+
+/// What is known of the vehicle from its MAVLink messages.
+#[derive(Debug, Default)]
+struct Vehicle {
+    armed: bool,
+    mode: Option<u32>,
+    texts: Vec<StatusText>,
+    modes: Vec<(f64, u32, bool)>,
+    arm_acks: Vec<u8>,
+    heartbeats: u64,
+}
+
+impl Vehicle {
+    fn absorb(&mut self, msgs: Vec<Message>, t_s: f64) {
+        for m in msgs {
+            match m {
+                Message::Heartbeat {
+                    autopilot: 3,
+                    base_mode,
+                    custom_mode,
+                    ..
+                } => {
+                    let armed = base_mode & MAV_MODE_FLAG_SAFETY_ARMED != 0;
+                    if self.mode != Some(custom_mode) || self.armed != armed {
+                        self.modes.push((t_s, custom_mode, armed));
+                    }
+                    self.armed = armed;
+                    self.mode = Some(custom_mode);
+                    self.heartbeats += 1;
+                }
+                Message::StatusText { severity, text } => self.texts.push(StatusText {
+                    t_s,
+                    severity,
+                    text,
+                }),
+                Message::CommandAck {
+                    command: MAV_CMD_COMPONENT_ARM_DISARM,
+                    result,
+                } => self.arm_acks.push(result),
+                _ => {}
+            }
+        }
+    }
+
+    fn said(&self) -> Vec<String> {
+        let n = self.texts.len();
+        self.texts[n.saturating_sub(SAID_KEPT)..]
+            .iter()
+            .map(|t| t.text.clone())
+            .collect()
+    }
+}
+
+/// Where the bridge is in arming, take-off and landing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Stage {
+    Disarmed,
+    Arming { since_s: f64, tried_s: f64 },
+    TakingOff,
+    Flying,
+    Landing,
+}
+
+/// Flies one run of `pilot` on `track` with ArduPilot SITL as the flight controller: starts
+/// the process, waits (answering in lockstep, drone still on the pad) until it passes its
+/// pre-arm checks, then flies the run as [`crate::run::fly`] does. The first `toggle_arm` arms in
+/// Loiter and takes off to the take-off height; one while flying switches to Land, which
+/// lands and disarms. The process is stopped when the run ends; its directory stays.
+pub fn fly(
+    track: &Track,
+    airframe: &Airframe,
+    pilot: &mut dyn Pilot,
+    cfg: RunConfig,
+    opts: &ArduPilotOptions,
+) -> Result<(RunOutcome, AutopilotReport), AutopilotError> {
+    let wall0 = Instant::now();
+    if cfg.sim.physics_rate_hz < MIN_PHYSICS_RATE_HZ {
+        return Err(AutopilotError::RateTooLow {
+            rate_hz: cfg.sim.physics_rate_hz,
+            min_hz: MIN_PHYSICS_RATE_HZ,
+        });
+    }
+    let binary = find_binary(opts.binary.as_deref())?;
+    let mut sitl = Sitl::start(
+        &binary,
+        &opts.work_dir,
+        airframe,
+        cfg.sim.physics_rate_hz,
+        Duration::from_secs_f64(opts.wall_timeout_s),
+    )?;
+    let name = pilot.name().to_owned();
+    let mut run = Run::with_external_autopilot(track, airframe, &name, cfg, ARDUPILOT_NAME);
+    let dt_s = f64::from(run.sim().dt_s());
+    let home = track.start_position();
+    let mut vehicle = Vehicle::default();
+
+    // Warm-up: the drone stands still on the pad while the autopilot finds its position.
+    // It is ready when it accepts an arm request (every pre-arm check passed); it is then
+    // disarmed again, and the run begins once a heartbeat says so.
+    let pad = SitlState::of(run.sim().state(), Vec3::ZERO, home, 0.0);
+    let mut t_ap = 0.0;
+    let mut reply = pad.to_json();
+    let mut tried = f64::NEG_INFINITY;
+    let mut disarm_sent_at_beat = None;
+    let mut pending = loop {
+        let packet = sitl.recv_servo(&reply)?;
+        vehicle.absorb(sitl.poll(), t_ap);
+        match disarm_sent_at_beat {
+            None if vehicle.arm_acks.contains(&0) => {
+                sitl.arm(false)?;
+                disarm_sent_at_beat = Some(vehicle.heartbeats);
+            }
+            None if t_ap - tried >= RETRY_S => {
+                vehicle.arm_acks.clear();
+                if vehicle.mode != Some(modes::LOITER) {
+                    sitl.set_mode(modes::LOITER)?;
+                }
+                sitl.arm(true)?;
+                tried = t_ap;
+            }
+            Some(beat) if vehicle.heartbeats > beat + 1 && !vehicle.armed => {
+                // Answered by the run's first step.
+                break Some(packet);
+            }
+            _ => {}
+        }
+        if t_ap > opts.ready_timeout_s {
+            return Err(AutopilotError::NotReady {
+                what: "did not pass its pre-arm checks".into(),
+                waited_s: t_ap,
+                said: vehicle.said(),
+            });
+        }
+        sitl.send_rc(&rc_channels(
+            &Sticks::CENTER,
+            THROTTLE_DOWN_US,
+            MODE_SWITCH_LOITER_US,
+        ))?;
+        t_ap += dt_s;
+        reply = SitlState {
+            timestamp_s: t_ap,
+            ..pad
+        }
+        .to_json();
+        sitl.reply(&reply)?;
+    };
+    vehicle.arm_acks.clear();
+    let ready_after_s = t_ap;
+    // Times in the report are run times from here on.
+    for t in &mut vehicle.texts {
+        t.t_s -= ready_after_s;
+    }
+    vehicle.modes.clear();
+
+    let takeoff_handover_m = airframe.controller.takeoff_height_m - TAKEOFF_HANDOVER_MARGIN_M;
+    let max_thrust_n = airframe.max_thrust_per_rotor_n;
+    let mut stage = Stage::Disarmed;
+    let mut prev_velocity = run.sim().state().velocity;
+    let mut frames = 0u64;
+    while !run.done() {
+        let packet = match pending.take() {
+            Some(p) => p,
+            None => sitl.recv_servo(&reply)?,
+        };
+        frames += 1;
+        let t = run.sim().time_s();
+        vehicle.absorb(sitl.poll(), t);
+        let cmd = pilot.command(&run.observation());
+        let height_m = run.sim().state().height_m;
+        if cmd.toggle_arm {
+            stage = match stage {
+                Stage::Disarmed => Stage::Arming {
+                    since_s: t,
+                    tried_s: f64::NEG_INFINITY,
+                },
+                Stage::TakingOff | Stage::Flying => Stage::Landing,
+                s => s,
+            };
+        }
+        stage = match stage {
+            Stage::Arming { since_s, tried_s } if !vehicle.armed => {
+                if t - since_s > opts.arm_timeout_s {
+                    return Err(AutopilotError::NotReady {
+                        what: "refused to arm".into(),
+                        waited_s: t - since_s,
+                        said: vehicle.said(),
+                    });
+                }
+                let mut tried_s = tried_s;
+                if t - tried_s >= RETRY_S && vehicle.arm_acks.last() != Some(&0) {
+                    if vehicle.mode != Some(modes::LOITER) {
+                        sitl.set_mode(modes::LOITER)?;
+                    }
+                    sitl.arm(true)?;
+                    tried_s = t;
+                }
+                Stage::Arming { since_s, tried_s }
+            }
+            Stage::Arming { .. } => {
+                vehicle.arm_acks.clear();
+                Stage::TakingOff
+            }
+            Stage::TakingOff | Stage::Flying | Stage::Landing if !vehicle.armed => {
+                Stage::Disarmed
+            }
+            Stage::TakingOff if height_m >= takeoff_handover_m => Stage::Flying,
+            s => s,
+        };
+        let (sticks, throttle, mode_switch) = match stage {
+            Stage::Disarmed | Stage::Arming { .. } => {
+                (Sticks::CENTER, THROTTLE_DOWN_US, MODE_SWITCH_LOITER_US)
+            }
+            Stage::TakingOff => (Sticks::CENTER, THROTTLE_TAKEOFF_US, MODE_SWITCH_LOITER_US),
+            Stage::Flying => (
+                cmd.sticks,
+                throttle_us(cmd.sticks.throttle),
+                MODE_SWITCH_LOITER_US,
+            ),
+            Stage::Landing => (cmd.sticks, throttle_us(0.0), MODE_SWITCH_LAND_US),
+        };
+        sitl.send_rc(&rc_channels(&sticks, throttle, mode_switch))?;
+        let esc = &airframe.esc;
+        let thrust_n: [f32; 4] =
+            std::array::from_fn(|i| esc.thrust_fraction(packet.pwm_us[i]) * max_thrust_n);
+        run.set_motor_input(MotorInput {
+            thrust_n,
+            armed: vehicle.armed,
+            landing: vehicle.mode == Some(modes::LAND),
+        });
+        run.step(cmd);
+        t_ap += dt_s;
+        let s = *run.sim().state();
+        let accel = (s.velocity - prev_velocity) / dt_s as f32;
+        prev_velocity = s.velocity;
+        reply = SitlState::of(&s, accel, home, t_ap).to_json();
+        sitl.reply(&reply)?;
+    }
+    let report = AutopilotReport {
+        dir: sitl.dir().to_owned(),
+        instance: sitl.instance(),
+        ready_after_s,
+        frames,
+        texts: vehicle.texts,
+        modes: vehicle.modes,
+        wall_s: wall0.elapsed().as_secs_f64(),
+    };
+    Ok((run.finish(&name), report))
+}
