@@ -28,10 +28,13 @@ pub const SITL_PHYSICS_RATE_HZ: u32 = 1200;
 pub const ARDUPILOT_NAME: &str = "ArduPilot";
 /// Throttle PWM while disarmed or arming (stick down, as arming wants it), µs.
 const THROTTLE_DOWN_US: u16 = 1000;
-/// Throttle PWM during the take-off (full up: Loiter climbs to PILOT_TKOFF_ALT), µs.
-const THROTTLE_TAKEOFF_US: u16 = 2000;
+/// Throttle stick of ArduPilot's dead zone around centre (THR_DZ 100 µs of 500).
+const THROTTLE_DEAD_ZONE: f32 = 0.2;
+/// Height error over which the take-off climbs at full stick; closer, the stick eases off
+/// in proportion (a pilot's take-off to a hover height), m.
+const TAKEOFF_EASE_M: f32 = 1.5;
 /// Height below the take-off height at which the pilot gets the sticks, m.
-const TAKEOFF_HANDOVER_MARGIN_M: f32 = 0.3;
+const TAKEOFF_HANDOVER_MARGIN_M: f32 = 0.15;
 /// Sim time between retries of a mode change or an arm request, s.
 const RETRY_S: f64 = 1.0;
 /// Status texts kept for an error message.
@@ -307,7 +310,12 @@ pub fn fly(
             Stage::Disarmed | Stage::Arming { .. } => {
                 (Sticks::CENTER, THROTTLE_DOWN_US, MODE_SWITCH_LOITER_US)
             }
-            Stage::TakingOff => (Sticks::CENTER, THROTTLE_TAKEOFF_US, MODE_SWITCH_LOITER_US),
+            Stage::TakingOff => {
+                let error_m = airframe.controller.takeoff_height_m - height_m;
+                let stick = THROTTLE_DEAD_ZONE
+                    + (1.0 - THROTTLE_DEAD_ZONE) * (error_m / TAKEOFF_EASE_M).clamp(0.0, 1.0);
+                (Sticks::CENTER, throttle_us(stick), MODE_SWITCH_LOITER_US)
+            }
             Stage::Flying => (
                 cmd.sticks,
                 throttle_us(cmd.sticks.throttle),

@@ -1,0 +1,282 @@
+//! ArduPilot SITL in the loop: the real autopilot flies the simulated drone.
+//!
+//! These tests need the `arducopter` SITL binary (`$ARDUPILOT_SITL`, `arducopter` on PATH, or
+//! the workplace's `../shared/tools/ardupilot-sitl/arducopter`). With `CI` set a missing binary
+//! fails them; elsewhere they skip with a message.
+
+use gazerace::airframe::Airframe;
+use gazerace::autopilot::{self, ArduPilotOptions, SITL_PHYSICS_RATE_HZ};
+use gazerace::control::{Command, FlightPhase, Sticks};
+use gazerace::autopilot::AutopilotError;
+use gazerace::pilot::{Observation, Pilot, StickBot, StickBotParams};
+use gazerace::run::{RunConfig, RunEnd};
+use gazerace::sim::SimConfig;
+use gazerace::track::Track;
+use std::path::{Path, PathBuf};
+
+fn binary() -> Option<PathBuf> {
+    match autopilot::sitl::find_binary(None) {
+        Ok(b) => Some(b),
+        Err(e) if std::env::var_os("CI").is_some() => panic!("CI needs ArduPilot SITL: {e}"),
+        Err(e) => {
+            eprintln!("skipped: {e}");
+            None
+        }
+    }
+}
+
+fn options(name: &str) -> ArduPilotOptions {
+    let dir = std::env::temp_dir().join(format!("gazerace-test-ardupilot-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    ArduPilotOptions::in_dir(dir)
+}
+
+fn cfg(max_sim_s: f64) -> RunConfig {
+    RunConfig {
+        sim: SimConfig {
+            physics_rate_hz: SITL_PHYSICS_RATE_HZ,
+            ..SimConfig::default()
+        },
+        max_sim_s,
+        stuck_after_s: Some(30.0),
+        ..RunConfig::default()
+    }
+}
+
+fn track() -> (Track, Airframe) {
+    let airframe = Airframe::default_iris();
+    let track = Track::load(Path::new("tracks/gazerace.ron"), airframe.span_m()).unwrap();
+    (track, airframe)
+}
+
+/// A wide empty field with one gate far off, for stick steps that must not hit anything.
+fn field() -> (Track, Airframe) {
+    let airframe = Airframe::default_iris();
+    let track = Track::from_ron_str(
+        r#"Track(
+            name: "field",
+            bounds: (min: (-100.0, -100.0, 0.0), max: (100.0, 100.0, 30.0)),
+            start: (position: (0.0, 0.0, 0.0)),
+            gates: [(id: "far", center: (0.0, 80.0, 1.8))],
+            order: [Forward("far")],
+        )"#,
+        Path::new("field.ron"),
+        airframe.span_m(),
+    )
+    .unwrap();
+    (track, airframe)
+}
+
+/// Holds, then plays a list of (seconds, sticks) once airborne, then lands; records what
+/// the drone did at each segment's end.
+struct Script {
+    segments: Vec<(f64, Sticks)>,
+    airborne_at: Option<f64>,
+    landed_asked: bool,
+    armed_asked: bool,
+    /// (segment, yaw rate rad/s, horizontal speed m/s, height m) over each segment's second half.
+    seen: Vec<(usize, f32, f32, f32)>,
+}
+
+impl Script {
+    fn new(segments: Vec<(f64, Sticks)>) -> Self {
+        Self {
+            segments,
+            airborne_at: None,
+            landed_asked: false,
+            armed_asked: false,
+            seen: Vec::new(),
+        }
+    }
+}
+
+impl Pilot for Script {
+    fn name(&self) -> &str {
+        "script"
+    }
+    fn command(&mut self, obs: &Observation) -> Command {
+        if obs.phase == FlightPhase::Disarmed && !self.armed_asked {
+            self.armed_asked = true;
+            return Command::toggle();
+        }
+        if obs.phase != FlightPhase::Flying {
+            return Command::HOLD;
+        }
+        let t0 = *self.airborne_at.get_or_insert(obs.t_s);
+        let mut end = 0.0;
+        for (i, (len, sticks)) in self.segments.iter().enumerate() {
+            end += len;
+            if obs.t_s - t0 < end {
+                // The second half of each segment, once the response has settled.
+                if obs.t_s - t0 > end - len / 2.0 {
+                    let s = obs.state;
+                    self.seen.push((i, s.body_rates.z, s.velocity.truncate().length(), s.height_m));
+                }
+                return Command {
+                    sticks: *sticks,
+                    ..Command::HOLD
+                };
+            }
+        }
+        if !self.landed_asked {
+            self.landed_asked = true;
+            return Command::toggle();
+        }
+        Command::HOLD
+    }
+}
+
+#[test]
+fn ardupilot_arms_on_raise_yaws_flies_forward_and_lands_clean() {
+    let Some(_) = binary() else { return };
+    let (track, airframe) = field();
+    let yaw_left = Sticks {
+        yaw: -1.0,
+        ..Sticks::CENTER
+    };
+    let forward = Sticks {
+        pitch: 0.5,
+        ..Sticks::CENTER
+    };
+    let script = vec![
+        (2.0, Sticks::CENTER),
+        (4.0, yaw_left),
+        (2.0, Sticks::CENTER),
+        (4.0, forward),
+        (3.0, Sticks::CENTER),
+    ];
+    let mut pilot = Script::new(script.clone());
+    let (outcome, report) =
+        autopilot::fly(&track, &airframe, &mut pilot, cfg(60.0), &options("script")).unwrap();
+    let mut ours = Script::new(script);
+    gazerace::run::fly(&track, &airframe, &mut ours, cfg(60.0));
+    let mean = |p: &Script, seg: usize, f: fn(&(usize, f32, f32, f32)) -> f32| {
+        let v: Vec<f32> = p.seen.iter().filter(|s| s.0 == seg).map(f).collect();
+        v.iter().sum::<f32>() / v.len().max(1) as f32
+    };
+    for seg in 0..5 {
+        eprintln!(
+            "segment {seg}: yaw rate {:.1} / {:.1} deg/s, speed {:.2} / {:.2} m/s, height {:.2} / {:.2} m (ArduPilot / built-in)",
+            mean(&pilot, seg, |s| s.1).to_degrees(),
+            mean(&ours, seg, |s| s.1).to_degrees(),
+            mean(&pilot, seg, |s| s.2),
+            mean(&ours, seg, |s| s.2),
+            mean(&pilot, seg, |s| s.3),
+            mean(&ours, seg, |s| s.3),
+        );
+    }
+    // Full left yaw stick turns left at about the airframe's rate; the take-off height holds.
+    let yaw_dps = mean(&pilot, 1, |s| s.1).to_degrees();
+    let want = airframe.controller.max_yaw_rate_dps;
+    assert!((yaw_dps - want).abs() < 0.2 * want, "yaw {yaw_dps} deg/s");
+    let h = mean(&pilot, 0, |s| s.3);
+    assert!((h - airframe.controller.takeoff_height_m).abs() < 0.6, "height {h} m");
+    assert!(mean(&pilot, 3, |s| s.2) > 2.0, "half forward stick moves it");
+    eprintln!("modes {:?}", report.modes);
+    assert!(report.modes.iter().any(|m| m.1 == autopilot::sitl::modes::LOITER && m.2));
+    assert!(report.modes.iter().any(|m| m.1 == autopilot::sitl::modes::LAND));
+    let land = report.modes.iter().position(|m| m.1 == autopilot::sitl::modes::LAND).unwrap();
+    assert!(report.modes[land..].iter().any(|m| !m.2), "disarmed after landing");
+    assert!(outcome.crash.is_none());
+    // The script hovers after its last segment: the run ends stuck or at its limit.
+    assert!(
+        matches!(outcome.end, RunEnd::Unfinished | RunEnd::TimeLimit | RunEnd::Stuck { .. }),
+        "{:?}",
+        outcome.end
+    );
+}
+
+#[test]
+fn the_stick_bot_flies_a_lap_of_gazerace_through_ardupilot_and_lands() {
+    let Some(_) = binary() else { return };
+    let (track, airframe) = track();
+    let mut bot = StickBot::new(&track, &airframe, StickBotParams::default(), 1);
+    let t0 = std::time::Instant::now();
+    let (outcome, report) =
+        autopilot::fly(&track, &airframe, &mut bot, cfg(200.0), &options("lap")).unwrap();
+    let lap = outcome.laps.first().expect("a lap");
+    eprintln!(
+        "lap {:.1} s, {:.1} m, {} collisions, end {:?}; {} frames, ready after {:.1} s, {:.1} s wall",
+        lap.time_s,
+        lap.path_length_m,
+        lap.collisions,
+        outcome.end,
+        report.frames,
+        report.ready_after_s,
+        t0.elapsed().as_secs_f64()
+    );
+    assert!(lap.completed && !lap.crashed, "{lap:?}");
+    assert_eq!((lap.gates_passed, lap.gates_missed), (7, 0), "{lap:?}");
+    assert_eq!(outcome.end, RunEnd::Completed);
+    assert!(outcome.crash.is_none());
+    // A clean landing: Land mode, then disarmed, on the ground and still.
+    let land = report.modes.iter().position(|m| m.1 == autopilot::sitl::modes::LAND);
+    assert!(land.is_some_and(|i| report.modes[i..].iter().any(|m| !m.2)), "{:?}", report.modes);
+    let last = outcome.trajectory.last().expect("a trajectory");
+    assert!(last.position.z < 0.3 && last.velocity.length() < 0.3, "{last:?}");
+    assert_eq!(last.phase, FlightPhase::Disarmed);
+    assert!(outcome.replay.as_ref().is_some_and(|r| r.autopilot.is_some()));
+}
+
+#[test]
+fn a_missing_binary_is_a_clear_error_before_anything_starts() {
+    let (track, airframe) = field();
+    let mut opts = options("missing");
+    opts.binary = Some(PathBuf::from("/nonexistent/arducopter"));
+    let mut pilot = Script::new(vec![]);
+    let err = autopilot::fly(&track, &airframe, &mut pilot, cfg(10.0), &opts).unwrap_err();
+    assert!(matches!(err, AutopilotError::NotFound { .. }), "{err}");
+    assert!(err.to_string().contains("/nonexistent/arducopter"), "{err}");
+    let mut low = cfg(10.0);
+    low.sim.physics_rate_hz = 400;
+    let err = autopilot::fly(&track, &airframe, &mut pilot, low, &options("low")).unwrap_err();
+    assert!(matches!(err, AutopilotError::RateTooLow { .. }), "{err}");
+}
+
+/// Kills the SITL (found by its working directory) once the drone is flying.
+struct Killer {
+    dir: PathBuf,
+    inner: Script,
+    killed: bool,
+}
+
+impl Pilot for Killer {
+    fn name(&self) -> &str {
+        "killer"
+    }
+    fn command(&mut self, obs: &Observation) -> Command {
+        if obs.phase == FlightPhase::Flying && !self.killed {
+            self.killed = true;
+            for entry in std::fs::read_dir("/proc").unwrap().flatten() {
+                let cwd = std::fs::read_link(entry.path().join("cwd"));
+                let dir = std::fs::canonicalize(&self.dir).unwrap();
+                if cwd.is_ok_and(|c| c == dir) {
+                    let pid = entry.file_name().into_string().unwrap();
+                    std::process::Command::new("kill").args(["-9", &pid]).status().unwrap();
+                }
+            }
+        }
+        self.inner.command(obs)
+    }
+}
+
+#[test]
+fn a_killed_autopilot_is_a_clear_error_not_a_hang() {
+    let Some(_) = binary() else { return };
+    let (track, airframe) = field();
+    let opts = options("killed");
+    let mut pilot = Killer {
+        dir: opts.work_dir.clone(),
+        inner: Script::new(vec![(30.0, Sticks::CENTER)]),
+        killed: false,
+    };
+    let t0 = std::time::Instant::now();
+    let err = autopilot::fly(&track, &airframe, &mut pilot, cfg(60.0), &opts).unwrap_err();
+    assert!(pilot.killed);
+    assert!(
+        matches!(err, AutopilotError::Exited { .. } | AutopilotError::NotAnswering { .. }),
+        "{err}"
+    );
+    assert!(t0.elapsed().as_secs_f64() < 60.0);
+    eprintln!("{err}");
+}
