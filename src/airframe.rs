@@ -253,11 +253,12 @@ impl Airframe {
             return Err("crash speed must be positive".into());
         }
         let e = &self.esc;
-        if e.pwm_max_us <= e.pwm_min_us
-            || !(0.0..1.0).contains(&e.spin_min)
-            || !(e.spin_min < e.spin_max && e.spin_max <= 1.0)
-            || !(0.0..=1.0).contains(&e.thrust_expo)
-        {
+        let esc_ok = e.pwm_max_us > e.pwm_min_us
+            && (0.0..1.0).contains(&e.spin_min)
+            && e.spin_min < e.spin_max
+            && e.spin_max <= 1.0
+            && (0.0..=1.0).contains(&e.thrust_expo);
+        if !esc_ok {
             return Err(
                 "esc: need pwm_min_us < pwm_max_us, 0 ≤ spin_min < spin_max ≤ 1, 0 ≤ thrust_expo ≤ 1"
                     .into(),
@@ -289,5 +290,29 @@ impl Airframe {
     /// Fraction of full thrust needed to hover.
     pub fn hover_throttle(&self) -> f32 {
         self.mass_kg * crate::physics::GRAVITY_MPS2 / (4.0 * self.max_thrust_per_rotor_n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_esc_curve_is_ardupilots_thrust_curve() {
+        let e = EscParams::default();
+        assert_eq!(e.thrust_fraction(1000), 0.0);
+        // At spin_min the props idle with no thrust; at spin_max they give full thrust.
+        assert_eq!(e.thrust_fraction(1150), 0.0);
+        assert_eq!(e.thrust_fraction(1950), 1.0);
+        assert_eq!(e.thrust_fraction(2100), 1.0);
+        // Half way between them: (1 − 0.65)·0.5 + 0.65·0.25.
+        assert!((e.thrust_fraction(1550) - 0.3375).abs() < 1e-6);
+        let mut last = 0.0;
+        for pwm in (1150..=1950).step_by(10) {
+            let f = e.thrust_fraction(pwm);
+            assert!(f >= last);
+            last = f;
+        }
+        assert_eq!(Airframe::default_iris().esc, e);
     }
 }

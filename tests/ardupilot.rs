@@ -5,9 +5,9 @@
 //! fails them; elsewhere they skip with a message.
 
 use gazerace::airframe::Airframe;
+use gazerace::autopilot::AutopilotError;
 use gazerace::autopilot::{self, ArduPilotOptions, SITL_PHYSICS_RATE_HZ};
 use gazerace::control::{Command, FlightPhase, Sticks};
-use gazerace::autopilot::AutopilotError;
 use gazerace::pilot::{Observation, Pilot, StickBot, StickBotParams};
 use gazerace::run::{RunConfig, RunEnd};
 use gazerace::sim::SimConfig;
@@ -26,7 +26,10 @@ fn binary() -> Option<PathBuf> {
 }
 
 fn options(name: &str) -> ArduPilotOptions {
-    let dir = std::env::temp_dir().join(format!("gazerace-test-ardupilot-{}-{name}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!(
+        "gazerace-test-ardupilot-{}-{name}",
+        std::process::id()
+    ));
     let _ = std::fs::remove_dir_all(&dir);
     ArduPilotOptions::in_dir(dir)
 }
@@ -110,7 +113,12 @@ impl Pilot for Script {
                 // The second half of each segment, once the response has settled.
                 if obs.t_s - t0 > end - len / 2.0 {
                     let s = obs.state;
-                    self.seen.push((i, s.body_rates.z, s.velocity.truncate().length(), s.height_m));
+                    self.seen.push((
+                        i,
+                        s.body_rates.z,
+                        s.velocity.truncate().length(),
+                        s.height_m,
+                    ));
                 }
                 return Command {
                     sticks: *sticks,
@@ -170,17 +178,43 @@ fn ardupilot_arms_on_raise_yaws_flies_forward_and_lands_clean() {
     let want = airframe.controller.max_yaw_rate_dps;
     assert!((yaw_dps - want).abs() < 0.2 * want, "yaw {yaw_dps} deg/s");
     let h = mean(&pilot, 0, |s| s.3);
-    assert!((h - airframe.controller.takeoff_height_m).abs() < 0.6, "height {h} m");
-    assert!(mean(&pilot, 3, |s| s.2) > 2.0, "half forward stick moves it");
+    assert!(
+        (h - airframe.controller.takeoff_height_m).abs() < 0.6,
+        "height {h} m"
+    );
+    assert!(
+        mean(&pilot, 3, |s| s.2) > 2.0,
+        "half forward stick moves it"
+    );
     eprintln!("modes {:?}", report.modes);
-    assert!(report.modes.iter().any(|m| m.1 == autopilot::sitl::modes::LOITER && m.2));
-    assert!(report.modes.iter().any(|m| m.1 == autopilot::sitl::modes::LAND));
-    let land = report.modes.iter().position(|m| m.1 == autopilot::sitl::modes::LAND).unwrap();
-    assert!(report.modes[land..].iter().any(|m| !m.2), "disarmed after landing");
+    assert!(
+        report
+            .modes
+            .iter()
+            .any(|m| m.1 == autopilot::sitl::modes::LOITER && m.2)
+    );
+    assert!(
+        report
+            .modes
+            .iter()
+            .any(|m| m.1 == autopilot::sitl::modes::LAND)
+    );
+    let land = report
+        .modes
+        .iter()
+        .position(|m| m.1 == autopilot::sitl::modes::LAND)
+        .unwrap();
+    assert!(
+        report.modes[land..].iter().any(|m| !m.2),
+        "disarmed after landing"
+    );
     assert!(outcome.crash.is_none());
     // The script hovers after its last segment: the run ends stuck or at its limit.
     assert!(
-        matches!(outcome.end, RunEnd::Unfinished | RunEnd::TimeLimit | RunEnd::Stuck { .. }),
+        matches!(
+            outcome.end,
+            RunEnd::Unfinished | RunEnd::TimeLimit | RunEnd::Stuck { .. }
+        ),
         "{:?}",
         outcome.end
     );
@@ -210,12 +244,27 @@ fn the_stick_bot_flies_a_lap_of_gazerace_through_ardupilot_and_lands() {
     assert_eq!(outcome.end, RunEnd::Completed);
     assert!(outcome.crash.is_none());
     // A clean landing: Land mode, then disarmed, on the ground and still.
-    let land = report.modes.iter().position(|m| m.1 == autopilot::sitl::modes::LAND);
-    assert!(land.is_some_and(|i| report.modes[i..].iter().any(|m| !m.2)), "{:?}", report.modes);
+    let land = report
+        .modes
+        .iter()
+        .position(|m| m.1 == autopilot::sitl::modes::LAND);
+    assert!(
+        land.is_some_and(|i| report.modes[i..].iter().any(|m| !m.2)),
+        "{:?}",
+        report.modes
+    );
     let last = outcome.trajectory.last().expect("a trajectory");
-    assert!(last.position.z < 0.3 && last.velocity.length() < 0.3, "{last:?}");
+    assert!(
+        last.position.z < 0.3 && last.velocity.length() < 0.3,
+        "{last:?}"
+    );
     assert_eq!(last.phase, FlightPhase::Disarmed);
-    assert!(outcome.replay.as_ref().is_some_and(|r| r.autopilot.is_some()));
+    // Its replay says who flew it, and the sim alone refuses to fly it again.
+    let replay = outcome.replay.as_ref().expect("a replay");
+    assert!(matches!(
+        replay.check_flyable_on(&track, &airframe),
+        Err(gazerace::race::ReplayMismatch::OutsideAutopilot(_))
+    ));
 }
 
 #[test]
@@ -252,7 +301,10 @@ impl Pilot for Killer {
                 let dir = std::fs::canonicalize(&self.dir).unwrap();
                 if cwd.is_ok_and(|c| c == dir) {
                     let pid = entry.file_name().into_string().unwrap();
-                    std::process::Command::new("kill").args(["-9", &pid]).status().unwrap();
+                    std::process::Command::new("kill")
+                        .args(["-9", &pid])
+                        .status()
+                        .unwrap();
                 }
             }
         }
@@ -274,7 +326,10 @@ fn a_killed_autopilot_is_a_clear_error_not_a_hang() {
     let err = autopilot::fly(&track, &airframe, &mut pilot, cfg(60.0), &opts).unwrap_err();
     assert!(pilot.killed);
     assert!(
-        matches!(err, AutopilotError::Exited { .. } | AutopilotError::NotAnswering { .. }),
+        matches!(
+            err,
+            AutopilotError::Exited { .. } | AutopilotError::NotAnswering { .. }
+        ),
         "{err}"
     );
     assert!(t0.elapsed().as_secs_f64() < 60.0);

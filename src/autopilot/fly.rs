@@ -300,9 +300,7 @@ pub fn fly(
                 vehicle.arm_acks.clear();
                 Stage::TakingOff
             }
-            Stage::TakingOff | Stage::Flying | Stage::Landing if !vehicle.armed => {
-                Stage::Disarmed
-            }
+            Stage::TakingOff | Stage::Flying | Stage::Landing if !vehicle.armed => Stage::Disarmed,
             Stage::TakingOff if height_m >= takeoff_handover_m => Stage::Flying,
             s => s,
         };

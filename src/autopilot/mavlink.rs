@@ -207,7 +207,8 @@ impl Message {
 }
 
 /// Reads MAVLink frames out of a byte stream (a TCP link), across reads: bytes that are not a
-/// frame, frames with a bad CRC and messages GazeRace does not know are skipped.
+/// frame, frames with a bad CRC and messages GazeRace does not know are skipped (an unknown
+/// message's CRC cannot be checked, so its frame is skipped whole by its length).
 #[derive(Debug, Default)]
 pub struct Parser {
     buf: Vec<u8>,
@@ -237,7 +238,8 @@ impl Parser {
                     let id = u32::from(b[7]) | u32::from(b[8]) << 8 | u32::from(b[9]) << 16;
                     match crc_extra(id) {
                         Some(extra) => {
-                            let crc = crc_accumulate(crc_accumulate(0xffff, &b[1..10 + len]), &[extra]);
+                            let crc =
+                                crc_accumulate(crc_accumulate(0xffff, &b[1..10 + len]), &[extra]);
                             if crc.to_le_bytes() == [b[10 + len], b[11 + len]] {
                                 if let Some(m) = Message::parse(id, &b[10..10 + len]) {
                                     out.push(m);
@@ -306,7 +308,8 @@ mod tests {
             "fd1f0000000101fd00000650726541726d3a204e65656420506f736974696f6e20457374696d6174658e46",
         );
         let ack = hex("fd0200000001014d00009001a058");
-        let mut stream = vec![0x00, 0xfd, 0x13];
+        // Bytes before the first frame (a link joined mid-stream) are skipped.
+        let mut stream = vec![0x00, 0x55, 0x13];
         stream.extend(&hb);
         stream.extend(&st);
         stream.extend(&ack);

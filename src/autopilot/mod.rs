@@ -97,7 +97,9 @@ pub enum AutopilotError {
         log: String,
     },
     /// The sim runs too slowly for ArduPilot's IMU.
-    #[error("ArduPilot needs a physics rate of at least {min_hz} Hz (its IMU samples at 1.8× its loop); the run asked for {rate_hz} Hz")]
+    #[error(
+        "ArduPilot needs a physics rate of at least {min_hz} Hz (its IMU samples at 1.8× its loop); the run asked for {rate_hz} Hz"
+    )]
     RateTooLow {
         /// The rate asked for, Hz.
         rate_hz: u32,
@@ -126,7 +128,9 @@ mod tests {
         assert_eq!("ardupilot".parse(), Ok(AutopilotChoice::ArduPilot(None)));
         assert_eq!(
             "ardupilot:/opt/ap/arducopter".parse(),
-            Ok(AutopilotChoice::ArduPilot(Some("/opt/ap/arducopter".into())))
+            Ok(AutopilotChoice::ArduPilot(Some(
+                "/opt/ap/arducopter".into()
+            )))
         );
         assert!("px4".parse::<AutopilotChoice>().is_err());
         assert!("ardupilot:".parse::<AutopilotChoice>().is_err());
@@ -134,8 +138,8 @@ mod tests {
 
     #[test]
     fn a_missing_binary_is_named_with_where_to_get_one() {
-        let e = sitl::find_binary(Some(std::path::Path::new("/nonexistent/arducopter")))
-            .unwrap_err();
+        let e =
+            sitl::find_binary(Some(std::path::Path::new("/nonexistent/arducopter"))).unwrap_err();
         let msg = e.to_string();
         assert!(msg.contains("/nonexistent/arducopter"), "{msg}");
         assert!(msg.contains("waf"), "{msg}");

@@ -75,7 +75,10 @@ pub fn parameters(airframe: &Airframe, physics_rate_hz: u32) -> String {
     let e = &airframe.esc;
     let cm = |m: f32| (m * 100.0).round();
     let mut p = vec![
-        format!("# Written by GazeRace for \"{}\"; read by arducopter --defaults.", airframe.name),
+        format!(
+            "# Written by GazeRace for \"{}\"; read by arducopter --defaults.",
+            airframe.name
+        ),
         "# Quad X; motor outputs 1-4 are the airframe's rotors in order.".into(),
         "FRAME_CLASS 1".into(),
         "FRAME_TYPE 1".into(),
@@ -85,7 +88,10 @@ pub fn parameters(airframe: &Airframe, physics_rate_hz: u32) -> String {
         format!("MOT_PWM_MAX {}", e.pwm_max_us),
         format!("MOT_SPIN_MIN {}", e.spin_min),
         format!("MOT_SPIN_MAX {}", e.spin_max),
-        format!("MOT_SPIN_ARM {}", (e.spin_min * 0.67 * 100.0).round() / 100.0),
+        format!(
+            "MOT_SPIN_ARM {}",
+            (e.spin_min * 0.67 * 100.0).round() / 100.0
+        ),
         format!("MOT_THST_EXPO {}", e.thrust_expo),
         format!("MOT_THST_HOVER {:.3}", airframe.hover_throttle()),
         "# Limits of the airframe's controller section, in ArduPilot's units.".into(),
@@ -99,7 +105,8 @@ pub fn parameters(airframe: &Airframe, physics_rate_hz: u32) -> String {
         format!("PILOT_Y_RATE {}", c.max_yaw_rate_dps),
         format!("ANGLE_MAX {}", cm(c.max_tilt_deg)),
         format!("LAND_SPEED {}", cm(c.land_speed_mps)),
-        "# The take-off height is flown by the stick (GazeRace eases it off near the height).".into(),
+        "# The take-off height is flown by the stick (GazeRace eases it off near the height)."
+            .into(),
         "PILOT_TKOFF_ALT 0".into(),
         "# Mode switch on channel 5: slot 1 Loiter, slot 2 Land, the rest Loiter.".into(),
         "FLTMODE_CH 5".into(),
@@ -432,7 +439,11 @@ impl Drop for KillOnDrop {
 }
 
 /// Connects to the SITL's MAVLink port, waiting while it starts.
-fn connect_mavlink(port: u16, child: &mut KillOnDrop, dir: &Path) -> Result<TcpStream, AutopilotError> {
+fn connect_mavlink(
+    port: u16,
+    child: &mut KillOnDrop,
+    dir: &Path,
+) -> Result<TcpStream, AutopilotError> {
     let t0 = Instant::now();
     loop {
         if let Ok(s) = TcpStream::connect(("127.0.0.1", port)) {
@@ -454,5 +465,35 @@ fn connect_mavlink(port: u16, child: &mut KillOnDrop, dir: &Path) -> Result<TcpS
             });
         }
         std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_parameter_file_carries_the_airframe_in_arducopter_units() {
+        let a = Airframe::default_iris();
+        let p = parameters(&a, 1200);
+        for line in [
+            "SIM_RATE_HZ 1200",
+            "MOT_SPIN_MIN 0.15",
+            "MOT_SPIN_MAX 0.95",
+            "MOT_THST_EXPO 0.65",
+            "LOIT_SPEED 1250",
+            "PILOT_Y_RATE 90",
+            "ANGLE_MAX 4500",
+            "FLTMODE1 5",
+            "FLTMODE2 9",
+        ] {
+            assert!(p.lines().any(|l| l == line), "missing {line}");
+        }
+        // Every line is a comment or `NAME value`, as ArduPilot's parser wants.
+        for l in p.lines().filter(|l| !l.starts_with('#')) {
+            let parts: Vec<&str> = l.split(' ').collect();
+            assert_eq!(parts.len(), 2, "{l}");
+            assert!(parts[1].parse::<f64>().is_ok(), "{l}");
+        }
     }
 }

@@ -130,7 +130,11 @@ impl SitlState {
         let q = self.attitude;
         format!(
             "{{\"timestamp\":{},\"imu\":{{\"gyro\":{},\"accel_body\":{}}},\"position\":{},\"velocity\":{},\"quaternion\":[{},{},{},{}]}}\n",
-            if self.timestamp_s.is_finite() { self.timestamp_s } else { 0.0 },
+            if self.timestamp_s.is_finite() {
+                self.timestamp_s
+            } else {
+                0.0
+            },
             v3(self.gyro_radps),
             v3(self.accel_body_mps2),
             v3(self.position_ned_m),
@@ -226,13 +230,29 @@ mod tests {
         // Nose north is yaw 0 in NED: the identity.
         assert!(j.attitude.angle_between(Quat::IDENTITY) < 1e-4);
         // Facing east (our identity) is yaw +90° in NED.
-        let east = SitlState::of(&DroneState { attitude: Quat::IDENTITY, ..s }, Vec3::ZERO, Vec3::ZERO, 0.0);
+        let east = SitlState::of(
+            &DroneState {
+                attitude: Quat::IDENTITY,
+                ..s
+            },
+            Vec3::ZERO,
+            Vec3::ZERO,
+            0.0,
+        );
         let (yaw, pitch, roll) = east.attitude.to_euler(glam::EulerRot::ZYX);
         assert!((yaw - std::f32::consts::FRAC_PI_2).abs() < 1e-4, "{yaw}");
         assert!(pitch.abs() < 1e-4 && roll.abs() < 1e-4);
         // Nose down (our pitch about body y, + = nose down in FLU) is NED pitch down (negative).
         let nose_down = Quat::from_rotation_y(0.2);
-        let d = SitlState::of(&DroneState { attitude: nose_down, ..s }, Vec3::ZERO, Vec3::ZERO, 0.0);
+        let d = SitlState::of(
+            &DroneState {
+                attitude: nose_down,
+                ..s
+            },
+            Vec3::ZERO,
+            Vec3::ZERO,
+            0.0,
+        );
         let (_, pitch, _) = d.attitude.to_euler(glam::EulerRot::ZYX);
         assert!((pitch + 0.2).abs() < 1e-4, "{pitch}");
     }

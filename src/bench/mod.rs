@@ -2,6 +2,7 @@
 //! trajectory hashes and real-time factors. Outside the core: it reads the wall clock.
 
 use crate::airframe::Airframe;
+use crate::autopilot::{ArduPilotOptions, AutopilotError, AutopilotReport};
 use crate::hash::TrajectoryHash;
 use crate::pilot::{Pilot, PilotRecipe};
 use crate::race::{LapMetrics, Replay};
@@ -9,7 +10,6 @@ use crate::run::{RunConfig, RunEnd, fly};
 use crate::sim::CrashReason;
 use crate::summary::mean_sd;
 use crate::track::Track;
-use crate::autopilot::{ArduPilotOptions, AutopilotError, AutopilotReport};
 use crate::virtual_pilot::eval::EvalError;
 use crate::virtual_pilot::eye_bot::{EyeBot, EyeBotParams};
 use serde::Serialize;
@@ -159,11 +159,13 @@ fn fly_one(
         let mut opts = ap.clone();
         let folder = format!("{}-seed{seed}", pilot.name().replace([':', '/'], "_"));
         opts.work_dir = ap.work_dir.join(folder);
-        let (outcome, report) = crate::autopilot::fly(track, airframe, p, cfg, &opts)
-            .map_err(|source| BenchError::Autopilot {
-                pilot: pilot.name(),
-                seed,
-                source,
+        let (outcome, report) =
+            crate::autopilot::fly(track, airframe, p, cfg, &opts).map_err(|source| {
+                BenchError::Autopilot {
+                    pilot: pilot.name(),
+                    seed,
+                    source,
+                }
             })?;
         autopilot = Some(Box::new(report));
         Ok(outcome)

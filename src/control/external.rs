@@ -53,7 +53,11 @@ impl ExternalController {
     }
 
     /// One step: the thrust to command (zero unless armed and not crashed) and what happened.
-    pub fn update(&mut self, input: &MotorInput, s: &DroneState) -> ([f32; 4], Option<FlightEvent>) {
+    pub fn update(
+        &mut self,
+        input: &MotorInput,
+        s: &DroneState,
+    ) -> ([f32; 4], Option<FlightEvent>) {
         use FlightPhase::*;
         let mut event = None;
         match (self.phase, input.armed) {
@@ -89,7 +93,9 @@ impl ExternalController {
             }
         }
         let thrust = if input.armed {
-            input.thrust_n.map(|t| if t.is_finite() { t.max(0.0) } else { 0.0 })
+            input
+                .thrust_n
+                .map(|t| if t.is_finite() { t.max(0.0) } else { 0.0 })
         } else {
             [0.0; 4]
         };
@@ -123,7 +129,10 @@ mod tests {
         };
         let off = MotorInput::default();
         assert_eq!(c.update(&off, &at(0.05)), ([0.0; 4], None));
-        assert_eq!(c.update(&armed, &at(0.05)).1, Some(FlightEvent::TakeoffStarted));
+        assert_eq!(
+            c.update(&armed, &at(0.05)).1,
+            Some(FlightEvent::TakeoffStarted)
+        );
         assert_eq!(c.update(&armed, &at(0.8)).1, None);
         assert_eq!(c.update(&armed, &at(1.3)).1, Some(FlightEvent::Airborne));
         assert_eq!(c.phase(), FlightPhase::Flying);
@@ -131,7 +140,10 @@ mod tests {
             landing: true,
             ..armed
         };
-        assert_eq!(c.update(&land, &at(1.0)).1, Some(FlightEvent::LandingStarted));
+        assert_eq!(
+            c.update(&land, &at(1.0)).1,
+            Some(FlightEvent::LandingStarted)
+        );
         let (thrust, ev) = c.update(&off, &at(0.05));
         assert_eq!((thrust, ev), ([0.0; 4], Some(FlightEvent::Landed)));
         assert_eq!(c.phase(), FlightPhase::Disarmed);

@@ -211,7 +211,14 @@ impl Run {
         autopilot: &str,
     ) -> Self {
         let sim = Sim::with_external_autopilot(track, airframe, cfg.sim);
-        Self::with_sim(track, airframe, pilot_name, cfg, sim, Some(autopilot.to_owned()))
+        Self::with_sim(
+            track,
+            airframe,
+            pilot_name,
+            cfg,
+            sim,
+            Some(autopilot.to_owned()),
+        )
     }
 
     /// The motor commands of an outside autopilot for the next steps.

@@ -9,8 +9,8 @@ pub use wind::Wind;
 
 use crate::airframe::Airframe;
 use crate::control::{
-    Command, DroneState, ExternalController, FlightController, FlightEvent, FlightMode, FlightPhase,
-    MotorInput,
+    Command, DroneState, ExternalController, FlightController, FlightEvent, FlightMode,
+    FlightPhase, MotorInput,
 };
 use crate::track::{ObstacleShape, Track};
 use glam::{Quat, Vec3};
