@@ -68,8 +68,10 @@ pub struct Airframe {
     /// Flight-controller tuning and limits.
     pub controller: ControllerParams,
     /// How a motor's PWM command becomes thrust, for an outside autopilot (ArduPilot) that
-    /// drives the motors itself; the built-in controller commands thrust directly.
-    #[serde(default)]
+    /// drives the motors itself; the built-in controller commands thrust directly. (Left out
+    /// of the content hash when it is the default, so replays recorded before it existed
+    /// still match.)
+    #[serde(default, skip_serializing_if = "EscParams::is_default")]
     pub esc: EscParams,
 }
 
@@ -107,6 +109,11 @@ impl Default for EscParams {
 }
 
 impl EscParams {
+    /// True for ArduPilot's defaults ([`EscParams::default`]).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+
     /// Fraction of full thrust (0..1) that a PWM pulse of `pwm_us` µs gives; out-of-range
     /// pulses are clamped.
     pub fn thrust_fraction(&self, pwm_us: u16) -> f32 {
@@ -163,6 +170,31 @@ pub struct ControllerParams {
     pub rate_p: f32,
     /// Largest commanded body rate, deg/s.
     pub max_rate_dps: f32,
+    /// How horizontal sticks act in position hold (left out of the content hash when it is
+    /// the default, as [`Airframe::esc`] is).
+    #[serde(default, skip_serializing_if = "StickResponse::is_default")]
+    pub stick_response: StickResponse,
+}
+
+/// How the horizontal sticks act in position hold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum StickResponse {
+    /// A stick asks for a velocity (its share of `max_speed_mps`), reached under the
+    /// acceleration and jerk limits: quick, and what the bots were tuned on.
+    #[default]
+    Velocity,
+    /// ArduPilot Loiter's own model (`AC_Loiter`): a stick asks for a lean angle (its share of
+    /// ⅔ of `max_tilt_deg`), i.e. an acceleration g·tan(angle), against a drag that grows with
+    /// speed (full stick = `max_speed_mps`), with braking at up to `brake_accel_mps2` one second
+    /// after the sticks centre. Slower to answer, as the real autopilot is.
+    Loiter,
+}
+
+impl StickResponse {
+    /// True for [`StickResponse::Velocity`], the default.
+    pub fn is_default(&self) -> bool {
+        *self == Self::Velocity
+    }
 }
 
 impl ControllerParams {

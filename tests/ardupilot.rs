@@ -156,23 +156,36 @@ fn ardupilot_arms_on_raise_yaws_flies_forward_and_lands_clean() {
     let mut pilot = Script::new(script.clone());
     let (outcome, report) =
         autopilot::fly(&track, &airframe, &mut pilot, cfg(60.0), &options("script")).unwrap();
-    let mut ours = Script::new(script);
+    let mut ours = Script::new(script.clone());
     gazerace::run::fly(&track, &airframe, &mut ours, cfg(60.0));
+    let mut loiter_airframe = airframe.clone();
+    loiter_airframe.controller.stick_response = gazerace::airframe::StickResponse::Loiter;
+    let mut ours_loiter = Script::new(script);
+    gazerace::run::fly(&track, &loiter_airframe, &mut ours_loiter, cfg(60.0));
     let mean = |p: &Script, seg: usize, f: fn(&(usize, f32, f32, f32)) -> f32| {
         let v: Vec<f32> = p.seen.iter().filter(|s| s.0 == seg).map(f).collect();
         v.iter().sum::<f32>() / v.len().max(1) as f32
     };
     for seg in 0..5 {
         eprintln!(
-            "segment {seg}: yaw rate {:.1} / {:.1} deg/s, speed {:.2} / {:.2} m/s, height {:.2} / {:.2} m (ArduPilot / built-in)",
+            "segment {seg}: yaw rate {:.1} / {:.1} / {:.1} deg/s, speed {:.2} / {:.2} / {:.2} m/s, height {:.2} / {:.2} / {:.2} m (ArduPilot / built-in Loiter / built-in velocity)",
             mean(&pilot, seg, |s| s.1).to_degrees(),
+            mean(&ours_loiter, seg, |s| s.1).to_degrees(),
             mean(&ours, seg, |s| s.1).to_degrees(),
             mean(&pilot, seg, |s| s.2),
+            mean(&ours_loiter, seg, |s| s.2),
             mean(&ours, seg, |s| s.2),
             mean(&pilot, seg, |s| s.3),
+            mean(&ours_loiter, seg, |s| s.3),
             mean(&ours, seg, |s| s.3),
         );
     }
+    // Our Loiter model answers a half stick as ArduPilot does (within 20 %).
+    let (ap, model) = (mean(&pilot, 3, |s| s.2), mean(&ours_loiter, 3, |s| s.2));
+    assert!(
+        (model - ap).abs() < 0.2 * ap,
+        "ArduPilot {ap} m/s, our Loiter model {model} m/s"
+    );
     // Full left yaw stick turns left at about the airframe's rate; the take-off height holds.
     let yaw_dps = mean(&pilot, 1, |s| s.1).to_degrees();
     let want = airframe.controller.max_yaw_rate_dps;

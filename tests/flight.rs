@@ -409,3 +409,39 @@ fn a_run_that_makes_no_progress_ends_stuck_and_a_blocked_takeoff_ends_at_once() 
     let mut bot = StickBot::new(&t, &a, StickBotParams::default(), 1);
     assert_eq!(fly(&t, &a, &mut bot, cfg).end, RunEnd::Completed);
 }
+
+#[test]
+fn the_loiter_stick_response_follows_arducopters_model() {
+    let (t, mut a) = open_field();
+    a.controller.stick_response = gazerace::airframe::StickResponse::Loiter;
+    let mut sim = Sim::new(&t, &a, SimConfig::default());
+    assert_eq!(
+        sim.step(&Command::toggle()).flight_event,
+        Some(FlightEvent::TakeoffStarted)
+    );
+    hold(&mut sim, Command::HOLD, 6.0);
+    assert_eq!(sim.phase(), FlightPhase::Flying);
+    let half = Command {
+        sticks: Sticks {
+            pitch: 0.5,
+            ..Sticks::CENTER
+        },
+        ..Command::HOLD
+    };
+    // After 2 s it is still speeding up (Loiter's drag gives a 2.2 s time constant) …
+    hold(&mut sim, half, 2.0);
+    let early = sim.state().velocity.truncate().length();
+    // … and it settles where the lean angle's acceleration meets the drag:
+    // 12.5 m/s · tan(½ · 30°) / tan(30°) = 5.80 m/s.
+    hold(&mut sim, half, 13.0);
+    let settled = sim.state().velocity.truncate().length();
+    assert!(early < 0.8 * settled, "{early} then {settled}");
+    assert!((settled - 5.80).abs() < 0.3, "{settled} m/s");
+    // Sticks centred: it brakes to a stop and holds.
+    hold(&mut sim, Command::HOLD, 8.0);
+    assert!(
+        sim.state().velocity.length() < 0.1,
+        "{:?}",
+        sim.state().velocity
+    );
+}

@@ -4,7 +4,7 @@
 //! Pure and deterministic: it reads only the state and command it is given.
 
 use super::{Command, DroneState, FlightEvent, FlightMode, FlightPhase, Sticks, TakeoffRefusal};
-use crate::airframe::{Airframe, ControllerParams};
+use crate::airframe::{Airframe, ControllerParams, StickResponse};
 use crate::physics::GRAVITY_MPS2;
 use glam::{Mat3, Mat4, Quat, Vec2, Vec3, Vec4};
 
@@ -26,6 +26,12 @@ const VEL_INTEGRAL_LIMIT_M: f32 = 1.0;
 const YAW_LEASH_RAD: f32 = 0.6;
 /// Time on the ground, slow, before a landing counts as touched down, s.
 const TOUCHDOWN_TIME_S: f32 = 0.4;
+/// Loiter's lean-angle limit as a share of the tilt limit (LOIT_ANG_MAX 0: ⅔ of ANGLE_MAX).
+const LOITER_ANGLE_SHARE: f32 = 2.0 / 3.0;
+/// Loiter: the attitude's input-shaping time constant (ATC_INPUT_TC), s.
+const LOITER_INPUT_TC_S: f32 = 0.15;
+/// Loiter: delay before braking once the sticks centre (LOIT_BRK_DELAY), s.
+const LOITER_BRAKE_DELAY_S: f32 = 1.0;
 /// Smallest collective fraction of hover thrust when flying.
 const MIN_THRUST_FRACTION: f32 = 0.2;
 
@@ -48,6 +54,12 @@ pub struct FlightController {
     vel_integral: Vec3,
     takeoff_z: f32,
     touchdown_s: f32,
+    /// Loiter model: the lean-angle acceleration as the attitude would follow it, m/s².
+    loiter_accel: Vec2,
+    /// Loiter model: the braking deceleration being applied, m/s².
+    loiter_brake: f32,
+    /// Loiter model: time since the horizontal sticks centred, s.
+    loiter_centred_s: f32,
 }
 
 impl FlightController {
@@ -81,6 +93,9 @@ impl FlightController {
             vel_integral: Vec3::ZERO,
             takeoff_z: 0.0,
             touchdown_s: 0.0,
+            loiter_accel: Vec2::ZERO,
+            loiter_brake: 0.0,
+            loiter_centred_s: 0.0,
         }
     }
 
@@ -232,12 +247,15 @@ impl FlightController {
         self.acc_tgt = Vec3::ZERO;
         self.yaw_tgt = s.yaw();
         self.vel_integral = Vec3::ZERO;
+        self.loiter_accel = Vec2::ZERO;
+        self.loiter_brake = 0.0;
+        self.loiter_centred_s = 0.0;
     }
 
     /// Moves the position/velocity/acceleration targets toward what the sticks ask, with the
     /// Loiter acceleration and jerk limits. `vz_override` forces a vertical speed (landing).
     fn shape_targets(&mut self, st: &Sticks, s: &DroneState, dt: f32, vz_override: Option<f32>) {
-        let p = &self.p;
+        let p = self.p.clone();
         let yaw = self.yaw_tgt;
         let fwd = Vec2::new(yaw.cos(), yaw.sin());
         let left = Vec2::new(-fwd.y, fwd.x);
@@ -245,26 +263,76 @@ impl FlightController {
         if stick.length() > 1.0 {
             stick = stick.normalize();
         }
-        let v_des_h = (fwd * stick.x - left * stick.y) * p.max_speed_mps;
         let vz_des = vz_override.unwrap_or(p.climb_rate_mps(st.throttle));
-        let h_limit = if stick.length() < 0.02 {
-            p.brake_accel_mps2
-        } else {
-            p.max_accel_mps2
-        };
-        let a_des_h =
-            ((v_des_h - self.vel_tgt.truncate()) * SHAPER_GAIN_PER_S).clamp_length_max(h_limit);
         let a_des_z = ((vz_des - self.vel_tgt.z) * SHAPER_GAIN_PER_S)
             .clamp(-p.max_accel_z_mps2, p.max_accel_z_mps2);
-        let a_des = a_des_h.extend(a_des_z);
         let jerk_step = p.max_jerk_mps3 * dt;
-        self.acc_tgt += (a_des - self.acc_tgt).clamp_length_max(jerk_step);
-        self.vel_tgt += self.acc_tgt * dt;
+        if p.stick_response == StickResponse::Loiter {
+            let (v_h, a_h) = self.loiter_velocity(fwd, left, stick, dt);
+            self.acc_tgt.z += (a_des_z - self.acc_tgt.z).clamp(-jerk_step, jerk_step);
+            self.vel_tgt = v_h.extend(self.vel_tgt.z + self.acc_tgt.z * dt);
+            self.acc_tgt = a_h.extend(self.acc_tgt.z);
+        } else {
+            let v_des_h = (fwd * stick.x - left * stick.y) * p.max_speed_mps;
+            let h_limit = if stick.length() < 0.02 {
+                p.brake_accel_mps2
+            } else {
+                p.max_accel_mps2
+            };
+            let a_des_h =
+                ((v_des_h - self.vel_tgt.truncate()) * SHAPER_GAIN_PER_S).clamp_length_max(h_limit);
+            let a_des = a_des_h.extend(a_des_z);
+            self.acc_tgt += (a_des - self.acc_tgt).clamp_length_max(jerk_step);
+            self.vel_tgt += self.acc_tgt * dt;
+        }
         self.pos_tgt += self.vel_tgt * dt;
         let lead = self.pos_tgt - s.position;
         if lead.length() > p.leash_m {
             self.pos_tgt = s.position + lead.normalize() * p.leash_m;
         }
+    }
+
+    /// ArduPilot Loiter's pilot model (`AC_Loiter::calc_desired_velocity`): the horizontal
+    /// velocity target after one step and the feed-forward acceleration, m/s and m/s².
+    fn loiter_velocity(&mut self, fwd: Vec2, left: Vec2, stick: Vec2, dt: f32) -> (Vec2, Vec2) {
+        let p = self.p.clone();
+        let angle_max = (p.max_tilt_deg * LOITER_ANGLE_SHARE).to_radians();
+        let pilot_accel_max = GRAVITY_MPS2 * angle_max.tan();
+        // Lean angles from the sticks, and the acceleration they give at constant height.
+        let (pitch, roll) = (stick.x * angle_max, stick.y * angle_max);
+        let a_fwd = GRAVITY_MPS2 * pitch.tan();
+        let a_right = GRAVITY_MPS2 * roll.tan() / pitch.cos();
+        let wanted = (fwd * a_fwd - left * a_right).clamp_length_max(p.max_accel_mps2);
+        // The attitude follows the sticks with the input shaping's time constant.
+        let follow = 1.0 - (-dt / LOITER_INPUT_TC_S).exp();
+        self.loiter_accel += (wanted - self.loiter_accel) * follow;
+        let centred = stick.length() < 0.02;
+        self.loiter_centred_s = if centred {
+            self.loiter_centred_s + dt
+        } else {
+            0.0
+        };
+        let mut v = self.vel_tgt.truncate() + self.loiter_accel * dt;
+        let speed = v.length();
+        let mut brake_ff = Vec2::ZERO;
+        if speed > 0.0 {
+            let dir = v / speed;
+            let drag = pilot_accel_max * speed / p.max_speed_mps;
+            let target = if centred && self.loiter_centred_s > LOITER_BRAKE_DELAY_S {
+                sqrt_controller(speed, p.vel_p * 0.5, p.max_jerk_mps3)
+                    .clamp(0.0, p.brake_accel_mps2)
+            } else {
+                0.0
+            };
+            let jerk = p.max_jerk_mps3 * dt;
+            self.loiter_brake += (target - self.loiter_brake).clamp(-jerk, jerk);
+            brake_ff = dir * self.loiter_brake;
+            v = dir * (speed - (drag + self.loiter_brake) * dt).max(0.0);
+        }
+        (
+            v.clamp_length_max(p.max_speed_mps),
+            self.loiter_accel - brake_ff,
+        )
     }
 
     /// Position and velocity loops: desired attitude and collective thrust (N).
@@ -451,5 +519,19 @@ mod tests {
                     || ((w - a) / std::f32::consts::TAU).fract().abs() > 1.0 - 1e-4
             );
         }
+    }
+}
+
+/// ArduPilot's `sqrt_controller` without its step limit: proportional near zero, then the
+/// square-root curve of a constant deceleration `accel_max`.
+fn sqrt_controller(error: f32, p: f32, accel_max: f32) -> f32 {
+    if p <= 0.0 || accel_max <= 0.0 {
+        return error * p.max(0.0);
+    }
+    let linear = accel_max / (p * p);
+    if error.abs() > linear {
+        error.signum() * (2.0 * accel_max * (error.abs() - linear / 2.0)).sqrt()
+    } else {
+        error * p
     }
 }
