@@ -348,3 +348,74 @@ fn a_killed_autopilot_is_a_clear_error_not_a_hang() {
     assert!(t0.elapsed().as_secs_f64() < 60.0);
     eprintln!("{err}");
 }
+
+/// The eyes as a pilot: `raise`, then `wide` (forward) for a while, then the face is lost;
+/// commands come from the real failsafes.
+struct Eyes {
+    failsafe: gazerace::gaze::EyeFailsafe,
+    airborne_at: Option<f64>,
+    face_lost_at: Option<f64>,
+    states: Vec<(f64, gazerace::gaze::EyeState, glam::Vec3)>,
+}
+
+impl Pilot for Eyes {
+    fn name(&self) -> &str {
+        "eyes"
+    }
+    fn command(&mut self, obs: &Observation) -> Command {
+        use gazerace::control::GazeAction;
+        let t = obs.t_s;
+        if obs.phase == FlightPhase::Flying {
+            self.airborne_at.get_or_insert(t);
+        }
+        let action = match self.airborne_at {
+            None if obs.phase == FlightPhase::Disarmed => Some(GazeAction::Raise),
+            None => Some(GazeAction::Center),
+            Some(a) if t - a < 2.0 => Some(GazeAction::Center),
+            Some(a) if t - a < 5.0 => Some(GazeAction::Wide),
+            Some(_) => {
+                self.face_lost_at.get_or_insert(t);
+                None
+            }
+        };
+        self.failsafe.message(t, action);
+        let cmd = self.failsafe.command(t, obs.phase, None, false);
+        self.states.push((t, self.failsafe.state(), obs.state.position));
+        cmd
+    }
+}
+
+#[test]
+fn raise_arms_and_a_lost_face_holds_then_lands_through_ardupilot() {
+    let Some(_) = binary() else { return };
+    let (track, airframe) = field();
+    let tuning = gazerace::tuning::FailsafeTuning::default();
+    let mut eyes = Eyes {
+        failsafe: gazerace::gaze::EyeFailsafe::new(tuning, Default::default()),
+        airborne_at: None,
+        face_lost_at: None,
+        states: Vec::new(),
+    };
+    let (outcome, report) =
+        autopilot::fly(&track, &airframe, &mut eyes, cfg(40.0), &options("eyes")).unwrap();
+    assert!(outcome.crash.is_none());
+    let lost = eyes.face_lost_at.expect("the face was lost");
+    // ArduPilot armed in Loiter on `raise` …
+    assert!(report.modes.iter().any(|m| m.1 == autopilot::sitl::modes::LOITER && m.2));
+    // … held while the face was gone (it brakes, then stays within a few metres) …
+    let at = |t: f64| eyes.states.iter().find(|s| s.0 >= t).map(|s| s.2).unwrap();
+    let drift = (at(lost + tuning.land_after_s - 0.1) - at(lost + 2.0)).truncate().length();
+    assert!(drift < 1.0, "drifted {drift} m while holding");
+    // … and switched to Land once the face had been gone `land_after_s`, then disarmed.
+    let land = report
+        .modes
+        .iter()
+        .find(|m| m.1 == autopilot::sitl::modes::LAND)
+        .expect("Land");
+    assert!(
+        land.0 >= lost + tuning.land_after_s - 0.1 && land.0 < lost + tuning.land_after_s + 1.5,
+        "Land at {} s, face lost at {lost} s",
+        land.0
+    );
+    assert!(report.modes.iter().any(|m| m.0 > land.0 && !m.2), "{:?}", report.modes);
+}
