@@ -10,7 +10,7 @@ use super::mavlink::{MAV_CMD_COMPONENT_ARM_DISARM, MAV_MODE_FLAG_SAFETY_ARMED, M
 use super::sitl::{MODE_SWITCH_LAND_US, MODE_SWITCH_LOITER_US, Sitl, find_binary, modes};
 use super::sitl_json::{SitlState, rc_channels, throttle_us};
 use crate::airframe::Airframe;
-use crate::control::{MotorInput, Sticks};
+use crate::control::{Command, MotorInput, Sticks};
 use crate::pilot::Pilot;
 use crate::run::{Run, RunConfig, RunOutcome};
 use crate::track::Track;
@@ -161,114 +161,152 @@ enum Stage {
     Landing,
 }
 
-/// Flies one run of `pilot` on `track` with ArduPilot SITL as the flight controller: starts
-/// the process, waits (answering in lockstep, drone still on the pad) until it passes its
-/// pre-arm checks, then flies the run as [`crate::run::fly`] does. The first `toggle_arm` arms in
+/// ArduPilot SITL as the flight controller of one [`Run`], stepped by whoever steps the run
+/// (the bench's loop, or the game's frame loop): [`ArduPilotLink::before_step`] waits for the
+/// autopilot's servo packet and hands the run its motor input, the caller steps the run,
+/// [`ArduPilotLink::after_step`] sends the new state back. The first `toggle_arm` arms in
 /// Loiter and takes off to the take-off height; one while flying switches to Land, which
-/// lands and disarms. The process is stopped when the run ends; its directory stays.
-pub fn fly(
-    track: &Track,
-    airframe: &Airframe,
-    pilot: &mut dyn Pilot,
-    cfg: RunConfig,
-    opts: &ArduPilotOptions,
-) -> Result<(RunOutcome, AutopilotReport), AutopilotError> {
-    let wall0 = Instant::now();
-    if cfg.sim.physics_rate_hz < MIN_PHYSICS_RATE_HZ {
-        return Err(AutopilotError::RateTooLow {
-            rate_hz: cfg.sim.physics_rate_hz,
-            min_hz: MIN_PHYSICS_RATE_HZ,
-        });
-    }
-    let binary = find_binary(opts.binary.as_deref())?;
-    let mut sitl = Sitl::start(
-        &binary,
-        &opts.work_dir,
-        airframe,
-        cfg.sim.physics_rate_hz,
-        Duration::from_secs_f64(opts.wall_timeout_s),
-    )?;
-    let name = pilot.name().to_owned();
-    let mut run = Run::with_external_autopilot(track, airframe, &name, cfg, ARDUPILOT_NAME);
-    let dt_s = f64::from(run.sim().dt_s());
-    let home = track.start_position();
-    let mut vehicle = Vehicle::default();
+/// lands and disarms. Dropping the link stops the process; its directory stays.
+pub struct ArduPilotLink {
+    sitl: Sitl,
+    vehicle: Vehicle,
+    opts: ArduPilotOptions,
+    airframe: Airframe,
+    home: Vec3,
+    dt_s: f64,
+    /// The autopilot's clock, s (warm-up included).
+    t_ap: f64,
+    reply: String,
+    /// A servo packet received during the warm-up and not yet answered.
+    pending: Option<super::sitl_json::ServoPacket>,
+    stage: Stage,
+    prev_velocity: Vec3,
+    frames: u64,
+    ready_after_s: f64,
+    wall0: Instant,
+}
 
-    // Warm-up: the drone stands still on the pad while the autopilot finds its position.
-    // It is ready when it accepts an arm request (every pre-arm check passed); it is then
-    // disarmed again, and the run begins once a heartbeat says so.
-    let pad = SitlState::of(run.sim().state(), Vec3::ZERO, home, 0.0);
-    let mut t_ap = 0.0;
-    let mut reply = pad.to_json();
-    let mut tried = f64::NEG_INFINITY;
-    let mut disarm_sent_at_beat = None;
-    let mut pending = loop {
-        let packet = sitl.recv_servo(&reply)?;
-        vehicle.absorb(sitl.poll(), t_ap);
-        match disarm_sent_at_beat {
-            None if vehicle.arm_acks.contains(&0) => {
-                sitl.arm(false)?;
-                disarm_sent_at_beat = Some(vehicle.heartbeats);
-            }
-            None if t_ap - tried >= RETRY_S => {
-                vehicle.arm_acks.clear();
-                if vehicle.mode != Some(modes::LOITER) {
-                    sitl.set_mode(modes::LOITER)?;
-                }
-                sitl.arm(true)?;
-                tried = t_ap;
-            }
-            Some(beat) if vehicle.heartbeats > beat + 1 && !vehicle.armed => {
-                // Answered by the run's first step.
-                break Some(packet);
-            }
-            _ => {}
-        }
-        if t_ap > opts.ready_timeout_s {
-            return Err(AutopilotError::NotReady {
-                what: "did not pass its pre-arm checks".into(),
-                waited_s: t_ap,
-                said: vehicle.said(),
+impl ArduPilotLink {
+    /// Starts the process for `run` (made by [`Run::with_external_autopilot`], not yet
+    /// stepped) and waits, answering in lockstep with the drone still on the pad, until it
+    /// passes its pre-arm checks.
+    pub fn start(
+        run: &Run,
+        airframe: &Airframe,
+        opts: &ArduPilotOptions,
+    ) -> Result<ArduPilotLink, AutopilotError> {
+        let wall0 = Instant::now();
+        let rate_hz = run.config().sim.physics_rate_hz;
+        if rate_hz < MIN_PHYSICS_RATE_HZ {
+            return Err(AutopilotError::RateTooLow {
+                rate_hz,
+                min_hz: MIN_PHYSICS_RATE_HZ,
             });
         }
-        sitl.send_rc(&rc_channels(
-            &Sticks::CENTER,
-            THROTTLE_DOWN_US,
-            MODE_SWITCH_LOITER_US,
-        ))?;
-        t_ap += dt_s;
-        reply = SitlState {
-            timestamp_s: t_ap,
-            ..pad
-        }
-        .to_json();
-        sitl.reply(&reply)?;
-    };
-    vehicle.arm_acks.clear();
-    let ready_after_s = t_ap;
-    // Times in the report are run times from here on.
-    for t in &mut vehicle.texts {
-        t.t_s -= ready_after_s;
-    }
-    vehicle.modes.clear();
-
-    let takeoff_handover_m = airframe.controller.takeoff_height_m - TAKEOFF_HANDOVER_MARGIN_M;
-    let max_thrust_n = airframe.max_thrust_per_rotor_n;
-    let mut stage = Stage::Disarmed;
-    let mut prev_velocity = run.sim().state().velocity;
-    let mut frames = 0u64;
-    while !run.done() {
-        let packet = match pending.take() {
-            Some(p) => p,
-            None => sitl.recv_servo(&reply)?,
+        let binary = find_binary(opts.binary.as_deref())?;
+        let sitl = Sitl::start(
+            &binary,
+            &opts.work_dir,
+            airframe,
+            rate_hz,
+            Duration::from_secs_f64(opts.wall_timeout_s),
+        )?;
+        let home = run.track().start_position();
+        let pad = SitlState::of(run.sim().state(), Vec3::ZERO, home, 0.0);
+        let mut link = ArduPilotLink {
+            sitl,
+            vehicle: Vehicle::default(),
+            opts: opts.clone(),
+            airframe: airframe.clone(),
+            home,
+            dt_s: f64::from(run.sim().dt_s()),
+            t_ap: 0.0,
+            reply: pad.to_json(),
+            pending: None,
+            stage: Stage::Disarmed,
+            prev_velocity: run.sim().state().velocity,
+            frames: 0,
+            ready_after_s: 0.0,
+            wall0,
         };
-        frames += 1;
+        link.warm_up(pad)?;
+        Ok(link)
+    }
+
+    /// The drone stands still on the pad while the autopilot finds its position. It is ready
+    /// when it accepts an arm request (every pre-arm check passed); it is then disarmed
+    /// again, and the run begins once a heartbeat says so.
+    fn warm_up(&mut self, pad: SitlState) -> Result<(), AutopilotError> {
+        let mut tried = f64::NEG_INFINITY;
+        let mut disarm_sent_at_beat = None;
+        loop {
+            let packet = self.sitl.recv_servo(&self.reply)?;
+            self.vehicle.absorb(self.sitl.poll(), self.t_ap);
+            match disarm_sent_at_beat {
+                None if self.vehicle.arm_acks.contains(&0) => {
+                    self.sitl.arm(false)?;
+                    disarm_sent_at_beat = Some(self.vehicle.heartbeats);
+                }
+                None if self.t_ap - tried >= RETRY_S => {
+                    self.vehicle.arm_acks.clear();
+                    if self.vehicle.mode != Some(modes::LOITER) {
+                        self.sitl.set_mode(modes::LOITER)?;
+                    }
+                    self.sitl.arm(true)?;
+                    tried = self.t_ap;
+                }
+                Some(beat) if self.vehicle.heartbeats > beat + 1 && !self.vehicle.armed => {
+                    // Answered by the run's first step.
+                    self.pending = Some(packet);
+                    break;
+                }
+                _ => {}
+            }
+            if self.t_ap > self.opts.ready_timeout_s {
+                return Err(AutopilotError::NotReady {
+                    what: "did not pass its pre-arm checks".into(),
+                    waited_s: self.t_ap,
+                    said: self.vehicle.said(),
+                });
+            }
+            self.sitl.send_rc(&rc_channels(
+                &Sticks::CENTER,
+                THROTTLE_DOWN_US,
+                MODE_SWITCH_LOITER_US,
+            ))?;
+            self.t_ap += self.dt_s;
+            self.reply = SitlState {
+                timestamp_s: self.t_ap,
+                ..pad
+            }
+            .to_json();
+            self.sitl.reply(&self.reply)?;
+        }
+        self.vehicle.arm_acks.clear();
+        self.ready_after_s = self.t_ap;
+        // Times in the report are run times from here on.
+        for t in &mut self.vehicle.texts {
+            t.t_s -= self.ready_after_s;
+        }
+        self.vehicle.modes.clear();
+        Ok(())
+    }
+
+    /// Before `run` steps with `cmd`: waits for the autopilot's next servo packet, reads its
+    /// messages, turns `cmd` into RC input (and arming or landing), and sets the run's motor
+    /// input from the PWM.
+    pub fn before_step(&mut self, run: &mut Run, cmd: &Command) -> Result<(), AutopilotError> {
+        let packet = match self.pending.take() {
+            Some(p) => p,
+            None => self.sitl.recv_servo(&self.reply)?,
+        };
+        self.frames += 1;
         let t = run.sim().time_s();
-        vehicle.absorb(sitl.poll(), t);
-        let cmd = pilot.command(&run.observation());
+        self.vehicle.absorb(self.sitl.poll(), t);
         let height_m = run.sim().state().height_m;
+        let takeoff_m = self.airframe.controller.takeoff_height_m;
         if cmd.toggle_arm {
-            stage = match stage {
+            self.stage = match self.stage {
                 Stage::Disarmed => Stage::Arming {
                     since_s: t,
                     tried_s: f64::NEG_INFINITY,
@@ -277,39 +315,41 @@ pub fn fly(
                 s => s,
             };
         }
-        stage = match stage {
-            Stage::Arming { since_s, tried_s } if !vehicle.armed => {
-                if t - since_s > opts.arm_timeout_s {
+        self.stage = match self.stage {
+            Stage::Arming { since_s, tried_s } if !self.vehicle.armed => {
+                if t - since_s > self.opts.arm_timeout_s {
                     return Err(AutopilotError::NotReady {
                         what: "refused to arm".into(),
                         waited_s: t - since_s,
-                        said: vehicle.said(),
+                        said: self.vehicle.said(),
                     });
                 }
                 let mut tried_s = tried_s;
-                if t - tried_s >= RETRY_S && vehicle.arm_acks.last() != Some(&0) {
-                    if vehicle.mode != Some(modes::LOITER) {
-                        sitl.set_mode(modes::LOITER)?;
+                if t - tried_s >= RETRY_S && self.vehicle.arm_acks.last() != Some(&0) {
+                    if self.vehicle.mode != Some(modes::LOITER) {
+                        self.sitl.set_mode(modes::LOITER)?;
                     }
-                    sitl.arm(true)?;
+                    self.sitl.arm(true)?;
                     tried_s = t;
                 }
                 Stage::Arming { since_s, tried_s }
             }
             Stage::Arming { .. } => {
-                vehicle.arm_acks.clear();
+                self.vehicle.arm_acks.clear();
                 Stage::TakingOff
             }
-            Stage::TakingOff | Stage::Flying | Stage::Landing if !vehicle.armed => Stage::Disarmed,
-            Stage::TakingOff if height_m >= takeoff_handover_m => Stage::Flying,
+            Stage::TakingOff | Stage::Flying | Stage::Landing if !self.vehicle.armed => {
+                Stage::Disarmed
+            }
+            Stage::TakingOff if height_m >= takeoff_m - TAKEOFF_HANDOVER_MARGIN_M => Stage::Flying,
             s => s,
         };
-        let (sticks, throttle, mode_switch) = match stage {
+        let (sticks, throttle, mode_switch) = match self.stage {
             Stage::Disarmed | Stage::Arming { .. } => {
                 (Sticks::CENTER, THROTTLE_DOWN_US, MODE_SWITCH_LOITER_US)
             }
             Stage::TakingOff => {
-                let error_m = airframe.controller.takeoff_height_m - height_m;
+                let error_m = takeoff_m - height_m;
                 let stick = THROTTLE_DEAD_ZONE
                     + (1.0 - THROTTLE_DEAD_ZONE) * (error_m / TAKEOFF_EASE_M).clamp(0.0, 1.0);
                 (Sticks::CENTER, throttle_us(stick), MODE_SWITCH_LOITER_US)
@@ -321,31 +361,87 @@ pub fn fly(
             ),
             Stage::Landing => (cmd.sticks, throttle_us(0.0), MODE_SWITCH_LAND_US),
         };
-        sitl.send_rc(&rc_channels(&sticks, throttle, mode_switch))?;
-        let esc = &airframe.esc;
+        self.sitl
+            .send_rc(&rc_channels(&sticks, throttle, mode_switch))?;
+        let esc = &self.airframe.esc;
+        let max_thrust_n = self.airframe.max_thrust_per_rotor_n;
         let thrust_n: [f32; 4] =
             std::array::from_fn(|i| esc.thrust_fraction(packet.pwm_us[i]) * max_thrust_n);
         run.set_motor_input(MotorInput {
             thrust_n,
-            armed: vehicle.armed,
-            landing: vehicle.mode == Some(modes::LAND),
+            armed: self.vehicle.armed,
+            landing: self.vehicle.mode == Some(modes::LAND),
         });
-        run.step(cmd);
-        t_ap += dt_s;
-        let s = *run.sim().state();
-        let accel = (s.velocity - prev_velocity) / dt_s as f32;
-        prev_velocity = s.velocity;
-        reply = SitlState::of(&s, accel, home, t_ap).to_json();
-        sitl.reply(&reply)?;
+        Ok(())
     }
-    let report = AutopilotReport {
-        dir: sitl.dir().to_owned(),
-        instance: sitl.instance(),
-        ready_after_s,
-        frames,
-        texts: vehicle.texts,
-        modes: vehicle.modes,
-        wall_s: wall0.elapsed().as_secs_f64(),
-    };
+
+    /// After `run` stepped: sends its new state to the autopilot.
+    pub fn after_step(&mut self, run: &Run) -> Result<(), AutopilotError> {
+        self.t_ap += self.dt_s;
+        let s = *run.sim().state();
+        let accel = (s.velocity - self.prev_velocity) / self.dt_s as f32;
+        self.prev_velocity = s.velocity;
+        self.reply = SitlState::of(&s, accel, self.home, self.t_ap).to_json();
+        self.sitl.reply(&self.reply)
+    }
+
+    /// The autopilot's mode (ArduCopter's number) and armed state, as last heard.
+    pub fn mode(&self) -> (Option<u32>, bool) {
+        (self.vehicle.mode, self.vehicle.armed)
+    }
+
+    /// Its status texts so far (run times).
+    pub fn texts(&self) -> &[StatusText] {
+        &self.vehicle.texts
+    }
+
+    /// What it did so far.
+    pub fn report(&self) -> AutopilotReport {
+        AutopilotReport {
+            dir: self.sitl.dir().to_owned(),
+            instance: self.sitl.instance(),
+            ready_after_s: self.ready_after_s,
+            frames: self.frames,
+            texts: self.vehicle.texts.clone(),
+            modes: self.vehicle.modes.clone(),
+            wall_s: self.wall0.elapsed().as_secs_f64(),
+        }
+    }
+}
+
+/// A mode number as ArduCopter names it.
+pub fn mode_name(mode: u32) -> &'static str {
+    match mode {
+        0 => "STABILIZE",
+        2 => "ALT_HOLD",
+        3 => "AUTO",
+        4 => "GUIDED",
+        5 => "LOITER",
+        6 => "RTL",
+        9 => "LAND",
+        16 => "POSHOLD",
+        _ => "other",
+    }
+}
+
+/// Flies one run of `pilot` on `track` through ArduPilot, as [`crate::run::fly`] does with the
+/// built-in controller ([`ArduPilotLink`] says how).
+pub fn fly(
+    track: &Track,
+    airframe: &Airframe,
+    pilot: &mut dyn Pilot,
+    cfg: RunConfig,
+    opts: &ArduPilotOptions,
+) -> Result<(RunOutcome, AutopilotReport), AutopilotError> {
+    let name = pilot.name().to_owned();
+    let mut run = Run::with_external_autopilot(track, airframe, &name, cfg, ARDUPILOT_NAME);
+    let mut link = ArduPilotLink::start(&run, airframe, opts)?;
+    while !run.done() {
+        let cmd = pilot.command(&run.observation());
+        link.before_step(&mut run, &cmd)?;
+        run.step(cmd);
+        link.after_step(&run)?;
+    }
+    let report = link.report();
     Ok((run.finish(&name), report))
 }

@@ -13,7 +13,8 @@ pub mod sitl;
 pub mod sitl_json;
 
 pub use fly::{
-    ArduPilotOptions, AutopilotReport, MIN_PHYSICS_RATE_HZ, SITL_PHYSICS_RATE_HZ, StatusText, fly,
+    ARDUPILOT_NAME, ArduPilotLink, ArduPilotOptions, AutopilotReport, MIN_PHYSICS_RATE_HZ,
+    SITL_PHYSICS_RATE_HZ, StatusText, fly, mode_name,
 };
 
 use std::path::PathBuf;
