@@ -304,6 +304,47 @@ fn a_scripted_lap_flies_through_the_real_window_and_leaves_a_recording_and_a_scr
     assert!(text > 500, "HUD text pixels: {text}");
 }
 
+#[test]
+fn a_lap_in_the_game_through_ardupilot_is_recorded_with_its_modes() {
+    let binary = gazerace::autopilot::sitl::find_binary(None);
+    if binary.is_err() && std::env::var_os("CI").is_none() {
+        eprintln!("skipped: no ArduPilot SITL");
+        return;
+    }
+    let dir = tmp("play-ardupilot");
+    let args = [
+        "--track",
+        "tracks/gazerace.ron",
+        "--input",
+        "stick-bot",
+        "--exit-after-laps",
+        "1",
+        "--time-scale",
+        "8",
+        "--autopilot",
+        "ardupilot",
+    ];
+    let argv: Vec<&std::ffi::OsStr> = args.iter().map(std::ffi::OsStr::new).collect();
+    let Some(stderr) = play(&dir, &argv) else {
+        return;
+    };
+    let attempts = records::attempts(&DataDir::at(&dir), "GazeRace");
+    assert_eq!(attempts.len(), 1, "{stderr}");
+    let (folder, rec) = &attempts[0];
+    assert_eq!(rec.end, AttemptEnd::Finished, "{stderr}");
+    assert_eq!(rec.laps[0].gates_passed, 7);
+    // ArduPilot's side of it is kept with the recording: armed in Loiter, its texts.
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(folder.join("autopilot.json")).unwrap())
+            .unwrap();
+    let modes = report["modes"].as_array().unwrap();
+    assert!(modes.iter().any(|m| m[1] == 5 && m[2] == true), "{modes:?}");
+    assert!(!report["texts"].as_array().unwrap().is_empty());
+    // The replay says it was flown through ArduPilot.
+    let replay = std::fs::read_to_string(folder.join("replay.json")).unwrap();
+    assert!(replay.contains("\"autopilot\":\"ArduPilot\""));
+}
+
 /// A synthetic calibration profile and a recorded sample stream: centre, a held brow raise
 /// (take off), wide eyes (forward), centre, then the face lost for 5 s.
 fn eye_fixture(dir: &Path) -> (PathBuf, PathBuf) {

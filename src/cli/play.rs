@@ -14,6 +14,10 @@ pub struct PlayArgs {
     /// A track to race (it is added to the menu's list of `tracks/*.ron`).
     #[arg(long)]
     track: Option<PathBuf>,
+    /// The flight controller: builtin | ardupilot | ardupilot:PATH (ArduPilot SITL in
+    /// lockstep with the sim; each attempt starts its own process, which takes a few seconds).
+    #[arg(long, default_value = "builtin")]
+    autopilot: gazerace::autopilot::AutopilotChoice,
     /// Skip the menu and race with: keyboard | gamepad | eye | stick-bot | gaze-bot.
     #[arg(long)]
     input: Option<gazerace::pilot::PilotKind>,
@@ -123,6 +127,19 @@ pub fn run(a: PlayArgs) -> Result<ExitCode, CliError> {
         engine: a.engine,
         calibrate: a.calibrate,
         study: a.study.zip(a.participant),
+        autopilot: match a.autopilot {
+            gazerace::autopilot::AutopilotChoice::BuiltIn => None,
+            gazerace::autopilot::AutopilotChoice::ArduPilot(binary) => {
+                // Refused before the window opens when there is no binary.
+                gazerace::autopilot::sitl::find_binary(binary.as_deref())?;
+                Some(gazerace::autopilot::ArduPilotOptions {
+                    binary,
+                    ..gazerace::autopilot::ArduPilotOptions::in_dir(
+                        std::env::temp_dir().join("gazerace-ardupilot"),
+                    )
+                })
+            }
+        },
         ..Default::default()
     };
     gazerace::game::play(opts)?;

@@ -114,6 +114,24 @@ impl FlightController {
         self.pos_tgt
     }
 
+    /// Takes the drone over from an outside autopilot that was flying it in `phase` (it
+    /// stopped answering): one in the air is landed where it is, one on the ground stays
+    /// as it was. Returns [`FlightEvent::LandingStarted`] when it lands it.
+    pub fn take_over(&mut self, s: &DroneState, phase: FlightPhase) -> Option<FlightEvent> {
+        self.reset_targets(s);
+        match phase {
+            FlightPhase::TakingOff | FlightPhase::Flying | FlightPhase::Landing => {
+                self.phase = FlightPhase::Landing;
+                self.touchdown_s = 0.0;
+                Some(FlightEvent::LandingStarted)
+            }
+            other => {
+                self.phase = other;
+                None
+            }
+        }
+    }
+
     /// Stops the motors for good (called by the sim on a crash).
     pub fn crash(&mut self) -> Option<FlightEvent> {
         if self.phase == FlightPhase::Crashed {

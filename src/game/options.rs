@@ -52,6 +52,9 @@ pub struct PlayOptions {
     pub calibrate: bool,
     /// Run a study: its folder and the participant's id.
     pub study: Option<(PathBuf, String)>,
+    /// Fly through ArduPilot SITL instead of the built-in controller (each attempt's
+    /// process works in its own folder under `work_dir`).
+    pub autopilot: Option<crate::autopilot::ArduPilotOptions>,
 }
 
 impl Default for PlayOptions {
@@ -78,6 +81,7 @@ impl Default for PlayOptions {
             engine: crate::gaze::EngineChoice::Auto,
             calibrate: false,
             study: None,
+            autopilot: None,
         }
     }
 }

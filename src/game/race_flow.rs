@@ -70,6 +70,12 @@ impl App {
             sim: SimConfig {
                 flight_mode: self.settings.flight_mode,
                 seed: self.seed,
+                // ArduPilot's IMU needs its own physics rate.
+                physics_rate_hz: if self.opts.autopilot.is_some() {
+                    crate::autopilot::SITL_PHYSICS_RATE_HZ
+                } else {
+                    crate::sim::DEFAULT_PHYSICS_RATE_HZ
+                },
                 ..SimConfig::default()
             },
             laps: laps.max(1),
@@ -90,14 +96,37 @@ impl App {
             Vec::new()
         };
         let countdown = !kind.is_bot() || self.opts.exit_after_laps.is_none();
-        let session = Session::new(
-            &track,
-            &self.airframe,
-            seat.cfg,
-            seat.pilot,
-            &self.settings.pilot_name,
-            countdown,
-        );
+        let session = match &self.opts.autopilot {
+            None => Session::new(
+                &track,
+                &self.airframe,
+                seat.cfg,
+                seat.pilot,
+                &self.settings.pilot_name,
+                countdown,
+            ),
+            Some(ap) => {
+                let mut ap = ap.clone();
+                ap.work_dir = ap
+                    .work_dir
+                    .join(format!("attempt-seed{}", seat.cfg.sim.seed));
+                match Session::with_ardupilot(
+                    &track,
+                    &self.airframe,
+                    seat.cfg,
+                    seat.pilot,
+                    &self.settings.pilot_name,
+                    countdown,
+                    &ap,
+                ) {
+                    Ok(s) => s,
+                    Err(e) => {
+                        self.toast(format!("ArduPilot cannot fly: {e}"));
+                        return;
+                    }
+                }
+            }
+        };
         self.settings.last_track = Some(track_path.clone());
         self.tracks.watch(&track_path);
         let started = SystemTime::now();
@@ -193,10 +222,12 @@ impl App {
             return;
         }
         let outcome = race.session.outcome();
+        let autopilot = race.session.autopilot_report();
         let (path, pilot, started) = (race.track_path.clone(), race.pilot.clone(), race.started);
         let folder = race.folder.clone();
         let journal = race.journal.take();
         let saved = self.save_outcome(&path, &pilot, started, end, &outcome, folder, journal);
+        self.save_autopilot_report(saved.as_deref(), autopilot);
         if let Some(r) = self.screens.current_mut().race_mut() {
             r.saved = saved;
         }
@@ -295,6 +326,24 @@ impl App {
         }
     }
 
+    /// Through ArduPilot: its modes, armed changes and texts go into the attempt's folder as
+    /// `autopilot.json`.
+    fn save_autopilot_report(
+        &mut self,
+        dir: Option<&Path>,
+        report: Option<crate::autopilot::AutopilotReport>,
+    ) {
+        let (Some(dir), Some(report)) = (dir, report) else {
+            return;
+        };
+        let written = serde_json::to_string_pretty(&report)
+            .map_err(std::io::Error::other)
+            .and_then(|text| std::fs::write(dir.join("autopilot.json"), text));
+        if let Err(e) = written {
+            self.show_problem(format!("could not record ArduPilot's log: {e}"));
+        }
+    }
+
     /// Leaves the attempt on screen, recording it if it was not (an unfinished lap is kept as
     /// not completed) and counting it for a study, then goes home (the menu or the study
     /// screen). Installs a track edit that waited, and saves the settings.
@@ -318,9 +367,12 @@ impl App {
                 Stage::Crashed(_) => AttemptEnd::Crashed,
                 _ => AttemptEnd::Abandoned,
             };
+            let autopilot = session.autopilot_report();
             let outcome = session.finish();
             if saved.is_none() {
-                self.save_outcome(&track_path, &pilot, started, end, &outcome, folder, journal);
+                let dir =
+                    self.save_outcome(&track_path, &pilot, started, end, &outcome, folder, journal);
+                self.save_autopilot_report(dir.as_deref(), autopilot);
             }
             if let (Some((kind, iface)), Some(run)) = (study, self.study.as_mut())
                 && let Err(e) = run.count_attempt(kind, iface, &outcome, started)

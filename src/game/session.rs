@@ -50,6 +50,10 @@ pub struct Session {
     last_command: Command,
     events_seen: usize,
     pilot_name: String,
+    /// ArduPilot flying the drone, when the attempt goes through it.
+    autopilot: Option<Box<crate::autopilot::ArduPilotLink>>,
+    /// Why ArduPilot stopped flying this attempt (the built-in controller then lands).
+    autopilot_lost: Option<String>,
 }
 
 impl Session {
@@ -63,7 +67,48 @@ impl Session {
         pilot_name: &str,
         countdown: bool,
     ) -> Self {
-        let run = Run::new(track, airframe, pilot_name, cfg);
+        Self::with_run(
+            Run::new(track, airframe, pilot_name, cfg),
+            airframe,
+            pilot,
+            pilot_name,
+            countdown,
+        )
+    }
+
+    /// As [`Session::new`], with ArduPilot SITL as the flight controller: starts it and waits
+    /// until it is ready (a few seconds), or says why it cannot fly.
+    pub fn with_ardupilot(
+        track: &Track,
+        airframe: &Airframe,
+        cfg: RunConfig,
+        pilot: Box<dyn Pilot>,
+        pilot_name: &str,
+        countdown: bool,
+        opts: &crate::autopilot::ArduPilotOptions,
+    ) -> Result<Self, crate::autopilot::AutopilotError> {
+        let run = Run::with_external_autopilot(
+            track,
+            airframe,
+            pilot_name,
+            cfg,
+            crate::autopilot::ARDUPILOT_NAME,
+        );
+        let link = crate::autopilot::ArduPilotLink::start(&run, airframe, opts)?;
+        let mut session = Self::with_run(run, airframe, pilot, pilot_name, countdown);
+        session.autopilot = Some(Box::new(link));
+        Ok(session)
+    }
+
+    fn with_run(
+        run: Run,
+        airframe: &Airframe,
+        pilot: Box<dyn Pilot>,
+        pilot_name: &str,
+        countdown: bool,
+    ) -> Self {
+        let track = run.track().clone();
+        let track = &track;
         let previous = *run.sim().state();
         let mut looks = Vec::new();
         gate_looks(track, run.race(), &mut looks);
@@ -85,6 +130,8 @@ impl Session {
             last_command: Command::HOLD,
             events_seen: 0,
             pilot_name: pilot_name.to_owned(),
+            autopilot: None,
+            autopilot_lost: None,
         }
     }
 
@@ -117,7 +164,17 @@ impl Session {
 
     fn step(&mut self, cmd: Command) {
         self.previous = *self.run.sim().state();
+        if let Some(link) = &mut self.autopilot
+            && let Err(e) = link.before_step(&mut self.run, &cmd)
+        {
+            self.lose_autopilot(e);
+        }
         self.run.step(cmd);
+        if let Some(link) = &mut self.autopilot
+            && let Err(e) = link.after_step(&self.run)
+        {
+            self.lose_autopilot(e);
+        }
         self.last_command = cmd;
         let sim = self.run.sim();
         self.spin.advance(sim.dt_s(), sim.rotor_thrusts_n());
@@ -132,6 +189,42 @@ impl Session {
         } else if self.run.race().finished() {
             self.stage = Stage::Finished;
         }
+    }
+
+    /// ArduPilot failed: it is stopped, and the built-in controller lands the drone.
+    fn lose_autopilot(&mut self, e: crate::autopilot::AutopilotError) {
+        self.autopilot = None;
+        self.run.hand_over_to_builtin();
+        self.autopilot_lost = Some(e.to_string());
+    }
+
+    /// What ArduPilot is doing, for the HUD: its mode, armed state and last text; or why it
+    /// stopped. `None` when the built-in controller flies.
+    pub fn autopilot_status(&self) -> Option<String> {
+        if let Some(why) = &self.autopilot_lost {
+            let first = why.lines().next().unwrap_or_default();
+            return Some(format!(
+                "ArduPilot lost ({first}): the built-in controller lands"
+            ));
+        }
+        let link = self.autopilot.as_ref()?;
+        let (mode, armed) = link.mode();
+        let mode = mode.map(crate::autopilot::mode_name).unwrap_or("?");
+        let said = link.texts().last().map(|t| t.text.as_str()).unwrap_or("");
+        Some(format!(
+            "ArduPilot {mode} {} · {said}",
+            if armed { "armed" } else { "disarmed" }
+        ))
+    }
+
+    /// Why ArduPilot stopped flying this attempt, if it did.
+    pub fn autopilot_lost(&self) -> Option<&str> {
+        self.autopilot_lost.as_deref()
+    }
+
+    /// What ArduPilot did so far, when it flies this attempt.
+    pub fn autopilot_report(&self) -> Option<crate::autopilot::AutopilotReport> {
+        self.autopilot.as_ref().map(|l| l.report())
     }
 
     /// The state to draw: between the last two steps, by how far game time has run past the

@@ -221,6 +221,12 @@ impl Run {
         )
     }
 
+    /// The outside autopilot is gone: the built-in controller lands the drone
+    /// ([`Sim::hand_over_to_builtin`]).
+    pub fn hand_over_to_builtin(&mut self) -> Option<crate::control::FlightEvent> {
+        self.sim.hand_over_to_builtin()
+    }
+
     /// The motor commands of an outside autopilot for the next steps.
     pub fn set_motor_input(&mut self, input: crate::control::MotorInput) {
         self.sim.set_motor_input(input);

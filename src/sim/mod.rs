@@ -268,6 +268,14 @@ impl Sim {
         }
     }
 
+    /// Hands the drone from the outside autopilot to the built-in controller (the autopilot
+    /// stopped answering): a drone in the air is landed where it is. Returns the landing's
+    /// event, if it lands; nothing for a sim without an outside autopilot.
+    pub fn hand_over_to_builtin(&mut self) -> Option<FlightEvent> {
+        let (ext, _) = self.external.take()?;
+        self.fc.take_over(&self.state, ext.phase())
+    }
+
     /// True when an outside autopilot drives the motors.
     pub fn is_externally_controlled(&self) -> bool {
         self.external.is_some()

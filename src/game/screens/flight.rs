@@ -133,6 +133,14 @@ fn right_panel(ctx: &egui::Context, game: &GameView, race: &RaceView) {
                 if let Some(label) = study_label(game, race) {
                     ui.label(RichText::new(label).color(Color32::from_rgb(255, 220, 40)));
                 }
+                if let Some(status) = race.session.autopilot_status() {
+                    let color = if race.session.autopilot_lost().is_some() {
+                        Color32::from_rgb(255, 120, 90)
+                    } else {
+                        Color32::from_rgb(150, 210, 255)
+                    };
+                    ui.label(RichText::new(status).color(color));
+                }
                 ui.label(
                     RichText::new("C camera · Esc pause · R restart")
                         .color(Color32::GRAY)
