@@ -436,3 +436,45 @@ fn raise_arms_and_a_lost_face_holds_then_lands_through_ardupilot() {
         report.modes
     );
 }
+
+#[test]
+fn in_the_game_a_killed_autopilot_hands_the_drone_to_the_built_in_controller_which_lands() {
+    let Some(_) = binary() else { return };
+    let (track, airframe) = field();
+    let opts = options("handover");
+    let pilot = Killer {
+        dir: opts.work_dir.clone(),
+        inner: Script::new(vec![(60.0, Sticks::CENTER)]),
+        killed: false,
+    };
+    let mut session = gazerace::game::session::Session::with_ardupilot(
+        &track,
+        &airframe,
+        cfg(60.0),
+        Box::new(pilot),
+        "tester",
+        false,
+        &opts,
+    )
+    .unwrap();
+    assert!(session.autopilot_status().unwrap().starts_with("ArduPilot"));
+    // 30 s of game time in frames of 1/30 s.
+    for _ in 0..900 {
+        session.advance(1.0 / 30.0);
+    }
+    let lost = session.autopilot_lost().expect("ArduPilot was lost");
+    assert!(
+        lost.contains("stopped") || lost.contains("sent no"),
+        "{lost}"
+    );
+    assert!(
+        session
+            .autopilot_status()
+            .unwrap()
+            .contains("built-in controller lands")
+    );
+    // Landed and disarmed where it was, not crashed.
+    assert_eq!(session.phase(), FlightPhase::Disarmed);
+    assert!(session.run().sim().crash().is_none());
+    assert!(session.run().sim().state().height_m < 0.2);
+}

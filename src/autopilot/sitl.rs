@@ -205,8 +205,10 @@ impl Sitl {
         std::fs::write(dir.join(PARAM_FILE), parameters(airframe, physics_rate_hz))
             .map_err(|e| io("writing its parameters", e))?;
         let (instance, servo) = Self::claim_instance()?;
+        // Short reads, so a process that died is noticed at once rather than after the
+        // whole wait.
         servo
-            .set_read_timeout(Some(wall_timeout))
+            .set_read_timeout(Some(wall_timeout.min(Duration::from_millis(200))))
             .map_err(|e| io("servo socket", e))?;
         let console = std::fs::File::create(dir.join(CONSOLE_LOG))
             .map_err(|e| io("creating its console log", e))?;
