@@ -478,3 +478,132 @@ fn in_the_game_a_killed_autopilot_hands_the_drone_to_the_built_in_controller_whi
     assert!(session.run().sim().crash().is_none());
     assert!(session.run().sim().state().height_m < 0.2);
 }
+
+/// ArduPilot SITL with its own physics (`-M quad`) as a stand-in for a real vehicle, at 5×
+/// speed; `tcp:127.0.0.1:PORT` reaches it.
+struct OwnPhysicsSitl {
+    child: std::process::Child,
+    port: u16,
+}
+
+impl OwnPhysicsSitl {
+    fn start(binary: &Path, name: &str) -> Self {
+        let dir = options(name).work_dir;
+        std::fs::create_dir_all(&dir).unwrap();
+        let defaults = binary.with_file_name("copter.parm");
+        let mut parm = String::new();
+        if defaults.is_file() {
+            parm.push_str(&std::fs::read_to_string(&defaults).unwrap());
+        }
+        parm.push_str("\nFLTMODE1 5\nFLTMODE6 5\nEK3_GPS_CHECK 0\n");
+        std::fs::write(dir.join("vehicle.parm"), parm).unwrap();
+        let instance = 40 + std::process::id() % 40;
+        let child = std::process::Command::new(std::fs::canonicalize(binary).unwrap())
+            .current_dir(&dir)
+            .args(["-w", "-M", "quad", "--speedup", "5"])
+            .arg(format!("-I{instance}"))
+            .args([
+                "--home",
+                "-35.363261,149.165230,584,0",
+                "--defaults",
+                "vehicle.parm",
+            ])
+            .stdout(std::fs::File::create(dir.join("console.log")).unwrap())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(500));
+        Self {
+            child,
+            port: 5760 + 10 * instance as u16,
+        }
+    }
+}
+
+impl Drop for OwnPhysicsSitl {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+#[test]
+fn gazerace_fly_arms_only_when_confirmed_flies_and_lands_on_the_dead_man() {
+    use gazerace::autopilot::vehicle::{FlightLimits, LinkSpec, Reading, VehicleLink, fly_vehicle};
+    let Some(binary) = binary() else { return };
+    let sitl = OwnPhysicsSitl::start(&binary, "vehicle");
+    let spec: LinkSpec = format!("tcp:127.0.0.1:{}", sitl.port).parse().unwrap();
+    let mut link = None;
+    for _ in 0..50 {
+        if let Ok(l) = VehicleLink::connect(&spec) {
+            link = Some(l);
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(200));
+    }
+    let mut link = link.expect("the vehicle's MAVLink port");
+    let mut asked = Vec::new();
+    let mut confirm = |q: &str| {
+        asked.push(q.to_owned());
+        // The operator says no the first time, yes the second.
+        asked.len() >= 2
+    };
+    let mut flying_since = None;
+    let mut requests = 0;
+    let mut input = |t: f64, phase: FlightPhase| -> Reading {
+        if t > 90.0 {
+            return Reading::Done;
+        }
+        match phase {
+            FlightPhase::Disarmed if flying_since.is_none() => {
+                // A held raise, twice a second, until the operator has agreed twice.
+                requests += 1;
+                if requests % 25 == 1 && requests < 200 {
+                    return Reading::Fresh(Command::toggle());
+                }
+                Reading::Fresh(Command::HOLD)
+            }
+            FlightPhase::Disarmed => Reading::Done,
+            _ => {
+                let since = *flying_since.get_or_insert(t);
+                if t - since < 6.0 {
+                    // Take-off and hold, then forward for a second.
+                    let pitch = if t - since > 5.0 { 0.3 } else { 0.0 };
+                    Reading::Fresh(Command {
+                        sticks: Sticks {
+                            pitch,
+                            ..Sticks::CENTER
+                        },
+                        ..Command::HOLD
+                    })
+                } else {
+                    // The face is gone: the dead man lands it after 3 s.
+                    Reading::Stale
+                }
+            }
+        }
+    };
+    let limits = FlightLimits::default();
+    let log = fly_vehicle(&mut link, &mut input, &mut confirm, &limits).unwrap();
+    eprintln!(
+        "{:?} up to {:.2} m, {:.2} m out",
+        log.events, log.max_height_m, log.max_distance_m
+    );
+    let has = |what: &str| log.events.iter().find(|e| e.1.contains(what)).map(|e| e.0);
+    assert!(has("arm refused by the operator").is_some());
+    let confirmed = has("arm confirmed").expect("confirmed");
+    let armed = has("armed").expect("armed");
+    assert!(armed >= confirmed);
+    assert_eq!(asked.len(), 2, "{asked:?}");
+    assert!(asked[1].contains("arm the vehicle"));
+    // It took off to about the take-off height and flew forward a little.
+    assert!(
+        log.max_height_m > 1.0 && log.max_height_m < 3.0,
+        "{}",
+        log.max_height_m
+    );
+    assert!(log.max_distance_m > 0.3, "{}", log.max_distance_m);
+    let land = has("land (dead man").expect("the dead man landed it");
+    let disarmed = has("disarmed").expect("disarmed after landing");
+    assert!(disarmed > land);
+}

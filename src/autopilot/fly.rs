@@ -8,7 +8,7 @@
 use super::AutopilotError;
 use super::mavlink::{MAV_CMD_COMPONENT_ARM_DISARM, MAV_MODE_FLAG_SAFETY_ARMED, Message};
 use super::sitl::{MODE_SWITCH_LAND_US, MODE_SWITCH_LOITER_US, Sitl, find_binary, modes};
-use super::sitl_json::{SitlState, rc_channels, throttle_us};
+use super::sitl_json::{SitlState, rc_channels, takeoff_stick, throttle_us};
 use crate::airframe::Airframe;
 use crate::control::{Command, MotorInput, Sticks};
 use crate::pilot::Pilot;
@@ -28,11 +28,6 @@ pub const SITL_PHYSICS_RATE_HZ: u32 = 1200;
 pub const ARDUPILOT_NAME: &str = "ArduPilot";
 /// Throttle PWM while disarmed or arming (stick down, as arming wants it), µs.
 const THROTTLE_DOWN_US: u16 = 1000;
-/// Throttle stick of ArduPilot's dead zone around centre (THR_DZ 100 µs of 500).
-const THROTTLE_DEAD_ZONE: f32 = 0.2;
-/// Height error over which the take-off climbs at full stick; closer, the stick eases off
-/// in proportion (a pilot's take-off to a hover height), m.
-const TAKEOFF_EASE_M: f32 = 1.5;
 /// Height below the take-off height at which the pilot gets the sticks, m.
 const TAKEOFF_HANDOVER_MARGIN_M: f32 = 0.15;
 /// Sim time between retries of a mode change or an arm request, s.
@@ -349,9 +344,7 @@ impl ArduPilotLink {
                 (Sticks::CENTER, THROTTLE_DOWN_US, MODE_SWITCH_LOITER_US)
             }
             Stage::TakingOff => {
-                let error_m = takeoff_m - height_m;
-                let stick = THROTTLE_DEAD_ZONE
-                    + (1.0 - THROTTLE_DEAD_ZONE) * (error_m / TAKEOFF_EASE_M).clamp(0.0, 1.0);
+                let stick = takeoff_stick(takeoff_m - height_m);
                 (Sticks::CENTER, throttle_us(stick), MODE_SWITCH_LOITER_US)
             }
             Stage::Flying => (

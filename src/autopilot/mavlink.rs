@@ -1,6 +1,7 @@
 //! The few MAVLink 2 messages GazeRace needs to talk to ArduPilot: it hears `HEARTBEAT`
-//! (armed state, flight mode), `STATUSTEXT` (pre-arm failures, mode changes) and
-//! `COMMAND_ACK`, and sends `COMMAND_LONG` (arm, disarm). Frames are checked by their
+//! (armed state, flight mode), `STATUSTEXT` (pre-arm failures, mode changes),
+//! `COMMAND_ACK` and `LOCAL_POSITION_NED`, and sends `HEARTBEAT` (as a ground station),
+//! `COMMAND_LONG` (arm, mode, message rates), `RC_CHANNELS_OVERRIDE` and `PARAM_SET`. Frames are checked by their
 //! CRC-16/MCRF4XX with each message's `CRC_EXTRA`; anything else is skipped.
 
 /// Start byte of a MAVLink 2 frame.
@@ -23,6 +24,10 @@ pub const MAV_CMD_COMPONENT_ARM_DISARM: u16 = 400;
 pub const MAV_CMD_DO_SET_MODE: u16 = 176;
 
 const MSG_HEARTBEAT: u32 = 0;
+const MSG_PARAM_SET: u32 = 23;
+const MSG_ATTITUDE: u32 = 30;
+const MSG_LOCAL_POSITION_NED: u32 = 32;
+const MSG_RC_CHANNELS_OVERRIDE: u32 = 70;
 const MSG_COMMAND_LONG: u32 = 76;
 const MSG_COMMAND_ACK: u32 = 77;
 const MSG_STATUSTEXT: u32 = 253;
@@ -30,6 +35,10 @@ const MSG_STATUSTEXT: u32 = 253;
 fn crc_extra(msg_id: u32) -> Option<u8> {
     match msg_id {
         MSG_HEARTBEAT => Some(50),
+        MSG_PARAM_SET => Some(168),
+        MSG_ATTITUDE => Some(39),
+        MSG_LOCAL_POSITION_NED => Some(185),
+        MSG_RC_CHANNELS_OVERRIDE => Some(124),
         MSG_COMMAND_LONG => Some(152),
         MSG_COMMAND_ACK => Some(143),
         MSG_STATUSTEXT => Some(83),
@@ -77,6 +86,47 @@ pub enum Message {
         /// MAV_RESULT (0 accepted, 4 failed, …).
         result: u8,
     },
+    /// The vehicle's position and velocity from its EKF origin, NED (m, m/s).
+    LocalPositionNed {
+        /// Time since its boot, ms.
+        time_boot_ms: u32,
+        /// Position, m.
+        position_m: [f32; 3],
+        /// Velocity, m/s.
+        velocity_mps: [f32; 3],
+    },
+    /// The vehicle's attitude (only read).
+    Attitude {
+        /// Time since its boot, ms.
+        time_boot_ms: u32,
+        /// Roll, rad.
+        roll_rad: f32,
+        /// Pitch, rad.
+        pitch_rad: f32,
+        /// Yaw, rad clockwise from north.
+        yaw_rad: f32,
+    },
+    /// Stick values that replace the radio's (GazeRace sends these; 0 = give back to the
+    /// radio).
+    RcChannelsOverride {
+        /// Target system.
+        target_system: u8,
+        /// Target component.
+        target_component: u8,
+        /// Channels 1–8, µs.
+        channels: [u16; 8],
+    },
+    /// Sets a parameter (GazeRace sends these).
+    ParamSet {
+        /// Target system.
+        target_system: u8,
+        /// Target component.
+        target_component: u8,
+        /// The parameter's name (at most 16 bytes).
+        name: String,
+        /// Its value (sent as MAV_PARAM_TYPE_REAL32).
+        value: f32,
+    },
     /// A command (GazeRace sends these).
     CommandLong {
         /// Target system.
@@ -99,6 +149,10 @@ impl Message {
             Message::StatusText { .. } => MSG_STATUSTEXT,
             Message::CommandAck { .. } => MSG_COMMAND_ACK,
             Message::CommandLong { .. } => MSG_COMMAND_LONG,
+            Message::LocalPositionNed { .. } => MSG_LOCAL_POSITION_NED,
+            Message::Attitude { .. } => MSG_ATTITUDE,
+            Message::RcChannelsOverride { .. } => MSG_RC_CHANNELS_OVERRIDE,
+            Message::ParamSet { .. } => MSG_PARAM_SET,
         }
     }
 
@@ -140,6 +194,51 @@ impl Message {
                 p.extend_from_slice(&command.to_le_bytes());
                 p.extend_from_slice(&[*target_system, *target_component, *confirmation]);
             }
+            Message::LocalPositionNed {
+                time_boot_ms,
+                position_m,
+                velocity_mps,
+            } => {
+                p.extend_from_slice(&time_boot_ms.to_le_bytes());
+                for v in position_m.iter().chain(velocity_mps) {
+                    p.extend_from_slice(&v.to_le_bytes());
+                }
+            }
+            Message::Attitude {
+                time_boot_ms,
+                roll_rad,
+                pitch_rad,
+                yaw_rad,
+            } => {
+                p.extend_from_slice(&time_boot_ms.to_le_bytes());
+                for v in [roll_rad, pitch_rad, yaw_rad, &0.0, &0.0, &0.0] {
+                    p.extend_from_slice(&v.to_le_bytes());
+                }
+            }
+            Message::RcChannelsOverride {
+                target_system,
+                target_component,
+                channels,
+            } => {
+                for c in channels {
+                    p.extend_from_slice(&c.to_le_bytes());
+                }
+                p.extend_from_slice(&[*target_system, *target_component]);
+            }
+            Message::ParamSet {
+                target_system,
+                target_component,
+                name,
+                value,
+            } => {
+                p.extend_from_slice(&value.to_le_bytes());
+                p.extend_from_slice(&[*target_system, *target_component]);
+                let mut id = [0u8; 16];
+                let b = name.as_bytes();
+                id[..b.len().min(16)].copy_from_slice(&b[..b.len().min(16)]);
+                p.extend_from_slice(&id);
+                p.push(9);
+            }
         }
         p
     }
@@ -175,6 +274,23 @@ impl Message {
                 target_component: at(31),
                 confirmation: at(32),
             },
+            MSG_ATTITUDE => {
+                let f = |k: usize| f32::from_bits(u32_at(4 + 4 * k));
+                Message::Attitude {
+                    time_boot_ms: u32_at(0),
+                    roll_rad: f(0),
+                    pitch_rad: f(1),
+                    yaw_rad: f(2),
+                }
+            }
+            MSG_LOCAL_POSITION_NED => {
+                let f = |k: usize| f32::from_bits(u32_at(4 + 4 * k));
+                Message::LocalPositionNed {
+                    time_boot_ms: u32_at(0),
+                    position_m: [f(0), f(1), f(2)],
+                    velocity_mps: [f(3), f(4), f(5)],
+                }
+            }
             _ => return None,
         })
     }
@@ -337,6 +453,50 @@ mod tests {
                     result: 0,
                 },
             ]
+        );
+    }
+
+    #[test]
+    fn rc_override_param_set_heartbeat_and_local_position_are_byte_exact() {
+        let rc = Message::RcChannelsOverride {
+            target_system: 1,
+            target_component: 1,
+            channels: [1500, 1400, 1000, 1600, 0, 0, 0, 0],
+        };
+        assert_eq!(
+            rc.encode(0),
+            hex("fd12000000ffbe460000dc057805e803400600000000000000000101f69f")
+        );
+        let ps = Message::ParamSet {
+            target_system: 1,
+            target_component: 1,
+            name: "FENCE_RADIUS".into(),
+            value: 50.0,
+        };
+        assert_eq!(
+            ps.encode(0),
+            hex("fd17000000ffbe17000000004842010146454e43455f5241444955530000000009aac2")
+        );
+        let hb = Message::Heartbeat {
+            vehicle_type: 6,
+            autopilot: 8,
+            base_mode: 0,
+            custom_mode: 0,
+            system_status: 4,
+        };
+        assert_eq!(
+            hb.encode(0),
+            hex("fd09000000ffbe0000000000000006080004033d48")
+        );
+        let lp =
+            hex("fd1c0000000101200000e80300000000803f000000c0000060c00000003f00000000000080bec153");
+        assert_eq!(
+            Parser::default().push(&lp),
+            vec![Message::LocalPositionNed {
+                time_boot_ms: 1000,
+                position_m: [1.0, -2.0, -3.5],
+                velocity_mps: [0.5, 0.0, -0.25],
+            }]
         );
     }
 

@@ -11,6 +11,7 @@ mod fly;
 pub mod mavlink;
 pub mod sitl;
 pub mod sitl_json;
+pub mod vehicle;
 
 pub use fly::{
     ARDUPILOT_NAME, ArduPilotLink, ArduPilotOptions, AutopilotReport, MIN_PHYSICS_RATE_HZ,

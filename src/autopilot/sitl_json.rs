@@ -181,6 +181,18 @@ pub fn throttle_us(throttle: f32) -> u16 {
     (RC_MID_US as f32 + RC_THROW_US * t).round() as u16
 }
 
+/// Throttle stick's share of ArduCopter's dead zone around centre (THR_DZ 100 µs of 500).
+const THROTTLE_DEAD_ZONE: f32 = 0.2;
+/// Height error over which a take-off climbs at full stick, m.
+const TAKEOFF_EASE_M: f32 = 1.5;
+
+/// The throttle stick (−1..1) of a take-off in Loiter `error_m` below its height: full up
+/// far below, easing off in proportion near it (just out of the dead zone at the height),
+/// so the climb stops there instead of overshooting.
+pub fn takeoff_stick(error_m: f32) -> f32 {
+    THROTTLE_DEAD_ZONE + (1.0 - THROTTLE_DEAD_ZONE) * (error_m / TAKEOFF_EASE_M).clamp(0.0, 1.0)
+}
+
 /// The RC input datagram for these channels.
 pub fn rc_frame(channels: &[u16; 8]) -> [u8; 16] {
     let mut b = [0u8; 16];
