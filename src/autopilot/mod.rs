@@ -70,7 +70,7 @@ pub enum AutopilotError {
         source: std::io::Error,
     },
     /// A socket or file operation failed.
-    #[error("ArduPilot link: {what}: {source}")]
+    #[error("MAVLink link: {what}: {source}")]
     Io {
         /// What was being done.
         what: String,

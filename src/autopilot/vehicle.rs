@@ -51,6 +51,7 @@ impl std::str::FromStr for LinkSpec {
     fn from_str(s: &str) -> Result<Self, String> {
         let (kind, addr) = s
             .split_once(':')
+            .filter(|(k, _)| matches!(*k, "udp" | "tcp"))
             .ok_or_else(|| format!("\"{s}\": give udp:HOST:PORT or tcp:HOST:PORT"))?;
         let resolved = addr
             .to_socket_addrs()

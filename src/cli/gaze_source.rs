@@ -32,6 +32,20 @@ pub struct GazeSourceArgs {
     pub engine: EngineChoice,
 }
 
+impl GazeSourceArgs {
+    /// Frames from `input` (images, a folder, `virtual[:SEED]`) or else camera `camera`, at
+    /// 30 frames/s and 640×480, on `engine`.
+    pub fn new(input: Option<PathBuf>, camera: Option<u32>, engine: EngineChoice) -> Self {
+        Self {
+            camera,
+            input,
+            fps: 30.0,
+            resolution: UVec2::new(640, 480),
+            engine,
+        }
+    }
+}
+
 /// Opens the image files given, or else the camera (index 0 unless one was given).
 pub fn open_source(a: &GazeSourceArgs) -> Result<Box<dyn FrameSource>, CliError> {
     let virtual_seed = a

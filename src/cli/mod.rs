@@ -4,6 +4,7 @@ mod bench;
 mod calibrate;
 mod common;
 mod error;
+mod fly;
 mod gaze;
 mod gaze_eval;
 mod gaze_source;
@@ -47,6 +48,9 @@ enum Cmd {
     Gaze(gaze::GazeArgs),
     /// Calibrate a user's eye actions in the terminal (the paper's Algorithm 1).
     Calibrate(calibrate::CalibrateArgs),
+    /// Fly a real MAVLink copter (or another SITL) with the eyes or a gamepad, in a
+    /// position-holding mode, with a fence and a dead man; every arming is confirmed here.
+    Fly(fly::FlyArgs),
     /// Studies: simulate one with bots, or report on one.
     Study {
         #[command(subcommand)]
@@ -67,6 +71,7 @@ impl Cli {
             Cmd::Render(args) => render::run(args),
             Cmd::Gaze(args) => gaze::run(args),
             Cmd::Calibrate(args) => calibrate::run(args),
+            Cmd::Fly(args) => fly::run(args),
             Cmd::Study { command } => study::run(command),
         }
     }
