@@ -7,6 +7,7 @@
 //! faster than real time. Pilots are unchanged: their [`crate::control::Command`]s become RC
 //! channels, `toggle_arm` arms in Loiter and takes off, or lands and disarms.
 
+pub mod compare;
 mod fly;
 pub mod mavlink;
 pub mod sitl;

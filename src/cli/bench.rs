@@ -35,7 +35,7 @@ pub struct BenchArgs {
     track: PathBuf,
     /// gaze-bot | stick-bot | eye-bot | replay:FILE (repeat for several pilots). The eye bot
     /// flies the gaze bot's decisions through a rendered face and the real gaze pipeline.
-    #[arg(long, required_unless_present_any = ["render", "gaze", "sweep"])]
+    #[arg(long, required_unless_present_any = ["render", "gaze", "sweep", "controller_steps"])]
     pilot: Vec<PilotKind>,
     /// Fly the grid of runs a sweep file describes (tracks × pilots × parameters × seeds)
     /// instead of --track/--pilot; write it with --json.
@@ -78,6 +78,12 @@ pub struct BenchArgs {
     /// run; without PATH: $ARDUPILOT_SITL, then `arducopter` on PATH).
     #[arg(long, default_value = "builtin", conflicts_with = "sweep")]
     autopilot: AutopilotChoice,
+    /// Fly the controller-steps sequence (hover, full-speed run and braking, half stick,
+    /// climb, yaw) with the built-in controller (both stick responses) and, with
+    /// --autopilot ardupilot, with ArduPilot; print the table and write the speed plot here
+    /// (PNG).
+    #[arg(long)]
+    controller_steps: Option<PathBuf>,
     /// With --autopilot ardupilot: keep each run's ArduPilot folder (parameters, console
     /// output, its own logs) under this directory (default: the system's temporary one).
     #[arg(long)]
@@ -199,6 +205,27 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
             })
         }
     };
+    if let Some(out) = &args.controller_steps {
+        use gazerace::autopilot::compare;
+        let mut rows = Vec::new();
+        if let Some(ap) = &ardupilot {
+            let mut ap = ap.clone();
+            ap.work_dir = ap.work_dir.join("controller-steps");
+            rows.push(compare::ardupilot(&airframe, &ap)?);
+        }
+        for r in [
+            gazerace::airframe::StickResponse::Loiter,
+            gazerace::airframe::StickResponse::Velocity,
+        ] {
+            rows.push(compare::built_in(&airframe, r));
+        }
+        print!("{}", compare::table(&rows));
+        gazerace::figure::svg_to_png(&compare::plot_svg(&rows), out)?;
+        println!("plot: {}", out.display());
+        if args.pilot.is_empty() {
+            return Ok(ExitCode::SUCCESS);
+        }
+    }
     let rate = args.rate.unwrap_or(if ardupilot.is_some() {
         gazerace::autopilot::SITL_PHYSICS_RATE_HZ
     } else {

@@ -320,7 +320,9 @@ impl FlightController {
         let (pitch, roll) = (stick.x * angle_max, stick.y * angle_max);
         let a_fwd = GRAVITY_MPS2 * pitch.tan();
         let a_right = GRAVITY_MPS2 * roll.tan() / pitch.cos();
-        let wanted = (fwd * a_fwd - left * a_right).clamp_length_max(p.max_accel_mps2);
+        // Not limited to `max_accel_mps2`: Loiter's drag balances the lean angle's
+        // acceleration so that full stick settles at `max_speed_mps`.
+        let wanted = fwd * a_fwd - left * a_right;
         // The attitude follows the sticks with the input shaping's time constant.
         let follow = 1.0 - (-dt / LOITER_INPUT_TC_S).exp();
         self.loiter_accel += (wanted - self.loiter_accel) * follow;
