@@ -184,7 +184,7 @@ impl StepResponse {
             (Some(a), Some(b)) => ((b.position - a.position).truncate().length(), b.t_s - a.t_s),
             _ => (0.0, 0.0),
         };
-        let half_stick_speed_mps = step(3).last().map(|s| s.speed_mps).unwrap_or(0.0);
+        let half_stick_speed_mps = step(3).next_back().map(|s| s.speed_mps).unwrap_or(0.0);
         let climb_rate_mps = step(5).map(|s| s.climb_mps).fold(0.0, f32::max);
         let yaw: Vec<f32> = step(7).map(|s| s.yaw_dps).collect();
         let late = &yaw[yaw.len() / 2..];

@@ -471,6 +471,20 @@ pub fn wrap_angle(a: f32) -> f32 {
     a
 }
 
+/// ArduPilot's `sqrt_controller` without its step limit: proportional near zero, then the
+/// square-root curve of a constant deceleration `accel_max`.
+fn sqrt_controller(error: f32, p: f32, accel_max: f32) -> f32 {
+    if p <= 0.0 || accel_max <= 0.0 {
+        return error * p.max(0.0);
+    }
+    let linear = accel_max / (p * p);
+    if error.abs() > linear {
+        error.signum() * (2.0 * accel_max * (error.abs() - linear / 2.0)).sqrt()
+    } else {
+        error * p
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -539,19 +553,5 @@ mod tests {
                     || ((w - a) / std::f32::consts::TAU).fract().abs() > 1.0 - 1e-4
             );
         }
-    }
-}
-
-/// ArduPilot's `sqrt_controller` without its step limit: proportional near zero, then the
-/// square-root curve of a constant deceleration `accel_max`.
-fn sqrt_controller(error: f32, p: f32, accel_max: f32) -> f32 {
-    if p <= 0.0 || accel_max <= 0.0 {
-        return error * p.max(0.0);
-    }
-    let linear = accel_max / (p * p);
-    if error.abs() > linear {
-        error.signum() * (2.0 * accel_max * (error.abs() - linear / 2.0)).sqrt()
-    } else {
-        error * p
     }
 }
