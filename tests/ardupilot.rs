@@ -558,7 +558,8 @@ fn gazerace_fly_arms_only_when_confirmed_flies_and_lands_on_the_dead_man() {
             FlightPhase::Disarmed if flying_since.is_none() => {
                 // A held raise, twice a second, until the operator has agreed twice.
                 requests += 1;
-                if requests % 25 == 1 && requests < 200 {
+                // (Refused until the vehicle has a position and has echoed its fence.)
+                if requests % 25 == 1 && requests < 3000 {
                     return Reading::Fresh(Command::toggle());
                 }
                 Reading::Fresh(Command::HOLD)
@@ -591,6 +592,7 @@ fn gazerace_fly_arms_only_when_confirmed_flies_and_lands_on_the_dead_man() {
     );
     let has = |what: &str| log.events.iter().find(|e| e.1.contains(what)).map(|e| e.0);
     assert!(has("arm refused by the operator").is_some());
+    assert!(has("fence set (echoed by the vehicle)").is_some());
     let confirmed = has("arm confirmed").expect("confirmed");
     let armed = has("armed").expect("armed");
     assert!(armed >= confirmed);

@@ -320,7 +320,11 @@ impl ArduPilotLink {
                     });
                 }
                 let mut tried_s = tried_s;
-                if t - tried_s >= RETRY_S && self.vehicle.arm_acks.last() != Some(&0) {
+                // An accepted arm is given a few heartbeats to show; then it is asked again.
+                let accepted = self.vehicle.arm_acks.last() == Some(&0);
+                let wait_s = if accepted { 3.0 * RETRY_S } else { RETRY_S };
+                if t - tried_s >= wait_s {
+                    self.vehicle.arm_acks.clear();
                     if self.vehicle.mode != Some(modes::LOITER) {
                         self.sitl.set_mode(modes::LOITER)?;
                     }

@@ -24,6 +24,7 @@ pub const MAV_CMD_COMPONENT_ARM_DISARM: u16 = 400;
 pub const MAV_CMD_DO_SET_MODE: u16 = 176;
 
 const MSG_HEARTBEAT: u32 = 0;
+const MSG_PARAM_VALUE: u32 = 22;
 const MSG_PARAM_SET: u32 = 23;
 const MSG_ATTITUDE: u32 = 30;
 const MSG_LOCAL_POSITION_NED: u32 = 32;
@@ -35,6 +36,7 @@ const MSG_STATUSTEXT: u32 = 253;
 fn crc_extra(msg_id: u32) -> Option<u8> {
     match msg_id {
         MSG_HEARTBEAT => Some(50),
+        MSG_PARAM_VALUE => Some(220),
         MSG_PARAM_SET => Some(168),
         MSG_ATTITUDE => Some(39),
         MSG_LOCAL_POSITION_NED => Some(185),
@@ -95,6 +97,14 @@ pub enum Message {
         /// Velocity, m/s.
         velocity_mps: [f32; 3],
     },
+    /// A parameter's value, as the vehicle reports it (the answer to a `PARAM_SET`; only
+    /// read).
+    ParamValue {
+        /// Its name.
+        name: String,
+        /// Its value.
+        value: f32,
+    },
     /// The vehicle's attitude (only read).
     Attitude {
         /// Time since its boot, ms.
@@ -151,6 +161,7 @@ impl Message {
             Message::CommandLong { .. } => MSG_COMMAND_LONG,
             Message::LocalPositionNed { .. } => MSG_LOCAL_POSITION_NED,
             Message::Attitude { .. } => MSG_ATTITUDE,
+            Message::ParamValue { .. } => MSG_PARAM_VALUE,
             Message::RcChannelsOverride { .. } => MSG_RC_CHANNELS_OVERRIDE,
             Message::ParamSet { .. } => MSG_PARAM_SET,
         }
@@ -203,6 +214,15 @@ impl Message {
                 for v in position_m.iter().chain(velocity_mps) {
                     p.extend_from_slice(&v.to_le_bytes());
                 }
+            }
+            Message::ParamValue { name, value } => {
+                p.extend_from_slice(&value.to_le_bytes());
+                p.extend_from_slice(&[0, 0, 0, 0]);
+                let mut id = [0u8; 16];
+                let b = name.as_bytes();
+                id[..b.len().min(16)].copy_from_slice(&b[..b.len().min(16)]);
+                p.extend_from_slice(&id);
+                p.push(9);
             }
             Message::Attitude {
                 time_boot_ms,
@@ -274,6 +294,13 @@ impl Message {
                 target_component: at(31),
                 confirmation: at(32),
             },
+            MSG_PARAM_VALUE => {
+                let raw: Vec<u8> = (8..24).map(at).take_while(|&b| b != 0).collect();
+                Message::ParamValue {
+                    value: f32::from_bits(u32_at(0)),
+                    name: String::from_utf8_lossy(&raw).into_owned(),
+                }
+            }
             MSG_ATTITUDE => {
                 let f = |k: usize| f32::from_bits(u32_at(4 + 4 * k));
                 Message::Attitude {
@@ -322,6 +349,17 @@ impl Message {
     }
 }
 
+/// A message and who sent it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    /// The sender's system id.
+    pub system_id: u8,
+    /// The sender's component id (1 = the autopilot).
+    pub component_id: u8,
+    /// The message.
+    pub message: Message,
+}
+
 /// Reads MAVLink frames out of a byte stream (a TCP link), across reads: bytes that are not a
 /// frame, frames with a bad CRC and messages GazeRace does not know are skipped (an unknown
 /// message's CRC cannot be checked, so its frame is skipped whole by its length).
@@ -335,6 +373,14 @@ pub struct Parser {
 impl Parser {
     /// Adds bytes read from the link and returns the messages now complete.
     pub fn push(&mut self, bytes: &[u8]) -> Vec<Message> {
+        self.push_from(bytes)
+            .into_iter()
+            .map(|f| f.message)
+            .collect()
+    }
+
+    /// As [`Parser::push`], with who sent each message.
+    pub fn push_from(&mut self, bytes: &[u8]) -> Vec<Frame> {
         self.buf.extend_from_slice(bytes);
         let mut out = Vec::new();
         let mut i = 0;
@@ -357,8 +403,12 @@ impl Parser {
                             let crc =
                                 crc_accumulate(crc_accumulate(0xffff, &b[1..10 + len]), &[extra]);
                             if crc.to_le_bytes() == [b[10 + len], b[11 + len]] {
-                                if let Some(m) = Message::parse(id, &b[10..10 + len]) {
-                                    out.push(m);
+                                if let Some(message) = Message::parse(id, &b[10..10 + len]) {
+                                    out.push(Frame {
+                                        system_id: b[5],
+                                        component_id: b[6],
+                                        message,
+                                    });
                                 }
                                 i += total;
                             } else {

@@ -255,7 +255,10 @@ impl Sitl {
             if !(tcp_free(5760 + base) && tcp_free(5762 + base) && tcp_free(5763 + base)) {
                 continue;
             }
-            if UdpSocket::bind(("127.0.0.1", 5501 + base)).is_err() {
+            // Its RC input and the port its JSON backend sends from.
+            if UdpSocket::bind(("127.0.0.1", 5501 + base)).is_err()
+                || UdpSocket::bind(("127.0.0.1", 9003 + base)).is_err()
+            {
                 continue;
             }
             if let Ok(s) = UdpSocket::bind(("127.0.0.1", 9002 + base)) {
@@ -293,13 +296,27 @@ impl Sitl {
         loop {
             match self.servo.recv_from(&mut buf) {
                 Ok((n, from)) => {
-                    let Ok(p) = ServoPacket::parse(&buf[..n]) else {
-                        continue;
-                    };
-                    if self.peer.is_some() && self.last_frame == Some(p.frame_count) {
+                    let parsed = ServoPacket::parse(&buf[..n]);
+                    let repeat = parsed.as_ref().is_ok_and(|p| {
+                        self.peer.is_some() && self.last_frame == Some(p.frame_count)
+                    });
+                    if repeat {
                         self.reply(repeat_reply)?;
-                        continue;
                     }
+                    let p = match parsed {
+                        Ok(p) if !repeat => p,
+                        // Garbage or repeats: answered (or not), but still within the wait.
+                        _ => {
+                            if t0.elapsed() >= self.wall_timeout {
+                                return Err(AutopilotError::NotAnswering {
+                                    waited_s: t0.elapsed().as_secs_f64(),
+                                    what: "new servo packets".into(),
+                                    log: self.console_tail(),
+                                });
+                            }
+                            continue;
+                        }
+                    };
                     self.peer = Some(from);
                     self.last_frame = Some(p.frame_count);
                     return Ok(p);

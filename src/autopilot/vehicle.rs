@@ -6,10 +6,15 @@
 //!   overrides are released to the radio;
 //! - arming needs the pilot's arm request (a held `raise`, or the gamepad's arm button) *and*
 //!   the operator's confirmation;
+//! - while disarmed the sticks go out centred with the throttle down (and `ARMING_RUDDER` is
+//!   set to 0), so nothing but the confirmed arming arms;
 //! - dead man: no fresh reading → sticks centred (hold); none for [`DEAD_MAN_LAND_S`] while
-//!   airborne → Land;
-//! - a geofence: ArduPilot's own (`FENCE_*`, set before arming), and sticks that would leave
-//!   the circle or climb over the ceiling are held back here first.
+//!   airborne → Land (asked for again until the vehicle is in Land);
+//! - a geofence: ArduPilot's own (`FENCE_*`, set and echoed before any arming), and sticks
+//!   that would leave the circle or climb over the ceiling are held back here first.
+//!
+//! It speaks to an ArduPilot copter (its mode numbers): only heartbeats and messages from the
+//! first ArduPilot autopilot component heard count.
 //!
 //! Wall-clock driven (a real vehicle keeps its own time), so this is outside the core.
 
@@ -88,6 +93,10 @@ pub struct VehicleLink {
     pub texts: Vec<String>,
     /// When its last heartbeat came.
     pub last_heartbeat: Option<Instant>,
+    /// The vehicle's system id (from its first ArduPilot heartbeat).
+    pub system_id: Option<u8>,
+    position_at: Option<Instant>,
+    params: Vec<(String, f32)>,
     arm_acks: Vec<u8>,
 }
 
@@ -122,6 +131,9 @@ impl VehicleLink {
             yaw_rad: None,
             texts: Vec::new(),
             last_heartbeat: None,
+            system_id: None,
+            position_at: None,
+            params: Vec::new(),
             arm_acks: Vec::new(),
         })
     }
@@ -140,14 +152,26 @@ impl VehicleLink {
                     Err(_) => break,
                 },
             };
-            for m in self.parser.push(&buf[..n]) {
-                match m {
+            for f in self.parser.push_from(&buf[..n]) {
+                // Only the vehicle's autopilot counts: the first ArduPilot heartbeat from a
+                // component 1 fixes which system that is; gimbals, companions and other
+                // vehicles on the link are ignored.
+                if f.component_id != 1 {
+                    continue;
+                }
+                if let Message::Heartbeat { autopilot: 3, .. } = f.message {
+                    self.system_id.get_or_insert(f.system_id);
+                }
+                if self.system_id != Some(f.system_id) {
+                    continue;
+                }
+                match f.message {
                     Message::Heartbeat {
-                        autopilot,
+                        autopilot: 3,
                         base_mode,
                         custom_mode,
                         ..
-                    } if autopilot != 8 => {
+                    } => {
                         self.armed = base_mode & MAV_MODE_FLAG_SAFETY_ARMED != 0;
                         self.mode = Some(custom_mode);
                         self.last_heartbeat = Some(Instant::now());
@@ -155,8 +179,10 @@ impl VehicleLink {
                     Message::StatusText { text, .. } => self.texts.push(text),
                     Message::LocalPositionNed { position_m, .. } => {
                         self.position_ned_m = Some(Vec3::from(position_m));
+                        self.position_at = Some(Instant::now());
                     }
                     Message::Attitude { yaw_rad, .. } => self.yaw_rad = Some(yaw_rad),
+                    Message::ParamValue { name, value } => self.params.push((name, value)),
                     Message::CommandAck {
                         command: MAV_CMD_COMPONENT_ARM_DISARM,
                         result,
@@ -165,6 +191,12 @@ impl VehicleLink {
                 }
             }
         }
+    }
+
+    /// True when a position came within the last second.
+    pub fn position_fresh(&self) -> bool {
+        self.position_at
+            .is_some_and(|t| t.elapsed() < Duration::from_secs(1))
     }
 
     /// Sends one message.
@@ -183,7 +215,7 @@ impl VehicleLink {
 
     fn command(&mut self, command: u16, params: [f32; 7]) -> Result<(), AutopilotError> {
         self.send(&Message::CommandLong {
-            target_system: 1,
+            target_system: self.system_id.unwrap_or(1),
             target_component: 1,
             command,
             confirmation: 0,
@@ -205,7 +237,7 @@ impl VehicleLink {
     /// Sets one parameter.
     pub fn set_param(&mut self, name: &str, value: f32) -> Result<(), AutopilotError> {
         self.send(&Message::ParamSet {
-            target_system: 1,
+            target_system: self.system_id.unwrap_or(1),
             target_component: 1,
             name: name.into(),
             value,
@@ -300,10 +332,31 @@ pub fn fence_sticks(
     s
 }
 
+/// The parameters that make the vehicle's own fence for `limits` (circle + ceiling, RTL on a
+/// breach), and no arming by the rudder stick (only GazeRace's confirmed arming arms).
+fn safety_params(limits: &FlightLimits) -> [(&'static str, f32); 6] {
+    [
+        ("ARMING_RUDDER", 0.0),
+        ("FENCE_RADIUS", limits.fence_radius_m),
+        ("FENCE_ALT_MAX", limits.fence_alt_m),
+        ("FENCE_TYPE", 3.0),
+        ("FENCE_ACTION", 1.0),
+        ("FENCE_ENABLE", 1.0),
+    ]
+}
+
+/// Longest take-off before the sticks are handed over anyway, s.
+const TAKEOFF_MAX_S: f64 = 15.0;
+/// Longest wait from a confirmed arming to armed, s.
+const ARM_TIMEOUT_S: f64 = 15.0;
+/// How often a wanted mode change or parameter is sent again, s.
+const RESEND_S: f64 = 1.0;
+
 /// Flies the vehicle on `link` with `input` (asked at `limits.rate_hz` with the wall time
 /// and the vehicle's phase) until the input is done and the vehicle is down (or never
 /// armed). `confirm_arm` is asked, with a description of the vehicle, each time the pilot
-/// asks to arm; only `true` arms.
+/// asks to arm; only `true` arms, and only once the vehicle has echoed the safety
+/// parameters, reports a fresh position and is in Loiter.
 pub fn fly_vehicle(
     link: &mut VehicleLink,
     input: &mut dyn FnMut(f64, FlightPhase) -> Reading,
@@ -321,21 +374,11 @@ pub fn fly_vehicle(
         if now() > limits.link_timeout_s {
             return Err(AutopilotError::NotAnswering {
                 waited_s: now(),
-                what: "heartbeat from the vehicle".into(),
+                what: "heartbeat from an ArduPilot vehicle".into(),
                 log: String::new(),
             });
         }
         std::thread::sleep(Duration::from_millis(100));
-    }
-    // The fence, in the vehicle itself (circle + ceiling, RTL on a breach).
-    for (name, value) in [
-        ("FENCE_RADIUS", limits.fence_radius_m),
-        ("FENCE_ALT_MAX", limits.fence_alt_m),
-        ("FENCE_TYPE", 3.0),
-        ("FENCE_ACTION", 1.0),
-        ("FENCE_ENABLE", 1.0),
-    ] {
-        link.set_param(name, value)?;
     }
     for id in [LOCAL_POSITION_NED_ID, ATTITUDE_ID] {
         link.command(
@@ -343,15 +386,18 @@ pub fn fly_vehicle(
             [id, 100_000.0, 0.0, 0.0, 0.0, 0.0, 0.0],
         )?;
     }
-    log.events.push((now(), "connected; fence set".into()));
+    let wanted = safety_params(limits);
+    let mut params_ok = false;
+    let mut params_sent = f64::NEG_INFINITY;
     let mut last_fresh = now();
     let mut last_beat = f64::NEG_INFINITY;
     let mut arming_since: Option<f64> = None;
     let mut arm_tried = f64::NEG_INFINITY;
-    let mut taking_off = false;
+    let mut takeoff_since: Option<f64> = None;
+    let mut land_wanted = false;
+    let mut land_sent = f64::NEG_INFINITY;
     let mut done = false;
-    let mut land_sent = false;
-    let mut was_armed = false;
+    let mut was_armed = link.armed;
     loop {
         let t = now();
         link.poll();
@@ -369,13 +415,30 @@ pub fn fly_vehicle(
                 log: link.texts.last().cloned().unwrap_or_default(),
             });
         }
+        // The fence (and no rudder arming), confirmed by the vehicle's own echoes.
+        if !params_ok {
+            params_ok = wanted.iter().all(|(n, v)| {
+                link.params
+                    .iter()
+                    .any(|(pn, pv)| pn == n && (pv - v).abs() <= 1e-3 * v.abs().max(1.0))
+            });
+            if params_ok {
+                log.events
+                    .push((t, "fence set (echoed by the vehicle)".into()));
+            } else if t - params_sent >= RESEND_S {
+                for (name, value) in wanted {
+                    link.set_param(name, value)?;
+                }
+                params_sent = t;
+            }
+        }
         if link.armed != was_armed {
-            log.events
-                .push((t, if link.armed { "armed" } else { "disarmed" }.into()));
+            let what = if link.armed { "armed" } else { "disarmed" };
+            log.events.push((t, what.into()));
             was_armed = link.armed;
             if !link.armed {
-                land_sent = false;
-                taking_off = false;
+                land_wanted = false;
+                takeoff_since = None;
             }
         }
         let phase = phase_of(link);
@@ -388,25 +451,28 @@ pub fn fly_vehicle(
                 if cmd.toggle_arm {
                     match phase {
                         FlightPhase::Disarmed if arming_since.is_none() => {
-                            let pos = link
-                                .position_ned_m
-                                .map(|p| format!("at NED ({:.1}, {:.1}, {:.1}) m", p.x, p.y, p.z))
-                                .unwrap_or_else(|| "with no position yet".into());
-                            let mode = link.mode.map(super::mode_name).unwrap_or("?");
-                            let question = format!(
-                                "arm the vehicle ({mode}, {pos}) and take off to {:.1} m?",
-                                limits.takeoff_height_m
-                            );
-                            if confirm_arm(&question) {
-                                log.events.push((t, "arm confirmed".into()));
-                                arming_since = Some(t);
+                            if !params_ok || !link.position_fresh() {
+                                log.events.push((
+                                    t,
+                                    "arm refused: no fence echo or no fresh position yet".into(),
+                                ));
                             } else {
-                                log.events.push((t, "arm refused by the operator".into()));
+                                let p = link.position_ned_m.unwrap_or_default();
+                                let mode = link.mode.map(super::mode_name).unwrap_or("?");
+                                let question = format!(
+                                    "arm the vehicle ({mode}, at NED ({:.1}, {:.1}, {:.1}) m) and take off to {:.1} m?",
+                                    p.x, p.y, p.z, limits.takeoff_height_m
+                                );
+                                if confirm_arm(&question) {
+                                    log.events.push((t, "arm confirmed".into()));
+                                    arming_since = Some(t);
+                                } else {
+                                    log.events.push((t, "arm refused by the operator".into()));
+                                }
                             }
                         }
-                        FlightPhase::Flying if !land_sent => {
-                            link.command(176, [1.0, modes::LAND as f32, 0.0, 0.0, 0.0, 0.0, 0.0])?;
-                            land_sent = true;
+                        FlightPhase::Flying if !land_wanted => {
+                            land_wanted = true;
                             log.events.push((t, "land (pilot)".into()));
                         }
                         _ => {}
@@ -414,39 +480,48 @@ pub fn fly_vehicle(
                 }
             }
             Reading::Stale => {
-                if t - last_fresh > DEAD_MAN_LAND_S && phase == FlightPhase::Flying && !land_sent {
-                    link.command(176, [1.0, modes::LAND as f32, 0.0, 0.0, 0.0, 0.0, 0.0])?;
-                    land_sent = true;
+                if t - last_fresh > DEAD_MAN_LAND_S && phase == FlightPhase::Flying && !land_wanted
+                {
+                    land_wanted = true;
                     log.events
                         .push((t, "land (dead man: no fresh reading)".into()));
                 }
             }
             Reading::Done => {
                 done = true;
-                if phase == FlightPhase::Flying && !land_sent {
-                    link.command(176, [1.0, modes::LAND as f32, 0.0, 0.0, 0.0, 0.0, 0.0])?;
-                    land_sent = true;
-                    log.events.push((t, "land (input ended)".into()));
+                if arming_since.take().is_some() {
+                    log.events
+                        .push((t, "arming called off: the input ended".into()));
                 }
-                if phase == FlightPhase::Disarmed && arming_since.is_none() {
-                    break;
+                if phase == FlightPhase::Flying && !land_wanted {
+                    land_wanted = true;
+                    log.events.push((t, "land (input ended)".into()));
                 }
             }
         }
-        // Arming: Loiter first, then arm, retried each second for 15 s.
+        // A wanted landing is asked for again until the vehicle is in Land.
+        if land_wanted && link.armed && link.mode != Some(modes::LAND) && t - land_sent >= RESEND_S
+        {
+            link.command(176, [1.0, modes::LAND as f32, 0.0, 0.0, 0.0, 0.0, 0.0])?;
+            land_sent = t;
+        }
+        // Arming: Loiter first; the arm request only once the vehicle says it is in Loiter.
         if let Some(since) = arming_since {
             if link.armed {
                 arming_since = None;
-                taking_off = true;
-            } else if t - since > 15.0 {
+                takeoff_since = Some(t);
+            } else if t - since > ARM_TIMEOUT_S {
                 arming_since = None;
                 log.events.push((t, "the vehicle did not arm".into()));
-            } else if t - arm_tried >= 1.0 {
-                link.command(176, [1.0, modes::LOITER as f32, 0.0, 0.0, 0.0, 0.0, 0.0])?;
-                link.command(
-                    MAV_CMD_COMPONENT_ARM_DISARM,
-                    [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-                )?;
+            } else if t - arm_tried >= RESEND_S {
+                if link.mode == Some(modes::LOITER) {
+                    link.command(
+                        MAV_CMD_COMPONENT_ARM_DISARM,
+                        [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                    )?;
+                } else {
+                    link.command(176, [1.0, modes::LOITER as f32, 0.0, 0.0, 0.0, 0.0, 0.0])?;
+                }
                 arm_tried = t;
             }
         }
@@ -455,36 +530,40 @@ pub fn fly_vehicle(
         if let Some(p) = link.position_ned_m {
             log.max_distance_m = log.max_distance_m.max(p.truncate().length());
         }
-        let throttle = if arming_since.is_some() || !link.armed {
-            throttle_us(-1.0)
-        } else if taking_off {
-            if height_m >= limits.takeoff_height_m - 0.15 {
-                taking_off = false;
-            }
-            throttle_us(takeoff_stick(limits.takeoff_height_m - height_m))
-        } else {
-            throttle_us(sticks.throttle)
-        };
-        if taking_off || arming_since.is_some() {
-            sticks = Sticks::CENTER;
+        if let Some(since) = takeoff_since
+            && (height_m >= limits.takeoff_height_m - 0.15
+                || t - since > TAKEOFF_MAX_S
+                || !link.position_fresh())
+        {
+            takeoff_since = None;
         }
+        // The fence first, then the throttle from what is left of the sticks.
         if let Some(p) = link.position_ned_m {
             sticks = fence_sticks(sticks, p, link.yaw_rad.unwrap_or(0.0), limits);
         }
-        let holding_mode = matches!(link.mode, Some(modes::LOITER) | Some(POSHOLD));
-        let mut channels = rc_channels(&sticks, throttle, 0);
-        channels[4] = 0;
-        channels[5..].fill(0);
-        if !holding_mode && link.armed {
-            // Not a position-holding mode: the radio has the vehicle.
-            channels = [0; 8];
-        }
+        let channels = if !link.armed {
+            // Disarmed: sticks centred and throttle down, whatever the input (no arming by
+            // the sticks, no take-off the moment it arms).
+            rc_channels(&Sticks::CENTER, throttle_us(-1.0), 0)
+        } else if !matches!(link.mode, Some(modes::LOITER) | Some(POSHOLD)) {
+            // Not a position-holding mode (Land included): the vehicle flies itself or the
+            // radio has it.
+            [0; 8]
+        } else if takeoff_since.is_some() {
+            let stick = takeoff_stick(limits.takeoff_height_m - height_m);
+            rc_channels(&Sticks::CENTER, throttle_us(stick), 0)
+        } else {
+            rc_channels(&sticks, throttle_us(sticks.throttle), 0)
+        };
+        let mut channels = channels;
+        // Channels 5–8 stay the radio's.
+        channels[4..].fill(0);
         link.send(&Message::RcChannelsOverride {
-            target_system: 1,
+            target_system: link.system_id.unwrap_or(1),
             target_component: 1,
             channels,
         })?;
-        if done && !link.armed && arming_since.is_none() {
+        if done && !link.armed {
             break;
         }
         std::thread::sleep(period);

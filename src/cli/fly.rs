@@ -7,6 +7,7 @@ use super::gaze_source::{GazeSourceArgs, open_source, open_tracker, user_tuning}
 use clap::{Args, ValueEnum};
 use gazerace::autopilot::vehicle::{FlightLimits, LinkSpec, Reading, VehicleLink, fly_vehicle};
 use gazerace::control::{Command, FlightPhase};
+use gazerace::gaze::failsafe::EyeState;
 use gazerace::gaze::{EyeFailsafe, GazePipeline, Profile};
 use gazerace::input::{GamepadEvent, Gamepads, UiAction};
 use std::io::{BufRead, IsTerminal, Write};
@@ -120,7 +121,14 @@ pub fn run(a: FlyArgs) -> Result<ExitCode, CliError> {
                     },
                     Some(Err(e)) => eprintln!("gazerace fly: {e}"),
                 }
-                Reading::Fresh(failsafe.command(t, phase, None, false))
+                let cmd = failsafe.command(t, phase, None, false);
+                // No face (or no fresh message) is no fresh reading: the link's dead man
+                // holds, then lands after 3 s.
+                if failsafe.state() == EyeState::Flying {
+                    Reading::Fresh(cmd)
+                } else {
+                    Reading::Stale
+                }
             };
             fly_vehicle(&mut link, &mut input, &mut confirm_on_terminal, &limits)?
         }

@@ -54,6 +54,8 @@ pub struct Session {
     autopilot: Option<Box<crate::autopilot::ArduPilotLink>>,
     /// Why ArduPilot stopped flying this attempt (the built-in controller then lands).
     autopilot_lost: Option<String>,
+    /// What ArduPilot did before it was lost.
+    lost_report: Option<crate::autopilot::AutopilotReport>,
 }
 
 impl Session {
@@ -132,6 +134,7 @@ impl Session {
             pilot_name: pilot_name.to_owned(),
             autopilot: None,
             autopilot_lost: None,
+            lost_report: None,
         }
     }
 
@@ -162,7 +165,11 @@ impl Session {
         events
     }
 
-    fn step(&mut self, cmd: Command) {
+    fn step(&mut self, mut cmd: Command) {
+        if self.autopilot_lost.is_some() {
+            // The built-in controller only lands a drone ArduPilot was flying.
+            cmd.toggle_arm = false;
+        }
         self.previous = *self.run.sim().state();
         if let Some(link) = &mut self.autopilot
             && let Err(e) = link.before_step(&mut self.run, &cmd)
@@ -191,9 +198,12 @@ impl Session {
         }
     }
 
-    /// ArduPilot failed: it is stopped, and the built-in controller lands the drone.
+    /// ArduPilot failed: it is stopped (what it did is kept for the recording), and the
+    /// built-in controller lands the drone; the attempt cannot arm again.
     fn lose_autopilot(&mut self, e: crate::autopilot::AutopilotError) {
-        self.autopilot = None;
+        if let Some(link) = self.autopilot.take() {
+            self.lost_report = Some(link.report());
+        }
         self.run.hand_over_to_builtin();
         self.autopilot_lost = Some(e.to_string());
     }
@@ -222,9 +232,13 @@ impl Session {
         self.autopilot_lost.as_deref()
     }
 
-    /// What ArduPilot did so far, when it flies this attempt.
+    /// What ArduPilot did so far (up to its loss, if it was lost), when it flew this
+    /// attempt.
     pub fn autopilot_report(&self) -> Option<crate::autopilot::AutopilotReport> {
-        self.autopilot.as_ref().map(|l| l.report())
+        match &self.autopilot {
+            Some(l) => Some(l.report()),
+            None => self.lost_report.clone(),
+        }
     }
 
     /// The state to draw: between the last two steps, by how far game time has run past the
