@@ -1,6 +1,8 @@
 //! Files a careless or hostile user hands in: each nonsensical case is refused with a message
 //! that names the file and what is wrong, never a panic, a hang or a silent default.
 
+mod common;
+
 use gazerace::airframe::Airframe;
 use gazerace::gaze::GazeError;
 use gazerace::gaze::source::load_stream;
@@ -295,4 +297,126 @@ fn tracks_with_numbers_outside_their_physical_range_are_refused_by_field() {
             Ok(_) => panic!("{name}: accepted"),
         }
     }
+}
+
+#[test]
+fn profiles_that_cannot_fly_are_refused_by_action_and_field() {
+    use gazerace::control::GazeAction;
+    use gazerace::gaze::Profile;
+    let dir = temp("profiles");
+    let good = common::synthetic_profile();
+    let path = dir.join("good.profile.json");
+    good.save(&path).unwrap();
+    assert!(Profile::load(&path).is_ok());
+    type Edit = Box<dyn Fn(&mut Profile)>;
+    let cases: Vec<(&str, Edit, &str)> = vec![
+        (
+            "no-raise",
+            Box::new(|p| p.actions.retain(|s| s.action != GazeAction::Raise)),
+            "no `raise`",
+        ),
+        (
+            "duplicate",
+            Box::new(|p| {
+                let left = p.actions[1].clone();
+                p.actions.push(left);
+            }),
+            "`left` appears twice",
+        ),
+        (
+            "zero-sd",
+            Box::new(|p| p.actions[2].sd = [0.0; 4]),
+            "every frame was the same",
+        ),
+        (
+            "negative-sd",
+            Box::new(|p| p.actions[2].sd[1] = -0.01),
+            "sd -0.01",
+        ),
+        (
+            "huge-mean",
+            Box::new(|p| p.actions[0].mean[0] = 1e30),
+            "mean 1000000000000000000",
+        ),
+        (
+            "zero-frames",
+            Box::new(|p| p.actions[3].frames = 0),
+            "frames 0",
+        ),
+        (
+            "face-scale",
+            Box::new(|p| p.face_scale_px = -5.0),
+            "face_scale_px -5",
+        ),
+        (
+            "pose",
+            Box::new(|p| p.neutral_head_rad[0] = 10.0),
+            "neutral_head 10 rad",
+        ),
+        (
+            "all-the-same",
+            Box::new(|p| {
+                let m = p.actions[0].mean;
+                for s in &mut p.actions {
+                    s.mean = m;
+                }
+            }),
+            "all look the same",
+        ),
+    ];
+    for (name, edit, want) in cases {
+        let mut p = good.clone();
+        edit(&mut p);
+        let path = dir.join(format!("{name}.profile.json"));
+        p.save(&path).unwrap();
+        let err = Profile::load(&path).expect_err(name).to_string();
+        assert!(
+            err.contains(&format!("{name}.profile.json")),
+            "{name}: {err}"
+        );
+        assert!(err.contains(want), "{name}: {err}");
+    }
+    // A head pose of 1e39 in the file (beyond f32) is refused too.
+    let text = std::fs::read_to_string(&path).unwrap();
+    let huge = dir.join("huge-pose.profile.json");
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let mut v = v;
+    v["neutral_head"] = serde_json::json!([1e39, 0.0, 0.0]);
+    std::fs::write(&huge, v.to_string()).unwrap();
+    assert!(Profile::load(&huge).is_err());
+}
+
+#[test]
+fn a_calibration_on_identical_frames_is_not_saved_and_exits_non_zero() {
+    let dir = temp("identical");
+    let frames = dir.join("frames");
+    std::fs::create_dir_all(&frames).unwrap();
+    let image = std::fs::read("tests/data/astronaut.png").unwrap();
+    for k in 0..60 {
+        std::fs::write(frames.join(format!("f{k:02}.png")), &image).unwrap();
+    }
+    let profiles = dir.join("profiles");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_gazerace"))
+        .args([
+            "calibrate",
+            "--user",
+            "still",
+            "--engine",
+            "tract",
+            "--settle",
+            "0",
+        ])
+        .args(["--frames-per-action", "5", "--input"])
+        .arg(&frames)
+        .arg("--profiles")
+        .arg(&profiles)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("calibration not saved") && stderr.contains("all look the same"),
+        "{stderr}"
+    );
+    assert!(!profiles.join("still.profile.json").exists());
 }

@@ -140,6 +140,13 @@ pub fn run(a: CalibrateArgs) -> Result<ExitCode, CliError> {
             c.pair.1.name()
         );
     }
+    // A profile that cannot fly (e.g. every frame the same) is not saved.
+    if let Err(why) = profile.check() {
+        return Err(CliError::Usage(format!(
+            "calibration not saved ({}): {why}",
+            path.display()
+        )));
+    }
     profile.save(&path)?;
     println!("profile saved: {}", path.display());
     Ok(ExitCode::SUCCESS)

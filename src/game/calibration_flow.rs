@@ -36,7 +36,10 @@ impl App {
         };
         let path = self.profile_path();
         let saved = self.eye.save_profile(fresh, &path);
-        let in_use = !matches!(saved, Err(EyeProblem::NothingToRedo));
+        let in_use = !matches!(
+            saved,
+            Err(EyeProblem::NothingToRedo | EyeProblem::Unusable(_))
+        );
         if let Some(view) = self.screens.current_mut().calibration_mut()
             && in_use
         {

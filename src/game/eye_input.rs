@@ -235,7 +235,8 @@ impl EyeInput {
     /// Makes a finished calibration the pilot's profile (a redone action goes into the
     /// existing profile), gives it to the link and saves it in `path`. A calibration of some
     /// actions only, with no profile to go into, is refused
-    /// ([`EyeProblem::NothingToRedo`]: nothing changes); on a failed save
+    /// ([`EyeProblem::NothingToRedo`]: nothing changes), and so is one that cannot fly
+    /// ([`EyeProblem::Unusable`], [`Profile::check`]); on a failed save
     /// ([`EyeProblem::Save`]) the profile is in use all the same.
     pub fn save_profile(&mut self, fresh: Profile, path: &Path) -> Result<(), EyeProblem> {
         let profile = match self.profile.clone() {
@@ -248,6 +249,7 @@ impl EyeInput {
             }
             None => fresh,
         };
+        profile.check().map_err(EyeProblem::Unusable)?;
         let saved = profile
             .save(path)
             .map_err(|e| EyeProblem::Save(Arc::new(e)));

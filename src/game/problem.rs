@@ -20,6 +20,10 @@ pub enum EyeProblem {
     /// A calibration of some actions only (a redo), with no profile to merge it into.
     #[error("a redo goes into your saved profile, and there is none: calibrate every action first")]
     NothingToRedo,
+    /// The calibration gave a profile that cannot fly (e.g. every frame was the same): it is
+    /// neither used nor saved.
+    #[error("calibration not used: {0}")]
+    Unusable(String),
     /// The profile is in use but could not be written to its file.
     #[error(transparent)]
     Save(Arc<GazeError>),

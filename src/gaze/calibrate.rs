@@ -91,6 +91,15 @@ pub struct Confusable {
 /// deviations of each other.)
 pub const NOISE_FLOOR: [f32; 4] = [0.015, 0.01, 0.02, 0.01];
 
+/// Largest magnitude of a feature's mean or sd in a profile (the features are ratios of a
+/// few eye widths; anything beyond is not a face).
+pub const MAX_FEATURE: f32 = 10.0;
+/// Least spread of the action means a usable profile has, in [`NOISE_FLOOR`]s on the feature
+/// that spreads most (a person's left and right alone are tens of floors apart).
+pub const MIN_ACTION_SPREAD: f32 = 2.0;
+/// Largest face size in a profile, px (a face filling an 8K frame).
+pub const MAX_FACE_SCALE_PX: f32 = 8000.0;
+
 /// Pairs separated by less than this many pooled standard deviations are reported.
 pub const MIN_SEPARATION: f32 = 3.0;
 
@@ -198,16 +207,92 @@ impl Profile {
                 p.version
             )));
         }
-        if p.stats(GazeAction::Center).is_none() {
-            return Err(bad("no `center` action: calibrate again".into()));
-        }
-        if p.actions
-            .iter()
-            .any(|s| s.mean.iter().chain(&s.sd).any(|v| !v.is_finite()))
-        {
-            return Err(bad("a statistic is not a number".into()));
-        }
+        p.check().map_err(bad)?;
         Ok(p)
+    }
+
+    /// Why this profile cannot fly a drone, or `Ok`: `center` and `raise` calibrated (no
+    /// take-off without `raise`), each action once, every mean finite and within
+    /// ±[`MAX_FEATURE`], every sd finite, above 0 and at most [`MAX_FEATURE`], the action
+    /// means spread by at least [`MIN_ACTION_SPREAD`] noise floors (a calibration whose
+    /// frames were all the same — a still picture, a frozen camera — has neither), at least
+    /// one frame each, a face size of 1..=[`MAX_FACE_SCALE_PX`] px and a head pose
+    /// within ±π rad. The message names the action and the field.
+    pub fn check(&self) -> Result<(), String> {
+        for required in [GazeAction::Center, GazeAction::Raise] {
+            if self.stats(required).is_none() {
+                return Err(format!(
+                    "no `{}` action: calibrate every action",
+                    required.name()
+                ));
+            }
+        }
+        for (i, s) in self.actions.iter().enumerate() {
+            let name = s.action.name();
+            if self.actions[..i].iter().any(|o| o.action == s.action) {
+                return Err(format!("`{name}` appears twice"));
+            }
+            if let Some(v) = s
+                .mean
+                .iter()
+                .find(|v| !(v.is_finite() && v.abs() <= MAX_FEATURE))
+            {
+                return Err(format!(
+                    "`{name}`: mean {v} (finite, within ±{MAX_FEATURE})"
+                ));
+            }
+            if s.sd.iter().all(|&v| v == 0.0) {
+                return Err(format!(
+                    "`{name}`: every frame was the same (sd 0): a still picture or a frozen \
+                     camera cannot be calibrated; calibrate with a live camera"
+                ));
+            }
+            if let Some(v) =
+                s.sd.iter()
+                    .find(|v| !(v.is_finite() && **v > 0.0 && **v <= MAX_FEATURE))
+            {
+                return Err(format!("`{name}`: sd {v} (above 0, at most {MAX_FEATURE})"));
+            }
+            if s.frames == 0 {
+                return Err(format!("`{name}`: frames 0 (at least 1)"));
+            }
+        }
+        // Actions that all look the same: the frames did not change (a still picture, a
+        // frozen camera), whatever tiny spread the tracker's refinement leaves.
+        let spread = (0..4)
+            .map(|k| {
+                let (lo, hi) = self
+                    .actions
+                    .iter()
+                    .fold((f32::MAX, f32::MIN), |(lo, hi), s| {
+                        (lo.min(s.mean[k]), hi.max(s.mean[k]))
+                    });
+                (hi - lo) / NOISE_FLOOR[k]
+            })
+            .fold(0.0, f32::max);
+        if spread < MIN_ACTION_SPREAD {
+            return Err(format!(
+                "the actions all look the same (their means lie within {spread:.1} noise \
+                 floors of each other): a still picture or a frozen camera cannot be \
+                 calibrated; calibrate with a live camera"
+            ));
+        }
+        if !(self.face_scale_px.is_finite()
+            && (1.0..=MAX_FACE_SCALE_PX).contains(&self.face_scale_px))
+        {
+            return Err(format!(
+                "face_scale_px {} (1..={MAX_FACE_SCALE_PX} px)",
+                self.face_scale_px
+            ));
+        }
+        if let Some(v) = self
+            .neutral_head_rad
+            .iter()
+            .find(|v| !(v.is_finite() && v.abs() <= std::f32::consts::PI))
+        {
+            return Err(format!("neutral_head {v} rad (within ±π)"));
+        }
+        Ok(())
     }
 }
 
