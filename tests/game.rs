@@ -152,9 +152,30 @@ fn attempts_are_recorded_and_read_back_as_best_laps_with_a_ghost() {
     );
     let ghost = records::lap_positions(&best[0]);
     assert!(ghost.len() > 100, "{}", ghost.len());
-    // A corrupt metrics file is skipped, not fatal.
+    // The menu's listing: both watchable.
+    let listing = records::listing(&data, "GazeRace");
+    assert_eq!(listing.attempts.len(), 2);
+    assert!(listing.attempts.iter().all(|a| a.2.is_none()));
+    assert!(listing.broken.is_empty());
+    // A corrupt replay: still listed, with why it cannot be watched.
+    std::fs::write(a.join("replay.json"), "{\"version\": 3, \"seed\": ").unwrap();
+    let listing = records::listing(&data, "GazeRace");
+    let corrupt = listing.attempts.iter().find(|x| x.0 == a).unwrap();
+    let why = corrupt.2.as_deref().expect("not watchable");
+    assert!(why.contains("replay.json"), "{why}");
+    // A corrupt metrics file is skipped by the best laps, not fatal, and named by the listing.
     std::fs::write(b.join("metrics.json"), "{ not json").unwrap();
     assert_eq!(records::best_laps(&data, "GazeRace", "Ana", 5).len(), 1);
+    let listing = records::listing(&data, "GazeRace");
+    assert_eq!(listing.attempts.len(), 1);
+    assert_eq!(listing.broken.len(), 1);
+    assert_eq!(listing.broken[0].0, b);
+    assert!(listing.broken[0].1.contains("metrics.json"), "{}", listing.broken[0].1);
+    // A folder in flight (a journal, no metrics yet) is neither listed nor broken.
+    let flying = dir.join("recordings/gazerace/in-flight");
+    std::fs::create_dir_all(&flying).unwrap();
+    std::fs::write(flying.join(gazerace::race::JOURNAL_FILE), "").unwrap();
+    assert_eq!(records::listing(&data, "GazeRace").broken.len(), 1);
 }
 
 #[test]

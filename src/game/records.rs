@@ -347,6 +347,72 @@ pub fn attempts(data: &DataDir, track_name: &str) -> Vec<(PathBuf, AttemptRecord
     out
 }
 
+/// What the menu lists for a track: every attempt (newest first) with why it cannot be
+/// watched, if it cannot, and the folders that could not be read at all.
+#[derive(Debug, Default)]
+pub struct Listing {
+    /// (folder, record, `None` when its replay loads, else why not).
+    pub attempts: Vec<(PathBuf, AttemptRecord, Option<String>)>,
+    /// (folder, why it could not be read).
+    pub broken: Vec<(PathBuf, String)>,
+}
+
+/// Every attempt recorded on `track_name`, as [`attempts`] gives them, each with whether its
+/// replay loads (checked once per replay file and modification time, so a menu may call this
+/// every frame), and the folders that hold no readable `metrics.json` — a folder with a
+/// journal and no metrics is an attempt in flight (or one the next start recovers), not
+/// broken.
+pub fn listing(data: &DataDir, track_name: &str) -> Listing {
+    let mut out = Listing::default();
+    let Ok(entries) = std::fs::read_dir(data.recordings.join(slug(track_name))) else {
+        return out;
+    };
+    for e in entries.filter_map(|e| e.ok()) {
+        let dir = e.path();
+        if !dir.is_dir() {
+            continue;
+        }
+        let metrics = dir.join("metrics.json");
+        let record = match std::fs::read_to_string(&metrics) {
+            Err(_) if dir.join(crate::race::JOURNAL_FILE).is_file() => continue,
+            Err(e) => Err(format!("no metrics.json ({e})")),
+            Ok(text) => serde_json::from_str::<AttemptRecord>(&text)
+                .map_err(|e| format!("metrics.json line {}: {e}", e.line())),
+        };
+        match record {
+            Ok(r) => {
+                let problem = replay_problem(&dir.join("replay.json"));
+                out.attempts.push((dir, r, problem));
+            }
+            Err(why) => out.broken.push((dir, why)),
+        }
+    }
+    out.attempts
+        .sort_by(|a, b| b.1.started_utc.cmp(&a.1.started_utc).then(b.0.cmp(&a.0)));
+    out.broken.sort();
+    out
+}
+
+/// Why the replay at `path` cannot be watched (`None`: it loads), remembered per path and
+/// modification time.
+pub fn replay_problem(path: &Path) -> Option<String> {
+    use std::collections::HashMap;
+    use std::sync::Mutex;
+    static SEEN: Mutex<Option<HashMap<PathBuf, (Option<SystemTime>, Option<String>)>>> =
+        Mutex::new(None);
+    let modified = std::fs::metadata(path).and_then(|m| m.modified()).ok();
+    let mut seen = SEEN.lock().unwrap_or_else(|e| e.into_inner());
+    let seen = seen.get_or_insert_with(HashMap::new);
+    if let Some((m, problem)) = seen.get(path)
+        && *m == modified
+    {
+        return problem.clone();
+    }
+    let problem = crate::race::Replay::load(path).err().map(|e| e.to_string());
+    seen.insert(path.to_owned(), (modified, problem.clone()));
+    problem
+}
+
 /// The `n` fastest completed, crash-free laps of `pilot` on `track_name`.
 pub fn best_laps(data: &DataDir, track_name: &str, pilot: &str, n: usize) -> Vec<BestLap> {
     let mut laps: Vec<BestLap> = attempts(data, track_name)

@@ -253,12 +253,21 @@ fn recordings(ui: &mut egui::Ui, game: &GameView, track: &Track, out: &mut Vec<I
     for (i, b) in best.iter().enumerate() {
         ui.horizontal(|ui| {
             ui.label(best_lap_line(i + 1, b));
-            if ui.small_button("watch").clicked() {
-                out.push(Intent::Watch(b.dir.clone()));
+            match records::replay_problem(&b.dir.join("replay.json")) {
+                None => {
+                    if ui.small_button("watch").clicked() {
+                        out.push(Intent::Watch(b.dir.clone()));
+                    }
+                }
+                Some(why) => {
+                    ui.label(RichText::new("replay unreadable").weak())
+                        .on_hover_text(why);
+                }
             }
         });
     }
-    let recent = records::attempts(game.data, &track.name);
+    let listing = records::listing(game.data, &track.name);
+    let recent = &listing.attempts;
     if !recent.is_empty() {
         ui.collapsing(
             format!("All attempts on this track ({})", recent.len()),
@@ -266,7 +275,7 @@ fn recordings(ui: &mut egui::Ui, game: &GameView, track: &Track, out: &mut Vec<I
                 egui::ScrollArea::vertical()
                     .max_height(160.0)
                     .show(ui, |ui| {
-                        for (dir, r) in recent.iter().take(50) {
+                        for (dir, r, problem) in recent.iter().take(50) {
                             ui.horizontal(|ui| {
                                 let t = r
                                     .laps
@@ -277,12 +286,38 @@ fn recordings(ui: &mut egui::Ui, game: &GameView, track: &Track, out: &mut Vec<I
                                     "{}  {}  {}  {:?}  {t}",
                                     r.started_utc, r.pilot, r.input, r.end
                                 ));
-                                if ui.small_button("watch").clicked() {
-                                    out.push(Intent::Watch(dir.clone()));
+                                match problem {
+                                    None => {
+                                        if ui.small_button("watch").clicked() {
+                                            out.push(Intent::Watch(dir.clone()));
+                                        }
+                                    }
+                                    // A replay that does not load is not offered to watch.
+                                    Some(why) => {
+                                        ui.label(
+                                            RichText::new("replay unreadable")
+                                                .color(Color32::from_rgb(230, 150, 90)),
+                                        )
+                                        .on_hover_text(why);
+                                    }
                                 }
                             });
                         }
                     });
+            },
+        );
+    }
+    if !listing.broken.is_empty() {
+        ui.collapsing(
+            RichText::new(format!(
+                "{} recording folder(s) could not be read",
+                listing.broken.len()
+            ))
+            .color(Color32::from_rgb(230, 150, 90)),
+            |ui| {
+                for (dir, why) in &listing.broken {
+                    ui.label(format!("{}: {why}", dir.display()));
+                }
             },
         );
     }
