@@ -170,7 +170,11 @@ fn attempts_are_recorded_and_read_back_as_best_laps_with_a_ghost() {
     assert_eq!(listing.attempts.len(), 1);
     assert_eq!(listing.broken.len(), 1);
     assert_eq!(listing.broken[0].0, b);
-    assert!(listing.broken[0].1.contains("metrics.json"), "{}", listing.broken[0].1);
+    assert!(
+        listing.broken[0].1.contains("metrics.json"),
+        "{}",
+        listing.broken[0].1
+    );
     // A folder in flight (a journal, no metrics yet) is neither listed nor broken.
     let flying = dir.join("recordings/gazerace/in-flight");
     std::fs::create_dir_all(&flying).unwrap();

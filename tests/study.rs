@@ -296,3 +296,62 @@ fn a_simulated_study_reports_tables_that_match_its_flights_and_draws_its_figures
     let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
     assert!(md.contains("Table I") && md.contains("Table II") && md.contains("frustration"));
 }
+
+#[test]
+fn study_files_with_nonsense_are_refused_naming_the_file() {
+    let dir = std::env::temp_dir().join(format!("gazerace-study-bad-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let cfg = gazerace::study::data::StudyConfig {
+        flights_per_interface: 2,
+        keep_best: 1,
+        familiarisation_s: 0.0,
+        ..Default::default()
+    };
+    let study = simulate(&dir, cfg, 2, 3, 2).unwrap();
+    assert!(Study::open(&dir).is_ok());
+    let pfile = study
+        .participant_dir(&study.participants[0].id)
+        .join("participant.json");
+    let original_p = std::fs::read_to_string(&pfile).unwrap();
+    let original_s = std::fs::read_to_string(dir.join("study.json")).unwrap();
+    let refused = |what: &str, want: &str| {
+        let err = Study::open(&dir).expect_err(what).to_string();
+        assert!(err.contains(want), "{what}: {err}");
+    };
+    let edit_p = |f: &dyn Fn(&mut serde_json::Value)| {
+        let mut v: serde_json::Value = serde_json::from_str(&original_p).unwrap();
+        f(&mut v);
+        std::fs::write(&pfile, v.to_string()).unwrap();
+    };
+    let edit_s = |f: &dyn Fn(&mut serde_json::Value)| {
+        let mut v: serde_json::Value = serde_json::from_str(&original_s).unwrap();
+        f(&mut v);
+        std::fs::write(dir.join("study.json"), v.to_string()).unwrap();
+    };
+    edit_p(&|v| v["flights"][0]["lap"]["time_s"] = serde_json::json!(-30.0));
+    refused("negative lap", "lap time -30");
+    edit_p(&|v| v["flights"][0]["lap"]["time_s"] = serde_json::json!(1e308));
+    refused("huge lap", "within 3600 s");
+    edit_p(&|v| v["order"] = serde_json::json!(["Eye", "Eye"]));
+    refused("same interface twice", "two different interfaces");
+    edit_p(&|_| {});
+    edit_s(&|v| v["keep_best"] = serde_json::json!(0));
+    refused("keep none", "keep_best = 0");
+    edit_s(&|v| v["keep_best"] = serde_json::json!(10));
+    refused("keep more than flown", "keep_best = 10");
+    edit_s(&|v| v["flights_per_interface"] = serde_json::json!(0));
+    refused("no flights", "flights_per_interface = 0");
+    edit_s(&|_| {});
+    // A flight's metrics.json gone.
+    let flight_dir = pfile.parent().unwrap().join("eye-1");
+    let metrics = flight_dir.join("metrics.json");
+    let kept = std::fs::read(&metrics).unwrap();
+    std::fs::remove_file(&metrics).unwrap();
+    refused("missing metrics", "metrics.json is missing");
+    std::fs::write(&metrics, kept).unwrap();
+    // A participant file deleted: not silently one participant fewer.
+    std::fs::remove_file(&pfile).unwrap();
+    refused("deleted participant", "participant.json");
+    std::fs::write(&pfile, &original_p).unwrap();
+    assert!(Study::open(&dir).is_ok());
+}

@@ -39,6 +39,11 @@ impl Interface {
     }
 }
 
+/// Most flights per interface a study may ask for.
+pub const MAX_FLIGHTS: usize = 100;
+/// Longest lap a study accepts, s (an hour).
+pub const MAX_LAP_S: f64 = 3600.0;
+
 /// The study's design.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -305,11 +310,147 @@ impl Study {
                 participants.push(read_json(&d.join("participant.json"))?);
             }
         }
-        Ok(Self {
+        let study = Self {
             dir: dir.to_owned(),
             config,
             participants,
-        })
+        };
+        study.check()?;
+        Ok(study)
+    }
+
+    /// Why this study's files cannot be analysed, or `Ok`: the design's numbers in range
+    /// (1..=[`MAX_FLIGHTS`] flights per interface, 1..=that many kept, familiarisation 0..=1
+    /// day), every participant folder with a `participant.json` (a folder with flights and
+    /// none is a deleted file, not one participant fewer), ids non-empty and unique, an
+    /// order of two different interfaces, flights numbered 1..=flights per interface once
+    /// each, each with its folder's `metrics.json`, lap numbers finite, non-negative and
+    /// within [`MAX_LAP_S`], and questionnaire answers in their scales. The error names the
+    /// file.
+    pub fn check(&self) -> Result<(), StudyError> {
+        let bad = |path: PathBuf, message: String| StudyError::Format { path, message };
+        let c = &self.config;
+        let study_file = self.dir.join("study.json");
+        if !(1..=MAX_FLIGHTS).contains(&c.flights_per_interface) {
+            return Err(bad(
+                study_file,
+                format!(
+                    "flights_per_interface = {} (1..={MAX_FLIGHTS})",
+                    c.flights_per_interface
+                ),
+            ));
+        }
+        if !(1..=c.flights_per_interface).contains(&c.keep_best) {
+            return Err(bad(
+                study_file,
+                format!(
+                    "keep_best = {} (1..=flights_per_interface, {})",
+                    c.keep_best, c.flights_per_interface
+                ),
+            ));
+        }
+        if !(c.familiarisation_s.is_finite() && (0.0..=86_400.0).contains(&c.familiarisation_s)) {
+            return Err(bad(
+                study_file,
+                format!("familiarisation_s = {} (0..=86400 s)", c.familiarisation_s),
+            ));
+        }
+        // A participant folder whose participant.json is gone.
+        if let Ok(entries) = std::fs::read_dir(&self.dir) {
+            for d in entries.filter_map(|e| e.ok().map(|e| e.path())) {
+                let has_flights = std::fs::read_dir(&d).is_ok_and(|mut inner| {
+                    inner.any(|e| {
+                        e.is_ok_and(|e| {
+                            let n = e.file_name().to_string_lossy().into_owned();
+                            Interface::BOTH
+                                .iter()
+                                .any(|i| n.starts_with(&format!("{}-", i.slug())))
+                        })
+                    })
+                });
+                if has_flights && !d.join("participant.json").is_file() {
+                    return Err(bad(
+                        d.join("participant.json"),
+                        "missing, though the folder holds flights: restore it (a participant \
+                         is never silently left out)"
+                            .into(),
+                    ));
+                }
+            }
+        }
+        for (i, p) in self.participants.iter().enumerate() {
+            let file = self.participant_dir(&p.id).join("participant.json");
+            if p.id.trim().is_empty() {
+                return Err(bad(file, "empty id".into()));
+            }
+            if self.participants[..i].iter().any(|o| o.id == p.id) {
+                return Err(bad(file, format!("id {} is used twice", p.id)));
+            }
+            if p.order[0] == p.order[1] {
+                return Err(bad(
+                    file,
+                    format!(
+                        "order [{:?}, {:?}]: two different interfaces",
+                        p.order[0], p.order[1]
+                    ),
+                ));
+            }
+            if let Some((iface, s)) = p
+                .familiarised_s
+                .iter()
+                .find(|(_, s)| !(s.is_finite() && *s >= 0.0))
+            {
+                return Err(bad(
+                    file,
+                    format!("familiarised {s} s with {iface:?} (≥ 0)"),
+                ));
+            }
+            for (k, f) in p.flights.iter().enumerate() {
+                let what = format!("flight {}-{}", f.interface.slug(), f.index);
+                if !(1..=c.flights_per_interface).contains(&f.index)
+                    || p.flights[..k]
+                        .iter()
+                        .any(|o| o.interface == f.interface && o.index == f.index)
+                {
+                    return Err(bad(
+                        file,
+                        format!(
+                            "{what}: numbered once each within 1..={}",
+                            c.flights_per_interface
+                        ),
+                    ));
+                }
+                let l = &f.lap;
+                let numbers = [l.time_s, l.path_length_m, l.avg_speed_mps, l.max_speed_mps];
+                if numbers.iter().any(|v| !(v.is_finite() && *v >= 0.0)) || l.time_s > MAX_LAP_S {
+                    return Err(bad(
+                        file,
+                        format!(
+                            "{what}: lap time {} s, path {} m, speeds {} / {} m/s (finite, ≥ 0, a lap within {MAX_LAP_S} s)",
+                            l.time_s, l.path_length_m, l.avg_speed_mps, l.max_speed_mps
+                        ),
+                    ));
+                }
+                let metrics = self
+                    .participant_dir(&p.id)
+                    .join(&f.dir)
+                    .join("metrics.json");
+                if !metrics.is_file() {
+                    return Err(bad(metrics, format!("{what}: its metrics.json is missing")));
+                }
+            }
+            for a in &p.answers {
+                if let Err(e) = a
+                    .tlx
+                    .score()
+                    .map(|_| ())
+                    .and_then(|()| a.ueq.score().map(|_| ()))
+                {
+                    return Err(bad(file, format!("answers about {:?}: {e}", a.interface)));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// A participant's folder.
