@@ -172,5 +172,37 @@ fn every_parser_survives_mutated_files() {
     let profile = std::fs::read(&profile_path).unwrap();
     assert!(Profile::load(&profile_path).is_ok());
     fuzz("profile", &profile, n, &dir, |p| Profile::load(p).is_ok());
+
+    // A study folder: its design and a participant's record, each mutated in place.
+    let study_dir = dir.join("study");
+    let cfg = gazerace::study::data::StudyConfig {
+        flights_per_interface: 1,
+        keep_best: 1,
+        familiarisation_s: 0.0,
+        ..Default::default()
+    };
+    let study = gazerace::study::simulate(&study_dir, cfg, 1, 5, 1).unwrap();
+    let participant = study
+        .participant_dir(&study.participants[0].id)
+        .join("participant.json");
+    for (name, file) in [
+        ("study", study_dir.join("study.json")),
+        ("participant", participant),
+    ] {
+        let base = std::fs::read(&file).unwrap();
+        fuzz(name, &base, n, &dir, |p| {
+            std::fs::copy(p, &file).unwrap();
+            gazerace::study::Study::open(&study_dir).is_ok()
+        });
+        std::fs::write(&file, base).unwrap();
+    }
+    // Images for the gaze pipeline: a real PNG, mutated (cut, flipped bytes, bad CRCs); a
+    // hundredth as many (each decodes up to 0.8 MB).
+    let png = std::fs::read("tests/data/astronaut.png").unwrap();
+    let as_png = dir.join("image.png");
+    fuzz("image", &png, (n / 100).max(100).min(n), &dir, |p| {
+        std::fs::copy(p, &as_png).unwrap();
+        gazerace::gaze::source::load_image(&as_png).is_ok()
+    });
     std::fs::remove_dir_all(&dir).ok();
 }
