@@ -84,3 +84,68 @@ fn a_run_cut_off_mid_flight_is_rebuilt_from_its_journal() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_study_flight_cut_short_is_recorded_as_interrupted_and_flown_again() {
+    use gazerace::files::DataDir;
+    use gazerace::game::records::{self, AttemptEnd, AttemptInfo, StudyFlightRef};
+    use gazerace::study::{NextStep, Study, StudyConfig};
+    let airframe = Airframe::default_iris();
+    let track_file = Path::new("tracks/gazerace.ron");
+    let track = Track::load(track_file, airframe.span_m()).unwrap();
+    let root = std::env::temp_dir().join(format!("gazerace-study-journal-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let cfg = StudyConfig {
+        flights_per_interface: 2,
+        keep_best: 1,
+        familiarisation_s: 0.0,
+        ..StudyConfig::default()
+    };
+    let mut study = Study::create(&root.join("study"), cfg.clone()).unwrap();
+    let p = study.participant("P01").unwrap().clone();
+    let iface = p.order[0];
+    assert_eq!(p.next_step(&cfg), NextStep::Fly(iface, 1));
+    // The game starts study flight 1: its folder says which flight it is.
+    let data = DataDir::at(&root.join("data"));
+    let info = AttemptInfo {
+        track_file,
+        pilot: "P01",
+        input: "stick-bot",
+        started: std::time::SystemTime::now(),
+        end: AttemptEnd::Interrupted,
+        latency_ms: None,
+    };
+    let flight = StudyFlightRef {
+        study_dir: study.dir.clone(),
+        participant: "P01".into(),
+        interface: iface,
+        index: 1,
+    };
+    let dir = records::create_attempt_dir(&data, &track.name, &info, Some(&flight)).unwrap();
+    let mut run = Run::new(&track, &airframe, "stick-bot", RunConfig::default());
+    let mut bot = StickBot::new(&track, &airframe, StickBotParams::default(), 2);
+    let mut journal = Journal::create(&dir, &run.outcome("").replay.unwrap()).unwrap();
+    while run.steps() < 4000 {
+        let cmd = bot.command(&run.observation());
+        run.step(cmd);
+        journal.update(run.commands(), run.steps(), false).unwrap();
+    }
+    drop(journal); // the kill
+    // The next start recovers it, and the study records it as interrupted.
+    let said = records::recover_interrupted(&data, &airframe);
+    assert!(
+        said.iter().any(|m| m.contains("recorded as interrupted")),
+        "{said:?}"
+    );
+    let study = Study::open(&study.dir).unwrap();
+    let p = &study.participants[0];
+    assert_eq!(p.interrupted.len(), 1);
+    assert_eq!(
+        (p.interrupted[0].interface, p.interrupted[0].index),
+        (iface, 1)
+    );
+    assert!(p.interrupted[0].flown_s > 9.0);
+    assert!(p.flights.is_empty(), "an interrupted flight does not count");
+    // The experimenter flies it again: the same flight number is next.
+    assert_eq!(p.next_step(&cfg), NextStep::Fly(iface, 1));
+}

@@ -131,7 +131,7 @@ impl App {
         self.tracks.watch(&track_path);
         let started = SystemTime::now();
         let (folder, journal) =
-            match self.open_journal(&kind, &track, &track_path, started, &session) {
+            match self.open_journal(&kind, &track, &track_path, started, &session, study) {
                 Some((dir, j)) => (Some(dir), Some(j)),
                 None => (None, None),
             };
@@ -242,6 +242,7 @@ impl App {
         track_path: &Path,
         started: SystemTime,
         session: &crate::game::session::Session,
+        study: Option<(StudyAttempt, Interface)>,
     ) -> Option<(PathBuf, crate::race::Journal)> {
         if matches!(kind, PilotKind::Replay(_)) {
             return None;
@@ -255,10 +256,23 @@ impl App {
             latency_ms: None,
         };
         let header = session.run().outcome("").replay?;
-        let opened = records::create_attempt_dir(&self.data, &track.name, &info).and_then(|dir| {
-            let j = crate::race::Journal::create(&dir, &header)?;
-            Ok((dir, j))
-        });
+        // A counted study flight says which one it is, for a recovery after a kill.
+        let study = match (study, &self.study) {
+            (Some((StudyAttempt::Flight, iface)), Some(run)) => {
+                run.record().map(|p| records::StudyFlightRef {
+                    study_dir: run.study.dir.clone(),
+                    participant: p.id.clone(),
+                    interface: iface,
+                    index: p.flights_with(iface).len() + 1,
+                })
+            }
+            _ => None,
+        };
+        let opened = records::create_attempt_dir(&self.data, &track.name, &info, study.as_ref())
+            .and_then(|dir| {
+                let j = crate::race::Journal::create(&dir, &header)?;
+                Ok((dir, j))
+            });
         match opened {
             Ok(j) => Some(j),
             Err(e) => {

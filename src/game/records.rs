@@ -132,6 +132,7 @@ pub fn create_attempt_dir(
     data: &DataDir,
     track_name: &str,
     info: &AttemptInfo,
+    study: Option<&StudyFlightRef>,
 ) -> Result<PathBuf, RecordingError> {
     let stamp = utc_stamp(info.started);
     let base = format!(
@@ -156,6 +157,7 @@ pub fn create_attempt_dir(
         input: info.input.to_owned(),
         track_file: info.track_file.to_owned(),
         started_utc: stamp,
+        study: study.cloned(),
     };
     write_atomically(
         &dir.join(ATTEMPT_FILE),
@@ -174,6 +176,22 @@ struct AttemptStart {
     input: String,
     track_file: PathBuf,
     started_utc: String,
+    /// The study flight it is, if it is one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    study: Option<StudyFlightRef>,
+}
+
+/// Which study flight an attempt is: where a flight cut short is recorded as interrupted.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StudyFlightRef {
+    /// The study folder.
+    pub study_dir: PathBuf,
+    /// The participant's id.
+    pub participant: String,
+    /// The interface flown.
+    pub interface: crate::study::Interface,
+    /// The flight number (1-based).
+    pub index: usize,
 }
 
 /// Writes `text` to `path` through a temporary file and a rename: a reader sees the old file
@@ -204,7 +222,7 @@ pub fn save_attempt(
         .as_ref()
         .map(|r| r.track_name.clone())
         .unwrap_or_default();
-    let dir = create_attempt_dir(data, &track, &info)?;
+    let dir = create_attempt_dir(data, &track, &info, None)?;
     save_attempt_in(&dir, outcome, info)?;
     Ok(dir)
 }
@@ -321,8 +339,34 @@ fn recover_one(
     )
     .map_err(|e| e.to_string())?;
     std::fs::remove_file(journal).map_err(|e| e.to_string())?;
+    // A study flight: the study records it as interrupted, and the flight is flown again.
+    let study_note = match &start.study {
+        None => String::new(),
+        Some(f) => {
+            let recorded = crate::study::Study::open(&f.study_dir).and_then(|mut st| {
+                st.add_interrupted(
+                    &f.participant,
+                    crate::study::data::InterruptedFlight {
+                        interface: f.interface,
+                        index: f.index,
+                        recording: dir.to_owned(),
+                        flown_s: outcome.sim_seconds,
+                    },
+                )
+            });
+            match recorded {
+                Ok(()) => format!(
+                    "; study flight {}-{} of {} is recorded as interrupted: fly it again",
+                    f.interface.slug(),
+                    f.index,
+                    f.participant
+                ),
+                Err(e) => format!("; the study could not record it as interrupted: {e}"),
+            }
+        }
+    };
     Ok(Some(format!(
-        "recovered an interrupted attempt ({} by {}, {:.1} s flown, {} laps): {}",
+        "recovered an interrupted attempt ({} by {}, {:.1} s flown, {} laps): {}{study_note}",
         start.input,
         start.pilot,
         outcome.sim_seconds,

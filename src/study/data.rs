@@ -121,6 +121,23 @@ pub struct Participant {
     /// Questionnaires so far.
     #[serde(default)]
     pub answers: Vec<Answers>,
+    /// Flights cut short (the game was killed, the power went): not counted, kept on record
+    /// with their recording, and flown again (the flight number stays free for the redo).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub interrupted: Vec<InterruptedFlight>,
+}
+
+/// A study flight that was cut short.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct InterruptedFlight {
+    /// The interface.
+    pub interface: Interface,
+    /// The flight number it was flying (1-based), which the redo takes.
+    pub index: usize,
+    /// The recovered recording (the game's recordings folder).
+    pub recording: PathBuf,
+    /// What it had flown, s.
+    pub flown_s: f64,
 }
 
 /// What a participant does next.
@@ -155,6 +172,7 @@ impl Participant {
             familiarised_s: Vec::new(),
             flights: Vec::new(),
             answers: Vec::new(),
+            interrupted: Vec::new(),
         }
     }
 
@@ -506,6 +524,19 @@ impl Study {
         let p = p.clone();
         self.save_participant(&p)?;
         Ok(flight)
+    }
+
+    /// Records a flight that was cut short (recovered from its journal at the next start): it
+    /// does not count, and the same flight number is flown again.
+    pub fn add_interrupted(
+        &mut self,
+        id: &str,
+        flight: InterruptedFlight,
+    ) -> Result<(), StudyError> {
+        let p = self.participant(id)?;
+        p.interrupted.push(flight);
+        let p = p.clone();
+        self.save_participant(&p)
     }
 
     /// Records the questionnaires about one interface.

@@ -77,14 +77,30 @@ pub fn view(ctx: &egui::Context, game: &GameView, form: &StudyView, out: &mut Ve
                     });
                 }
                 NextStep::Fly(iface, k) => {
+                    let redo = p
+                        .interrupted
+                        .iter()
+                        .rev()
+                        .find(|f| f.interface == iface && f.index == k);
                     ui.label(
                         RichText::new(format!(
-                            "Flight {k} of {} with the {}",
+                            "Flight {k} of {} with the {}{}",
                             cfg.flights_per_interface,
-                            iface.label().to_lowercase()
+                            iface.label().to_lowercase(),
+                            if redo.is_some() { " (again)" } else { "" }
                         ))
                         .size(20.0),
                     );
+                    if let Some(f) = redo {
+                        ui.label(
+                            RichText::new(format!(
+                                "this flight was interrupted after {:.0} s (kept in {}): it is flown again and only the redo counts",
+                                f.flown_s,
+                                f.recording.display()
+                            ))
+                            .color(egui::Color32::from_rgb(230, 150, 90)),
+                        );
+                    }
                     if ui
                         .button(RichText::new("Fly").strong().size(18.0))
                         .clicked()
