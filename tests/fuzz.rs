@@ -91,6 +91,12 @@ fn fuzz(
     dir: &Path,
     parse: impl Fn(&Path) -> bool,
 ) -> (usize, usize) {
+    // `GAZERACE_FUZZ_ONLY=a,b` fuzzes only those parsers (the others are checked unmutated).
+    let only = std::env::var("GAZERACE_FUZZ_ONLY").ok();
+    let n = match &only {
+        Some(list) if !list.split(',').any(|x| x == name) => 0,
+        _ => n,
+    };
     let mut rng = Rng::new(0xF022 ^ name.len() as u64);
     let path = dir.join(format!("{name}.in"));
     std::fs::write(&path, base).unwrap();
