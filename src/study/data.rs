@@ -379,10 +379,13 @@ impl Study {
                 let has_flights = std::fs::read_dir(&d).is_ok_and(|mut inner| {
                     inner.any(|e| {
                         e.is_ok_and(|e| {
+                            // A flight folder: `eye-3`, `remote-controller-1`.
                             let n = e.file_name().to_string_lossy().into_owned();
-                            Interface::BOTH
-                                .iter()
-                                .any(|i| n.starts_with(&format!("{}-", i.slug())))
+                            e.path().is_dir()
+                                && Interface::BOTH.iter().any(|i| {
+                                    n.strip_prefix(&format!("{}-", i.slug()))
+                                        .is_some_and(|k| k.parse::<usize>().is_ok())
+                                })
                         })
                     })
                 });
