@@ -202,11 +202,15 @@ fn every_parser_survives_mutated_files() {
         });
         std::fs::write(&file, base).unwrap();
     }
-    // Images for the gaze pipeline: a real PNG, mutated (cut, flipped bytes, bad CRCs); a
-    // hundredth as many (each decodes up to 0.8 MB).
-    let png = std::fs::read("tests/data/astronaut.png").unwrap();
+    // Images for the gaze pipeline: a real PNG (a 96×96 crop of the test face, so a million
+    // decode in minutes), mutated: cut, flipped bytes, bad CRCs, chunks dropped or doubled.
+    let face = image::open("tests/data/astronaut.png").unwrap().to_rgb8();
+    let crop = image::imageops::crop_imm(&face, 150, 80, 96, 96).to_image();
+    let small = dir.join("small.png");
+    crop.save(&small).unwrap();
+    let png = std::fs::read(&small).unwrap();
     let as_png = dir.join("image.png");
-    fuzz("image", &png, (n / 100).max(100).min(n), &dir, |p| {
+    fuzz("image", &png, n, &dir, |p| {
         std::fs::copy(p, &as_png).unwrap();
         gazerace::gaze::source::load_image(&as_png).is_ok()
     });
