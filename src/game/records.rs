@@ -442,8 +442,9 @@ pub fn listing(data: &DataDir, track_name: &str) -> Listing {
 pub fn replay_problem(path: &Path) -> Option<String> {
     use std::collections::HashMap;
     use std::sync::Mutex;
-    static SEEN: Mutex<Option<HashMap<PathBuf, (Option<SystemTime>, Option<String>)>>> =
-        Mutex::new(None);
+    /// A replay file's modification time and what was wrong with it then.
+    type Checked = (Option<SystemTime>, Option<String>);
+    static SEEN: Mutex<Option<HashMap<PathBuf, Checked>>> = Mutex::new(None);
     let modified = std::fs::metadata(path).and_then(|m| m.modified()).ok();
     let mut seen = SEEN.lock().unwrap_or_else(|e| e.into_inner());
     let seen = seen.get_or_insert_with(HashMap::new);
