@@ -214,5 +214,42 @@ fn every_parser_survives_mutated_files() {
         std::fs::copy(p, &as_png).unwrap();
         gazerace::gaze::source::load_image(&as_png).is_ok()
     });
+    // The airframe file.
+    let airframe_text = std::fs::read("assets/airframes/iris.ron").unwrap();
+    fuzz("airframe", &airframe_text, n, &dir, |p| {
+        let text = String::from_utf8_lossy(&std::fs::read(p).unwrap()).into_owned();
+        Airframe::from_ron_str(&text, p).is_ok()
+    });
+    // A recording's metrics.json, as the menu lists it (and checks its replay).
+    let data = gazerace::files::DataDir::at(&dir.join("data"));
+    let rec_dir = {
+        let mut bot = StickBot::new(&track, &airframe, StickBotParams::default(), 3);
+        let short = RunConfig {
+            max_sim_s: 3.0,
+            ..RunConfig::default()
+        };
+        let outcome = fly(&track, &airframe, &mut bot, short);
+        gazerace::game::records::save_attempt(
+            &data,
+            &outcome,
+            gazerace::game::records::AttemptInfo {
+                track_file: Path::new("tracks/gazerace.ron"),
+                pilot: "fuzz",
+                input: "stick-bot",
+                started: std::time::SystemTime::UNIX_EPOCH,
+                end: gazerace::game::records::AttemptEnd::Abandoned,
+                latency_ms: None,
+            },
+        )
+        .unwrap()
+    };
+    let metrics_file = rec_dir.join("metrics.json");
+    let metrics = std::fs::read(&metrics_file).unwrap();
+    fuzz("recording", &metrics, n, &dir, |p| {
+        std::fs::copy(p, &metrics_file).unwrap();
+        gazerace::game::records::listing(&data, &track.name)
+            .broken
+            .is_empty()
+    });
     std::fs::remove_dir_all(&dir).ok();
 }
