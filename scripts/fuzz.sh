@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Mutation fuzzing of every parser (tracks, replays, journals, sample streams, settings,
-# profiles, study and participant files, PNG images): N mutants each
+# profiles, study and participant files, the airframe, recordings, PNG images): N mutants each
 # (default 1,000,000), asserting no panic and no input over 5 s,
 # and printing the counts. CI runs the same test with 300 per parser.
 #
