@@ -6,6 +6,7 @@
 
 use gazerace::airframe::Airframe;
 use gazerace::autopilot::AutopilotError;
+use gazerace::autopilot::compare::{StepSpec, StepsPilot};
 use gazerace::autopilot::{self, ArduPilotOptions, SITL_PHYSICS_RATE_HZ};
 use gazerace::control::{Command, FlightPhase, Sticks};
 use gazerace::pilot::{Observation, Pilot, StickBot, StickBotParams};
@@ -74,68 +75,17 @@ fn field() -> (Track, Airframe) {
     (track, airframe)
 }
 
-/// Holds, then plays a list of (seconds, sticks) once airborne, then lands; records what
-/// the drone did at each segment's end.
-struct Script {
-    segments: Vec<(f64, Sticks)>,
-    airborne_at: Option<f64>,
-    landed_asked: bool,
-    armed_asked: bool,
-    /// (segment, yaw rate rad/s, horizontal speed m/s, height m) over each segment's second half.
-    seen: Vec<(usize, f32, f32, f32)>,
-}
-
-impl Script {
-    fn new(segments: Vec<(f64, Sticks)>) -> Self {
-        Self {
-            segments,
-            airborne_at: None,
-            landed_asked: false,
-            armed_asked: false,
-            seen: Vec::new(),
-        }
-    }
-}
-
-impl Pilot for Script {
-    fn name(&self) -> &str {
-        "script"
-    }
-    fn command(&mut self, obs: &Observation) -> Command {
-        if obs.phase == FlightPhase::Disarmed && !self.armed_asked {
-            self.armed_asked = true;
-            return Command::toggle();
-        }
-        if obs.phase != FlightPhase::Flying {
-            return Command::HOLD;
-        }
-        let t0 = *self.airborne_at.get_or_insert(obs.t_s);
-        let mut end = 0.0;
-        for (i, (len, sticks)) in self.segments.iter().enumerate() {
-            end += len;
-            if obs.t_s - t0 < end {
-                // The second half of each segment, once the response has settled.
-                if obs.t_s - t0 > end - len / 2.0 {
-                    let s = obs.state;
-                    self.seen.push((
-                        i,
-                        s.body_rates.z,
-                        s.velocity.truncate().length(),
-                        s.height_m,
-                    ));
-                }
-                return Command {
-                    sticks: *sticks,
-                    ..Command::HOLD
-                };
-            }
-        }
-        if !self.landed_asked {
-            self.landed_asked = true;
-            return Command::toggle();
-        }
-        Command::HOLD
-    }
+/// A pilot that arms, plays (seconds, sticks) once airborne, then lands.
+fn script(steps: &[(f64, Sticks)]) -> StepsPilot {
+    let steps: Vec<StepSpec> = steps
+        .iter()
+        .map(|&(seconds, sticks)| StepSpec {
+            name: "scripted",
+            seconds,
+            sticks,
+        })
+        .collect();
+    StepsPilot::new(&steps)
 }
 
 #[test]
@@ -151,57 +101,56 @@ fn ardupilot_arms_on_raise_yaws_flies_forward_and_lands_clean() {
         pitch: 0.5,
         ..Sticks::CENTER
     };
-    let script = vec![
+    let steps = vec![
         (2.0, Sticks::CENTER),
         (4.0, yaw_left),
         (2.0, Sticks::CENTER),
         (4.0, forward),
         (3.0, Sticks::CENTER),
     ];
-    let mut pilot = Script::new(script.clone());
+    let mut pilot = script(&steps);
     let (outcome, report) =
         autopilot::fly(&track, &airframe, &mut pilot, cfg(60.0), &options("script")).unwrap();
-    let mut ours = Script::new(script.clone());
+    let mut ours = script(&steps);
     gazerace::run::fly(&track, &airframe, &mut ours, cfg(60.0));
     let mut loiter_airframe = airframe.clone();
     loiter_airframe.controller.stick_response = gazerace::airframe::StickResponse::Loiter;
-    let mut ours_loiter = Script::new(script);
+    let mut ours_loiter = script(&steps);
     gazerace::run::fly(&track, &loiter_airframe, &mut ours_loiter, cfg(60.0));
-    let mean = |p: &Script, seg: usize, f: fn(&(usize, f32, f32, f32)) -> f32| {
-        let v: Vec<f32> = p.seen.iter().filter(|s| s.0 == seg).map(f).collect();
-        v.iter().sum::<f32>() / v.len().max(1) as f32
-    };
     for seg in 0..5 {
         eprintln!(
             "segment {seg}: yaw rate {:.1} / {:.1} / {:.1} deg/s, speed {:.2} / {:.2} / {:.2} m/s, height {:.2} / {:.2} / {:.2} m (ArduPilot / built-in Loiter / built-in velocity)",
-            mean(&pilot, seg, |s| s.1).to_degrees(),
-            mean(&ours_loiter, seg, |s| s.1).to_degrees(),
-            mean(&ours, seg, |s| s.1).to_degrees(),
-            mean(&pilot, seg, |s| s.2),
-            mean(&ours_loiter, seg, |s| s.2),
-            mean(&ours, seg, |s| s.2),
-            mean(&pilot, seg, |s| s.3),
-            mean(&ours_loiter, seg, |s| s.3),
-            mean(&ours, seg, |s| s.3),
+            pilot.settled_mean(seg, |s| s.yaw_dps),
+            ours_loiter.settled_mean(seg, |s| s.yaw_dps),
+            ours.settled_mean(seg, |s| s.yaw_dps),
+            pilot.settled_mean(seg, |s| s.speed_mps),
+            ours_loiter.settled_mean(seg, |s| s.speed_mps),
+            ours.settled_mean(seg, |s| s.speed_mps),
+            pilot.settled_mean(seg, |s| s.position.z),
+            ours_loiter.settled_mean(seg, |s| s.position.z),
+            ours.settled_mean(seg, |s| s.position.z),
         );
     }
     // Our Loiter model answers a half stick as ArduPilot does (within 20 %).
-    let (ap, model) = (mean(&pilot, 3, |s| s.2), mean(&ours_loiter, 3, |s| s.2));
+    let (ap, model) = (
+        pilot.settled_mean(3, |s| s.speed_mps),
+        ours_loiter.settled_mean(3, |s| s.speed_mps),
+    );
     assert!(
         (model - ap).abs() < 0.2 * ap,
         "ArduPilot {ap} m/s, our Loiter model {model} m/s"
     );
     // Full left yaw stick turns left at about the airframe's rate; the take-off height holds.
-    let yaw_dps = mean(&pilot, 1, |s| s.1).to_degrees();
+    let yaw_dps = pilot.settled_mean(1, |s| s.yaw_dps);
     let want = airframe.controller.max_yaw_rate_dps;
     assert!((yaw_dps - want).abs() < 0.2 * want, "yaw {yaw_dps} deg/s");
-    let h = mean(&pilot, 0, |s| s.3);
+    let h = pilot.settled_mean(0, |s| s.position.z);
     assert!(
         (h - airframe.controller.takeoff_height_m).abs() < 0.6,
         "height {h} m"
     );
     assert!(
-        mean(&pilot, 3, |s| s.2) > 2.0,
+        pilot.settled_mean(3, |s| s.speed_mps) > 2.0,
         "half forward stick moves it"
     );
     eprintln!("modes {:?}", report.modes);
@@ -297,7 +246,7 @@ fn a_missing_binary_is_a_clear_error_before_anything_starts() {
     let (track, airframe) = field();
     let mut opts = options("missing");
     opts.binary = Some(PathBuf::from("/nonexistent/arducopter"));
-    let mut pilot = Script::new(vec![]);
+    let mut pilot = script(&[]);
     let err = autopilot::fly(&track, &airframe, &mut pilot, cfg(10.0), &opts).unwrap_err();
     assert!(matches!(err, AutopilotError::NotFound { .. }), "{err}");
     assert!(err.to_string().contains("/nonexistent/arducopter"), "{err}");
@@ -310,7 +259,7 @@ fn a_missing_binary_is_a_clear_error_before_anything_starts() {
 /// Kills the SITL (found by its working directory) once the drone is flying.
 struct Killer {
     dir: PathBuf,
-    inner: Script,
+    inner: StepsPilot,
     killed: bool,
 }
 
@@ -345,7 +294,7 @@ fn a_killed_autopilot_is_a_clear_error_not_a_hang() {
     let opts = options("killed");
     let mut pilot = Killer {
         dir: opts.work_dir.clone(),
-        inner: Script::new(vec![(30.0, Sticks::CENTER)]),
+        inner: script(&[(30.0, Sticks::CENTER)]),
         killed: false,
     };
     let t0 = std::time::Instant::now();
@@ -454,7 +403,7 @@ fn in_the_game_a_killed_autopilot_hands_the_drone_to_the_built_in_controller_whi
     let opts = options("handover");
     let pilot = Killer {
         dir: opts.work_dir.clone(),
-        inner: Script::new(vec![(60.0, Sticks::CENTER)]),
+        inner: script(&[(60.0, Sticks::CENTER)]),
         killed: false,
     };
     let mut session = gazerace::game::session::Session::with_ardupilot(

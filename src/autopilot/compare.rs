@@ -93,15 +93,49 @@ pub struct Sample {
     pub position: glam::Vec3,
 }
 
-/// Plays [`SEQUENCE`] once airborne, then lands; records every step.
-struct SequencePilot {
+/// A pilot that arms, plays a list of steps once airborne (each stick held for its time),
+/// then lands, recording every step it flies: the controller-steps sequence, and the tests'
+/// stick scripts.
+pub struct StepsPilot {
+    steps: Vec<StepSpec>,
     armed_asked: bool,
     landed_asked: bool,
     start_s: Option<f64>,
     samples: Vec<Sample>,
 }
 
-impl Pilot for SequencePilot {
+impl StepsPilot {
+    /// A pilot for these steps.
+    pub fn new(steps: &[StepSpec]) -> Self {
+        Self {
+            steps: steps.to_vec(),
+            armed_asked: false,
+            landed_asked: false,
+            start_s: None,
+            samples: Vec::new(),
+        }
+    }
+
+    /// What it recorded, one sample per step flown.
+    pub fn samples(&self) -> &[Sample] {
+        &self.samples
+    }
+
+    /// The mean of `f` over the second half of step `step` (once the response has settled).
+    pub fn settled_mean(&self, step: usize, f: impl Fn(&Sample) -> f32) -> f32 {
+        let start: f64 = self.steps[..step].iter().map(|s| s.seconds).sum();
+        let from = start + self.steps[step].seconds / 2.0;
+        let v: Vec<f32> = self
+            .samples
+            .iter()
+            .filter(|s| s.step == step && s.t_s > from)
+            .map(f)
+            .collect();
+        v.iter().sum::<f32>() / v.len().max(1) as f32
+    }
+}
+
+impl Pilot for StepsPilot {
     fn name(&self) -> &str {
         "controller-steps"
     }
@@ -116,7 +150,7 @@ impl Pilot for SequencePilot {
         let t0 = *self.start_s.get_or_insert(obs.t_s);
         let t = obs.t_s - t0;
         let mut end = 0.0;
-        for (i, step) in SEQUENCE.iter().enumerate() {
+        for (i, step) in self.steps.iter().enumerate() {
             end += step.seconds;
             if t < end {
                 let s = obs.state;
@@ -235,21 +269,12 @@ fn run_config() -> RunConfig {
     }
 }
 
-fn pilot() -> SequencePilot {
-    SequencePilot {
-        armed_asked: false,
-        landed_asked: false,
-        start_s: None,
-        samples: Vec::new(),
-    }
-}
-
 /// The sequence flown by the built-in controller with `response`.
 pub fn built_in(airframe: &Airframe, response: StickResponse) -> StepResponse {
     let mut a = airframe.clone();
     a.controller.stick_response = response;
     let track = field(&a);
-    let mut p = pilot();
+    let mut p = StepsPilot::new(&SEQUENCE);
     crate::run::fly(&track, &a, &mut p, run_config());
     let name = match response {
         StickResponse::Velocity => "built-in (velocity)",
@@ -264,7 +289,7 @@ pub fn ardupilot(
     opts: &ArduPilotOptions,
 ) -> Result<StepResponse, AutopilotError> {
     let track = field(airframe);
-    let mut p = pilot();
+    let mut p = StepsPilot::new(&SEQUENCE);
     super::fly(&track, airframe, &mut p, run_config(), opts)?;
     Ok(StepResponse::of("ArduPilot Loiter", p.samples))
 }

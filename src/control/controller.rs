@@ -134,11 +134,7 @@ impl FlightController {
 
     /// Stops the motors for good (called by the sim on a crash).
     pub fn crash(&mut self) -> Option<FlightEvent> {
-        if self.phase == FlightPhase::Crashed {
-            return None;
-        }
-        self.phase = FlightPhase::Crashed;
-        Some(FlightEvent::Crashed)
+        self.phase.crash()
     }
 
     /// One control step of `dt_s`. `headroom_m` is asked only when a take-off is requested and

@@ -45,11 +45,7 @@ impl ExternalController {
 
     /// Stops the motors for good (called by the sim on a crash).
     pub fn crash(&mut self) -> Option<FlightEvent> {
-        if self.phase == FlightPhase::Crashed {
-            return None;
-        }
-        self.phase = FlightPhase::Crashed;
-        Some(FlightEvent::Crashed)
+        self.phase.crash()
     }
 
     /// One step: the thrust to command (zero unless armed and not crashed) and what happened.

@@ -49,6 +49,16 @@ pub enum FlightPhase {
 }
 
 impl FlightPhase {
+    /// Becomes [`FlightPhase::Crashed`], for good; returns [`FlightEvent::Crashed`] the first
+    /// time only (every flight controller stops its motors this way).
+    pub fn crash(&mut self) -> Option<FlightEvent> {
+        if *self == FlightPhase::Crashed {
+            return None;
+        }
+        *self = FlightPhase::Crashed;
+        Some(FlightEvent::Crashed)
+    }
+
     /// Lower-case name, as written in trajectory files and shown on screen (`taking off`).
     pub fn name(self) -> &'static str {
         match self {
