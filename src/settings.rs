@@ -4,7 +4,7 @@
 //! settings are next saved); an input that is not one of the menu's live pilots gives the
 //! default input and a message.
 
-use crate::control::FlightMode;
+use crate::control::{AcroRates, FlightMode};
 use crate::input::{GamepadSettings, KeyboardSettings};
 use crate::pilot::PilotKind;
 use crate::render::{CameraKind, CameraSettings};
@@ -23,6 +23,8 @@ pub struct Settings {
     pub input: PilotKind,
     /// Flight mode.
     pub flight_mode: FlightMode,
+    /// This pilot's acro rates (Betaflight actual rates per axis) and air mode.
+    pub acro: AcroRates,
     /// Camera at the start of a race.
     pub camera: CameraKind,
     /// FPV up-tilt, fields of view, chase distance.
@@ -52,6 +54,7 @@ impl Default for Settings {
             pilot_name: "pilot".into(),
             input: PilotKind::Keyboard,
             flight_mode: FlightMode::PositionHold,
+            acro: AcroRates::default(),
             camera: CameraKind::Fpv,
             camera_settings: CameraSettings::default(),
             laps: 1,
@@ -202,6 +205,34 @@ impl Settings {
                 0.05..=1.0,
                 1.0,
                 &format!("gamepad.axes.{name}.rate"),
+                &mut out,
+            );
+        }
+        let da = crate::control::AxisRates::BETAFLIGHT_DEFAULT;
+        for (name, r) in [
+            ("roll", &mut self.acro.roll),
+            ("pitch", &mut self.acro.pitch),
+            ("yaw", &mut self.acro.yaw),
+        ] {
+            clamp_field(
+                &mut r.center_dps,
+                10.0..=2550.0,
+                da.center_dps,
+                &format!("acro.{name}.center_dps"),
+                &mut out,
+            );
+            clamp_field(
+                &mut r.max_dps,
+                0.0..=2550.0,
+                da.max_dps,
+                &format!("acro.{name}.max_dps"),
+                &mut out,
+            );
+            clamp_field(
+                &mut r.expo,
+                0.0..=1.0,
+                da.expo,
+                &format!("acro.{name}.expo"),
                 &mut out,
             );
         }

@@ -4,10 +4,10 @@
 use crate::airframe::Airframe;
 use crate::autopilot::{ArduPilotOptions, AutopilotError, AutopilotReport};
 use crate::hash::TrajectoryHash;
-use crate::pilot::{Pilot, PilotRecipe};
+use crate::pilot::{InMode, Pilot, PilotRecipe};
 use crate::race::{LapMetrics, Replay};
 use crate::run::{RunConfig, RunEnd, fly};
-use crate::sim::CrashReason;
+use crate::sim::{CrashReason, SimConfig};
 use crate::summary::mean_sd;
 use crate::track::Track;
 use crate::virtual_pilot::eval::EvalError;
@@ -90,16 +90,22 @@ impl BenchPilot {
         }
     }
 
-    /// A fresh pilot for one seed (the eye bot calibrates its virtual person first).
+    /// A fresh pilot for one seed in `sim`'s flight mode (the eye bot calibrates its virtual
+    /// person first).
     pub fn build(
         &self,
         track: &Track,
         airframe: &Airframe,
         seed: u64,
+        sim: &SimConfig,
     ) -> Result<Box<dyn Pilot>, EvalError> {
         Ok(match self {
-            BenchPilot::Recipe(r) => r.build(track, airframe, seed),
-            BenchPilot::EyeBot(p) => Box::new(EyeBot::new(track, airframe, p, seed)?),
+            BenchPilot::Recipe(r) => r.build(track, airframe, seed, sim),
+            BenchPilot::EyeBot(p) => Box::new(InMode::new(
+                EyeBot::new(track, airframe, p, seed)?,
+                airframe,
+                sim,
+            )),
         })
     }
 }
@@ -171,13 +177,16 @@ fn fly_one(
         Ok(outcome)
     };
     let (outcome, eye) = match pilot {
-        BenchPilot::Recipe(r) => (fly_with(r.build(track, airframe, seed).as_mut())?, None),
+        BenchPilot::Recipe(r) => (
+            fly_with(r.build(track, airframe, seed, &cfg.sim).as_mut())?,
+            None,
+        ),
         BenchPilot::EyeBot(p) => {
-            let mut bot = EyeBot::new(track, airframe, p, seed)?;
+            let mut bot = InMode::new(EyeBot::new(track, airframe, p, seed)?, airframe, &cfg.sim);
             let outcome = fly_with(&mut bot)?;
             (
                 outcome,
-                Some(Box::new(EyeSummary::of(bot.log(), p.latency_s))),
+                Some(Box::new(EyeSummary::of(bot.inner().log(), p.latency_s))),
             )
         }
     };

@@ -70,9 +70,17 @@ pub struct BenchArgs {
     /// Airframe file (default: the built-in Iris).
     #[arg(long)]
     airframe: Option<PathBuf>,
-    /// position-hold | angle.
+    /// position-hold | angle | acro. The bots think in position hold; in angle and acro their
+    /// commands are turned into that mode's sticks from the drone's state (`pilot::InMode`).
     #[arg(long, default_value = "position-hold")]
     mode: FlightMode,
+    /// Acro rates of every axis as CENTER,MAX,EXPO (deg/s, deg/s, 0..1; Betaflight's actual
+    /// rates; default 70,670,0).
+    #[arg(long, value_parser = parse_axis_rates)]
+    acro_rates: Option<gazerace::control::AxisRates>,
+    /// Acro without air mode (zero throttle idles the motors and limits control).
+    #[arg(long)]
+    no_air_mode: bool,
     /// The flight controller: builtin (GazeRace's own, deterministic) | ardupilot |
     /// ardupilot:PATH (ArduPilot SITL's arducopter in lockstep with the sim, one process per
     /// run; without PATH: $ARDUPILOT_SITL, then `arducopter` on PATH).
@@ -192,6 +200,13 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
     }
     let ardupilot = match &args.autopilot {
         AutopilotChoice::BuiltIn => None,
+        AutopilotChoice::ArduPilot(_) if args.mode != FlightMode::PositionHold => {
+            return Err(CliError::Usage(format!(
+                "--mode {}: through ArduPilot the drone flies Loiter (position hold); angle and \
+                 acro are the built-in controller's",
+                args.mode.name()
+            )));
+        }
         AutopilotChoice::ArduPilot(binary) => {
             // Fail before flying when there is no binary.
             gazerace::autopilot::sitl::find_binary(binary.as_deref())?;
@@ -279,6 +294,7 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
                 physics_rate_hz: rate,
                 flight_mode: args.mode,
                 seed: 0,
+                acro: acro_rates(&args),
             },
             laps: args.laps,
             stuck_after_s: (args.stuck_after_s > 0.0).then_some(args.stuck_after_s),
@@ -371,11 +387,11 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
             };
             for &seed in &seeds {
                 let stem = stem(seed);
-                let mut pilot = spec.build(&track, &airframe, seed)?;
                 let run_cfg = RunConfig {
                     sim: SimConfig { seed, ..cfg.sim },
                     ..cfg
                 };
+                let mut pilot = spec.build(&track, &airframe, seed, &run_cfg.sim)?;
                 let t0 = std::time::Instant::now();
                 let n = write_frames(
                     shooter,
@@ -451,4 +467,37 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
         );
     }
     Ok(code)
+}
+
+/// Parses `CENTER,MAX,EXPO` (deg/s, deg/s, 0..1) into one axis's acro rates.
+fn parse_axis_rates(s: &str) -> Result<gazerace::control::AxisRates, String> {
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f32>().map_err(|e| format!("{x:?}: {e}")))
+        .collect::<Result<_, _>>()?;
+    let [center_dps, max_dps, expo] = v[..] else {
+        return Err(format!("{s:?}: want CENTER,MAX,EXPO, e.g. 70,670,0"));
+    };
+    let r = gazerace::control::AxisRates {
+        center_dps,
+        max_dps,
+        expo,
+    };
+    if !r.is_valid() {
+        return Err(format!(
+            "{s:?}: centre 10..2550 deg/s, max 0..2550 deg/s, expo 0..1"
+        ));
+    }
+    Ok(r)
+}
+
+/// The acro rates the flags ask for.
+fn acro_rates(args: &BenchArgs) -> gazerace::control::AcroRates {
+    let axis = args.acro_rates.unwrap_or_default();
+    gazerace::control::AcroRates {
+        roll: axis,
+        pitch: axis,
+        yaw: axis,
+        air_mode: !args.no_air_mode,
+    }
 }

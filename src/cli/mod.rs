@@ -9,6 +9,7 @@ mod gaze;
 mod gaze_eval;
 mod gaze_source;
 mod play;
+mod rates;
 mod render;
 mod study;
 mod track;
@@ -51,6 +52,8 @@ enum Cmd {
     /// Fly a real MAVLink copter (or another SITL) with the eyes or a gamepad, in a
     /// position-holding mode, with a fence and a dead man; every arming is confirmed here.
     Fly(fly::FlyArgs),
+    /// Acro mode's rates from the settings: a table and, with --png, the curves.
+    Rates(rates::RatesArgs),
     /// Studies: simulate one with bots, or report on one.
     Study {
         #[command(subcommand)]
@@ -72,6 +75,7 @@ impl Cli {
             Cmd::Gaze(args) => gaze::run(args),
             Cmd::Calibrate(args) => calibrate::run(args),
             Cmd::Fly(args) => fly::run(args),
+            Cmd::Rates(args) => rates::run(args),
             Cmd::Study { command } => study::run(command),
         }
     }

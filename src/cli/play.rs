@@ -44,7 +44,7 @@ pub struct PlayArgs {
     /// fpv | chase | top.
     #[arg(long)]
     camera: Option<CameraKind>,
-    /// position-hold | angle.
+    /// position-hold | angle | acro (acro rates: the settings, `gazerace rates`).
     #[arg(long)]
     mode: Option<FlightMode>,
     /// Pilot name (recordings and best laps are per pilot).

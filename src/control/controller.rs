@@ -3,7 +3,9 @@
 //!
 //! Pure and deterministic: it reads only the state and command it is given.
 
-use super::{Command, DroneState, FlightEvent, FlightMode, FlightPhase, Sticks, TakeoffRefusal};
+use super::{
+    AcroRates, Command, DroneState, FlightEvent, FlightMode, FlightPhase, Sticks, TakeoffRefusal,
+};
 use crate::airframe::{Airframe, ControllerParams, StickResponse};
 use crate::physics::GRAVITY_MPS2;
 use glam::{Mat3, Mat4, Quat, Vec2, Vec3, Vec4};
@@ -34,12 +36,16 @@ const LOITER_INPUT_TC_S: f32 = 0.15;
 const LOITER_BRAKE_DELAY_S: f32 = 1.0;
 /// Smallest collective fraction of hover thrust when flying.
 const MIN_THRUST_FRACTION: f32 = 0.2;
+/// Acro: each motor's thrust at idle (armed, zero throttle), share of its full thrust
+/// (Betaflight's default `dshot_idle_value` 5.5 %).
+pub const ACRO_IDLE_FRACTION: f32 = 0.055;
 
 /// The autopilot. One instance per drone; call [`FlightController::update`] every sim step.
 #[derive(Debug, Clone)]
 pub struct FlightController {
     p: ControllerParams,
     mode: FlightMode,
+    acro: AcroRates,
     mass_kg: f32,
     inertia: Vec3,
     drag: Vec3,
@@ -80,6 +86,7 @@ impl FlightController {
         Self {
             p: airframe.controller.clone(),
             mode,
+            acro: AcroRates::default(),
             mass_kg: airframe.mass_kg,
             inertia: Vec3::from(airframe.inertia_kgm2),
             drag: Vec3::from(airframe.drag_n_per_mps2),
@@ -97,6 +104,17 @@ impl FlightController {
             loiter_brake: 0.0,
             loiter_centred_s: 0.0,
         }
+    }
+
+    /// The same controller with these acro rates (read only in [`FlightMode::Acro`]).
+    pub fn with_acro_rates(mut self, rates: AcroRates) -> Self {
+        self.acro = rates;
+        self
+    }
+
+    /// The acro rates in use.
+    pub fn acro_rates(&self) -> &AcroRates {
+        &self.acro
     }
 
     /// The current phase.
@@ -200,6 +218,9 @@ impl FlightController {
                 }
             }
         }
+        if self.mode == FlightMode::Acro && self.phase == FlightPhase::Flying {
+            return (self.acro_thrusts(&sticks, s), event);
+        }
         let yaw_rate = if self.phase == FlightPhase::Flying {
             -sticks.yaw * self.p.max_yaw_rate_dps.to_radians()
         } else {
@@ -219,7 +240,21 @@ impl FlightController {
             };
         let rates = self.attitude_to_rates(s, q_des, yaw_rate);
         let torque = self.rates_to_torque(s, rates);
-        (self.mix(collective_n, torque), event)
+        (self.mix(collective_n, torque, true), event)
+    }
+
+    /// Acro: the sticks' body rates through the rate loop, the throttle as collective thrust
+    /// (−1 = idle … +1 = all four rotors at full thrust). Targets follow the drone, so that a
+    /// landing (or a switch of mode) starts from where it is.
+    fn acro_thrusts(&mut self, st: &Sticks, s: &DroneState) -> [f32; 4] {
+        self.reset_targets(s);
+        let rates = self.acro.body_rates_radps(st.roll, st.pitch, st.yaw);
+        let torque = self.rates_to_torque(s, rates);
+        let idle = ACRO_IDLE_FRACTION * self.max_thrust_n;
+        let throttle = 0.5 * (st.throttle + 1.0);
+        let collective = 4.0 * (idle + throttle * (self.max_thrust_n - idle));
+        let u = self.mix(collective, torque, self.acro.air_mode);
+        u.map(|t| t.max(idle))
     }
 
     fn toggle(&mut self, s: &DroneState, headroom_m: impl FnOnce() -> f32) -> Option<FlightEvent> {
@@ -245,7 +280,7 @@ impl FlightController {
             FlightPhase::TakingOff | FlightPhase::Flying => {
                 self.phase = FlightPhase::Landing;
                 self.touchdown_s = 0.0;
-                if self.mode == FlightMode::Angle {
+                if self.mode != FlightMode::PositionHold {
                     // Landing always holds position: start from where the drone is.
                     self.reset_targets(s);
                 }
@@ -413,7 +448,9 @@ impl FlightController {
     }
 
     /// Motor mixing with saturation: attitude (roll/pitch) first, then collective, yaw last.
-    fn mix(&self, collective_n: f32, torque: Vec3) -> [f32; 4] {
+    /// The collective is shifted down so that roll and pitch fit under full thrust, and, when
+    /// `raise` (air mode), up so that they fit above zero.
+    fn mix(&self, collective_n: f32, torque: Vec3, raise: bool) -> [f32; 4] {
         let max = self.max_thrust_n;
         let rp = self.mixer_inv * Vec4::new(collective_n, torque.x, torque.y, 0.0);
         let yaw = self.mixer_inv * Vec4::new(0.0, 0.0, 0.0, torque.z);
@@ -423,7 +460,7 @@ impl FlightController {
             .iter()
             .fold((f32::MAX, f32::MIN), |(a, b), &v| (a.min(v), b.max(v)));
         if hi - lo <= max {
-            let shift = if lo < 0.0 {
+            let shift = if lo < 0.0 && raise {
                 -lo
             } else if hi > max {
                 max - hi
@@ -447,8 +484,9 @@ impl FlightController {
     }
 }
 
-/// The attitude whose body z is `z` and whose heading is `yaw` (rad).
-fn attitude_from_thrust_dir(z: Vec3, yaw: f32) -> Quat {
+/// The attitude whose body z is `z` (a unit vector, world frame) and whose heading is `yaw`
+/// (rad): the lean that points the thrust along `z` without turning.
+pub fn attitude_from_thrust_dir(z: Vec3, yaw: f32) -> Quat {
     let xc = Vec3::new(yaw.cos(), yaw.sin(), 0.0);
     let y = z.cross(xc).normalize_or(Vec3::Y);
     let x = y.cross(z);
@@ -501,11 +539,11 @@ mod tests {
         let a = Airframe::default_iris();
         let fc = FlightController::new(&a, FlightMode::PositionHold);
         let hover = a.mass_kg * GRAVITY_MPS2;
-        let u = fc.mix(hover, Vec3::ZERO);
+        let u = fc.mix(hover, Vec3::ZERO, true);
         let sum: f32 = u.iter().sum();
         assert!((sum - hover).abs() < 1e-3, "sum {sum} vs {hover}");
         // A positive roll torque (right side down) loads the left (+y) rotors.
-        let u = fc.mix(hover, Vec3::new(0.2, 0.0, 0.0));
+        let u = fc.mix(hover, Vec3::new(0.2, 0.0, 0.0), true);
         assert!(u[1] > u[0] && u[2] > u[3]);
     }
 
@@ -514,7 +552,7 @@ mod tests {
         let a = Airframe::default_iris();
         let fc = FlightController::new(&a, FlightMode::PositionHold);
         for t in [0.0, 10.0, 60.0] {
-            let u = fc.mix(t, Vec3::new(5.0, -5.0, 3.0));
+            let u = fc.mix(t, Vec3::new(5.0, -5.0, 3.0), true);
             assert!(
                 u.iter()
                     .all(|&v| (0.0..=a.max_thrust_per_rotor_n).contains(&v))

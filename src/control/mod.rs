@@ -8,12 +8,17 @@ mod action;
 mod confusion;
 mod controller;
 mod external;
+mod rates;
 mod state;
 
 pub use action::{ActionMagnitudes, ActionMapper, GazeAction};
 pub use confusion::{Confusion, ConfusionError, action_index};
-pub use controller::{FlightController, takeoff_headroom_needed_m, wrap_angle};
+pub use controller::{
+    ACRO_IDLE_FRACTION, FlightController, attitude_from_thrust_dir, takeoff_headroom_needed_m,
+    wrap_angle,
+};
 pub use external::{ExternalController, MotorInput};
+pub use rates::{AcroRates, AxisRates};
 pub use state::{DroneState, FlightEvent, FlightPhase, TakeoffRefusal};
 
 use serde::{Deserialize, Serialize};
@@ -116,11 +121,26 @@ pub enum FlightMode {
     /// Self-levelling: sticks command lean angles and yaw rate, throttle commands climb rate
     /// (centred throttle holds altitude, like ArduPilot AltHold).
     Angle,
+    /// Rate mode, as FPV racers fly: sticks command body rates through Betaflight's actual
+    /// rates ([`AcroRates`]), throttle is collective thrust (−1 = idle, +1 = full), centred
+    /// sticks keep the attitude and nothing levels. Take-off and landing stay automatic.
+    Acro,
+}
+
+impl FlightMode {
+    /// The name used on the command line and in files (`position-hold`, `angle`, `acro`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            FlightMode::PositionHold => "position-hold",
+            FlightMode::Angle => "angle",
+            FlightMode::Acro => "acro",
+        }
+    }
 }
 
 /// A flight mode name that is not one of [`FlightMode`]'s.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown flight mode \"{0}\" (position-hold | angle)")]
+#[error("unknown flight mode \"{0}\" (position-hold | angle | acro)")]
 pub struct UnknownFlightMode(pub String);
 
 impl std::str::FromStr for FlightMode {
@@ -129,6 +149,7 @@ impl std::str::FromStr for FlightMode {
         match s {
             "position-hold" | "loiter" => Ok(FlightMode::PositionHold),
             "angle" => Ok(FlightMode::Angle),
+            "acro" | "rate" => Ok(FlightMode::Acro),
             _ => Err(UnknownFlightMode(s.to_owned())),
         }
     }

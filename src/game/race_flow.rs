@@ -10,6 +10,7 @@ use super::screen::{RaceView, Screen};
 use super::session::{Session, Stage};
 use super::study_run::{StudyAttempt, StudyRun};
 use super::tracks;
+use crate::control::FlightMode;
 use crate::input::{HumanPilot, LiveControls};
 use crate::pilot::{BotParams, GazeBot, GazeBotParams, Pilot, PilotKind, PilotRecipe};
 use crate::run::{RunConfig, RunOutcome};
@@ -66,9 +67,20 @@ impl App {
             self.toast("this track did not load; pick another");
             return;
         };
+        // Eyes give position-hold intents: acro is for sticks.
+        let flight_mode = match (&kind, self.settings.flight_mode) {
+            // ArduPilot flies Loiter whatever the setting.
+            _ if self.opts.autopilot.is_some() => FlightMode::PositionHold,
+            (PilotKind::Eye, FlightMode::Acro) => {
+                self.toast("the eyes fly position hold: acro is for a gamepad or the keyboard");
+                FlightMode::PositionHold
+            }
+            (_, m) => m,
+        };
         let cfg = RunConfig {
             sim: SimConfig {
-                flight_mode: self.settings.flight_mode,
+                flight_mode,
+                acro: self.settings.acro,
                 seed: self.seed,
                 // ArduPilot's IMU needs its own physics rate.
                 physics_rate_hz: if self.opts.autopilot.is_some() {
@@ -76,7 +88,6 @@ impl App {
                 } else {
                     crate::sim::DEFAULT_PHYSICS_RATE_HZ
                 },
-                ..SimConfig::default()
             },
             laps: laps.max(1),
             ..RunConfig::default()
@@ -205,7 +216,7 @@ impl App {
                     None => cfg,
                 };
                 Ok(Seat {
-                    pilot: recipe.build(track, &self.airframe, self.seed),
+                    pilot: recipe.build(track, &self.airframe, self.seed, &cfg.sim),
                     cfg,
                     controls: None,
                 })

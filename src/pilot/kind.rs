@@ -2,9 +2,10 @@
 //! simulated or recorded pilot from it. Names are parsed once, at the edge (command line,
 //! settings file); past that a pilot is never a bare string.
 
-use super::{GazeBot, GazeBotParams, Pilot, ReplayPilot, StickBot, StickBotParams};
+use super::{GazeBot, GazeBotParams, InMode, Pilot, ReplayPilot, StickBot, StickBotParams};
 use crate::airframe::Airframe;
 use crate::race::{RecordError, Replay};
+use crate::sim::SimConfig;
 use crate::track::Track;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -165,11 +166,27 @@ impl PilotRecipe {
         }
     }
 
-    /// A fresh pilot for one seed.
-    pub fn build(&self, track: &Track, airframe: &Airframe, seed: u64) -> Box<dyn Pilot> {
+    /// A fresh pilot for one seed, flying in `sim`'s flight mode: the bots think in position
+    /// hold and are flown in angle or acro through [`InMode`]; a replay gives its recorded
+    /// commands (and is flown in the mode it was recorded in, [`crate::run::RunConfig::of_replay`]).
+    pub fn build(
+        &self,
+        track: &Track,
+        airframe: &Airframe,
+        seed: u64,
+        sim: &SimConfig,
+    ) -> Box<dyn Pilot> {
         match self {
-            PilotRecipe::GazeBot(p) => Box::new(GazeBot::new(track, airframe, p.clone(), seed)),
-            PilotRecipe::StickBot(p) => Box::new(StickBot::new(track, airframe, *p, seed)),
+            PilotRecipe::GazeBot(p) => Box::new(InMode::new(
+                GazeBot::new(track, airframe, p.clone(), seed),
+                airframe,
+                sim,
+            )),
+            PilotRecipe::StickBot(p) => Box::new(InMode::new(
+                StickBot::new(track, airframe, *p, seed),
+                airframe,
+                sim,
+            )),
             PilotRecipe::Replay(r) => Box::new(ReplayPilot::new(r)),
         }
     }

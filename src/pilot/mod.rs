@@ -5,12 +5,14 @@
 
 mod gaze_bot;
 mod guidance;
+mod in_mode;
 mod kind;
 mod replay;
 mod stick_bot;
 
 pub use gaze_bot::{GazeBot, GazeBotParams};
 pub use guidance::{Guidance, Progress, Route};
+pub use in_mode::{InMode, ModeSticks};
 pub use kind::{BotParams, PilotKind, PilotRecipe, RecipeError, UnknownPilot};
 pub use replay::ReplayPilot;
 pub use stick_bot::{StickBot, StickBotParams};

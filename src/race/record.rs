@@ -2,7 +2,7 @@
 //! trajectory hash that identifies a run.
 
 use crate::airframe::Airframe;
-use crate::control::{Command, DroneState, FlightMode, FlightPhase};
+use crate::control::{AcroRates, Command, DroneState, FlightMode, FlightPhase};
 use crate::hash::{AirframeHash, TrackHash, TrajectoryHash};
 use crate::rng::Fnv1a;
 use crate::track::Track;
@@ -174,6 +174,10 @@ pub struct Replay {
     pub physics_rate_hz: u32,
     /// Flight mode of the run.
     pub flight_mode: FlightMode,
+    /// The acro rates the run was flown with (written only when they matter: acro mode with
+    /// rates other than the defaults).
+    #[serde(default, skip_serializing_if = "AcroRates::is_default")]
+    pub acro: AcroRates,
     /// Laps asked for.
     pub laps: u32,
     /// Number of steps the run took.

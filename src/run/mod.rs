@@ -101,6 +101,7 @@ impl RunConfig {
                 physics_rate_hz: r.physics_rate_hz,
                 flight_mode: r.flight_mode,
                 seed: r.seed,
+                acro: r.acro,
             },
             laps: r.laps,
             ..Self::default()
@@ -249,6 +250,11 @@ impl Run {
             airframe_hash: airframe.content_hash(),
             physics_rate_hz: cfg.sim.physics_rate_hz,
             flight_mode: cfg.sim.flight_mode,
+            acro: if cfg.sim.flight_mode == crate::control::FlightMode::Acro {
+                cfg.sim.acro
+            } else {
+                crate::control::AcroRates::default()
+            },
             laps: cfg.laps,
             steps: 0,
             trajectory_hash: TrajectoryHash::default(),

@@ -9,7 +9,7 @@ pub use wind::Wind;
 
 use crate::airframe::Airframe;
 use crate::control::{
-    Command, DroneState, ExternalController, FlightController, FlightEvent, FlightMode,
+    AcroRates, Command, DroneState, ExternalController, FlightController, FlightEvent, FlightMode,
     FlightPhase, MotorInput,
 };
 use crate::track::{ObstacleShape, Track};
@@ -101,6 +101,10 @@ pub struct SimConfig {
     pub flight_mode: FlightMode,
     /// Seed for the wind gusts.
     pub seed: u64,
+    /// Acro mode's rates and air mode (read only in [`FlightMode::Acro`]; left out of files
+    /// at their defaults).
+    #[serde(default, skip_serializing_if = "AcroRates::is_default")]
+    pub acro: AcroRates,
 }
 
 impl Default for SimConfig {
@@ -109,6 +113,7 @@ impl Default for SimConfig {
             physics_rate_hz: DEFAULT_PHYSICS_RATE_HZ,
             flight_mode: FlightMode::PositionHold,
             seed: 0,
+            acro: AcroRates::default(),
         }
     }
 }
@@ -211,7 +216,7 @@ impl Sim {
             true,
         );
 
-        let fc = FlightController::new(airframe, cfg.flight_mode);
+        let fc = FlightController::new(airframe, cfg.flight_mode).with_acro_rates(cfg.acro);
         let mut sim = Self {
             world,
             drone,

@@ -89,6 +89,7 @@ fn left_panel(ctx: &egui::Context, race: &RaceView) {
                     match run.config().sim.flight_mode {
                         FlightMode::PositionHold => "position hold".into(),
                         FlightMode::Angle => "angle".into(),
+                        FlightMode::Acro => "acro".into(),
                     },
                 );
                 line(ui, "phase   ", race.session.phase().name().into());

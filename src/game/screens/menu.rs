@@ -75,7 +75,7 @@ pub fn view(ctx: &egui::Context, game: &GameView, state: &MenuState, out: &mut V
                 controls(ui);
             }
             if state.show_gamepad {
-                gamepad_setup::view(ui, &mut edit.gamepad, game.pad.sticks);
+                gamepad_setup::view(ui, &mut edit.gamepad, &mut edit.acro, game.pad.sticks);
             }
             edited(game.settings, edit, commit, out);
             if let Some(track) = game.tracks.selected() {
@@ -185,6 +185,7 @@ fn settings_rows(ui: &mut egui::Ui, game: &GameView, edit: &mut Settings) -> boo
         let m = &mut edit.flight_mode;
         ui.radio_value(m, FlightMode::PositionHold, "position hold (the paper's)");
         ui.radio_value(m, FlightMode::Angle, "angle");
+        ui.radio_value(m, FlightMode::Acro, "acro (rates: gamepad setup)");
     });
     ui.end_row();
 
