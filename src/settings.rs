@@ -46,6 +46,8 @@ pub struct Settings {
     /// Eye-control tuning: classifier, filter, failsafes, action magnitudes, calibration
     /// (any subset may be given; the rest keeps its defaults).
     pub tuning: Tuning,
+    /// Hands-free menus with the eye input: how the eyes confirm, dwell and back times.
+    pub hands_free: crate::input::HandsFree,
 }
 
 impl Default for Settings {
@@ -65,6 +67,7 @@ impl Default for Settings {
             max_fps: 0,
             last_track: None,
             tuning: Tuning::default(),
+            hands_free: crate::input::HandsFree::default(),
         }
     }
 }
@@ -236,6 +239,21 @@ impl Settings {
                 &mut out,
             );
         }
+        let (h, dh) = (&mut self.hands_free, d.hands_free);
+        clamp_field(
+            &mut h.dwell_s,
+            0.3..=10.0,
+            dh.dwell_s,
+            "hands_free.dwell_s",
+            &mut out,
+        );
+        clamp_field(
+            &mut h.cancel_hold_s,
+            0.3..=10.0,
+            dh.cancel_hold_s,
+            "hands_free.cancel_hold_s",
+            &mut out,
+        );
         let (k, dk) = (&mut self.keyboard, d.keyboard);
         clamp_field(
             &mut k.deflection,

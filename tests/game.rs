@@ -667,3 +667,203 @@ fn a_flight_killed_mid_air_is_recovered_as_interrupted_at_the_next_start() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The four classifier values of each action in the synthetic profile (its means).
+fn action_features(a: gazerace::control::GazeAction) -> [f32; 4] {
+    let p = common::synthetic_profile();
+    p.actions.iter().find(|s| s.action == a).unwrap().mean
+}
+
+/// A recorded eye stream of a person who only has their eyes: the whole calibration in the
+/// order and timing the game asks (timed by `settle_s` / `frames`, a second behind the
+/// procedure so that each action is held through its capture however late the game's frames
+/// come), then `script` (action, seconds) after it. Each value carries a little noise, as a
+/// real eye does. Returns the stream and its length, s.
+fn hands_free_stream(
+    dir: &Path,
+    settle_s: f64,
+    frames: usize,
+    script: &[(gazerace::control::GazeAction, f64)],
+) -> (PathBuf, f64) {
+    use gazerace::control::GazeAction;
+    use gazerace::gaze::{Calibration, CalibrationStep};
+    const FPS: f64 = 30.0;
+    const LAG_S: f64 = 1.0;
+    // The procedure, fed at the stream's rate: what it asks at each frame.
+    let mut cal = Calibration::of(
+        None,
+        gazerace::tuning::CalibrationTuning {
+            settle_s,
+            frames_per_action: frames,
+        },
+    );
+    let mut asked = Vec::new();
+    let f0 = common::feature(0.5, 0.0, 0.3, 0.5);
+    loop {
+        let t = asked.len() as f64 / FPS;
+        match cal.feed(t, Some(&f0)) {
+            CalibrationStep::Done => break,
+            s => asked.push(s.action().unwrap_or(GazeAction::Center)),
+        }
+    }
+    let lag = (LAG_S * FPS) as usize;
+    let mut actions: Vec<GazeAction> = (0..asked.len() + lag)
+        .map(|k| asked[k.saturating_sub(lag).min(asked.len() - 1)])
+        .collect();
+    for &(a, s) in script {
+        actions.extend(std::iter::repeat_n(a, (s * FPS) as usize));
+    }
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut noise = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) as f32 * 0.008
+    };
+    let samples: Vec<serde_json::Value> = actions
+        .iter()
+        .enumerate()
+        .map(|(k, &a)| {
+            let [h, v, o, b] = action_features(a);
+            let f = common::feature(h + noise(), v + noise(), o + noise(), b + noise());
+            serde_json::json!({ "t_s": k as f64 / FPS, "features": f })
+        })
+        .collect();
+    let stream = dir.join("hands-free-stream.json");
+    std::fs::write(&stream, serde_json::to_string(&samples).unwrap()).unwrap();
+    (stream, actions.len() as f64 / FPS)
+}
+
+#[test]
+fn the_eyes_alone_go_from_the_menu_through_calibration_a_race_and_the_results_to_a_second_attempt()
+{
+    use gazerace::control::GazeAction::*;
+    let dir = tmp("hands-free");
+    // A person set up once for the eyes: the eye input chosen, no profile yet. Calibration
+    // a little slower than the default (a second more to settle), as for a new user.
+    std::fs::write(
+        dir.join("settings.ron"),
+        "(pilot_name: \"eyes\", input: Eye, laps: 1, \
+         tuning: (calibration: (settle_s: 3.0, frames_per_action: 15)))",
+    )
+    .unwrap();
+    let script = [
+        // The calibration's report: eyes at rest, then a held raise on the focused Save.
+        (Center, 2.5),
+        (Raise, 1.6),
+        // The test mode: far-left held 3 s leaves it (raise is being tried there).
+        (Center, 1.5),
+        (FarLeft, 4.0),
+        // The menu, Race focused: rest, raise.
+        (Center, 2.5),
+        (Raise, 1.6),
+        // The countdown, the take-off raise, the climb, then wide eyes: forward until the drone
+        // leaves the arena (a crash, so the results open).
+        (Center, 3.5),
+        (Raise, 1.6),
+        (Center, 3.0),
+        (Wide, 20.0),
+        // The results, Next attempt focused: rest, raise.
+        (Center, 3.0),
+        (Raise, 1.6),
+        (Center, 6.0),
+    ];
+    let (stream, length_s) = hands_free_stream(&dir, 3.0, 15, &script);
+    let exit = format!("{:.0}", length_s + 2.0);
+    let shot = dir.join("second-attempt.png");
+    let args: Vec<&std::ffi::OsStr> = vec![
+        "--track".as_ref(),
+        "tracks/gazerace.ron".as_ref(),
+        "--gaze-input".as_ref(),
+        stream.as_os_str(),
+        "--exit-after-seconds".as_ref(),
+        exit.as_ref(),
+        "--screenshot".as_ref(),
+        shot.as_os_str(),
+    ];
+    let Some(stderr) = play(&dir, &args) else {
+        return;
+    };
+    // The calibration was saved as the pilot's profile, by eye.
+    let data = DataDir::at(&dir);
+    assert!(
+        data.profile_file("eyes").is_file(),
+        "no profile saved\n{stderr}"
+    );
+    assert!(stderr.contains("profile saved"), "{stderr}");
+    // Two attempts with the eyes: the first flew forward out of the arena (results), the
+    // second was started from the results.
+    let mut attempts = records::attempts(&data, "GazeRace");
+    attempts.sort_by(|a, b| a.1.started_utc.cmp(&b.1.started_utc));
+    assert_eq!(attempts.len(), 2, "{stderr}");
+    assert!(
+        attempts.iter().all(|(_, r)| r.input == "eye"),
+        "{attempts:?}"
+    );
+    assert_eq!(attempts[0].1.end, AttemptEnd::Crashed, "{stderr}");
+}
+
+#[test]
+fn with_the_eye_input_the_menu_opens_with_the_focus_ring_on_race() {
+    use gazerace::control::GazeAction::*;
+    let dir = tmp("hands-free-menu");
+    std::fs::write(
+        dir.join("settings.ron"),
+        "(pilot_name: \"eyes\", input: Eye)",
+    )
+    .unwrap();
+    let data = DataDir::at(&dir);
+    std::fs::create_dir_all(&data.profiles).unwrap();
+    common::synthetic_profile()
+        .save(&data.profile_file("eyes"))
+        .unwrap();
+    // Only the eyes at rest: the menu waits on its default item.
+    let samples: Vec<serde_json::Value> = (0..300)
+        .map(|k| {
+            let [h, v, o, b] = action_features(Center);
+            serde_json::json!({ "t_s": k as f64 / 30.0, "features": common::feature(h, v, o, b) })
+        })
+        .collect();
+    let stream = dir.join("centre.json");
+    std::fs::write(&stream, serde_json::to_string(&samples).unwrap()).unwrap();
+    let shot = dir.join("menu.png");
+    let args: Vec<&std::ffi::OsStr> = vec![
+        "--track".as_ref(),
+        "tracks/gazerace.ron".as_ref(),
+        "--gaze-input".as_ref(),
+        stream.as_os_str(),
+        "--exit-after-seconds".as_ref(),
+        "4".as_ref(),
+        "--screenshot".as_ref(),
+        shot.as_os_str(),
+    ];
+    let Some(stderr) = play(&dir, &args) else {
+        return;
+    };
+    // No race was started and nothing was recorded: the menu stayed.
+    assert!(records::attempts(&data, "GazeRace").is_empty(), "{stderr}");
+    // The ring: the focus colour (255, 214, 0) drawn around one button, near the middle of
+    // the screen where the menu's buttons are.
+    let img = image::open(&shot).unwrap().to_rgb8();
+    let ring: Vec<(u32, u32)> = img
+        .enumerate_pixels()
+        .filter(|(_, _, p)| p.0 == [255, 214, 0])
+        .map(|(x, y, _)| (x, y))
+        .collect();
+    assert!(ring.len() > 200, "ring pixels: {}", ring.len());
+    let (x0, x1) = (
+        ring.iter().map(|p| p.0).min().unwrap(),
+        ring.iter().map(|p| p.0).max().unwrap(),
+    );
+    let (y0, y1) = (
+        ring.iter().map(|p| p.1).min().unwrap(),
+        ring.iter().map(|p| p.1).max().unwrap(),
+    );
+    assert!(
+        x1 - x0 < 200 && y1 - y0 < 80,
+        "one button's ring: {x0}..{x1} × {y0}..{y1}"
+    );
+    if let Ok(out) = std::env::var("GAZERACE_SHOT_OUT") {
+        std::fs::copy(&shot, out).unwrap();
+    }
+}

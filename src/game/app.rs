@@ -6,7 +6,8 @@
 //! renderer's new track from [`App::take_scene_track`].
 
 use super::eye_input::{EyeInput, EyeSource};
-use super::intent::{Intent, Question};
+use super::intent::{Confirm, Intent, Question};
+use super::nav::{FocusNav, NavFrame, NavScreen};
 use super::notices::Notices;
 use super::options::{GameError, PlayOptions};
 use super::screen::{RaceView, Screen, Screens};
@@ -63,6 +64,10 @@ pub struct App {
     pub(super) seed: u64,
     /// The track the renderer should switch to, until the shell takes it.
     pub(super) scene_track: Option<Track>,
+    /// The focus ring the eyes move over the screens (with the eye input).
+    pub(super) nav: FocusNav,
+    /// The yes / no question on show, if one is.
+    pub(super) confirm: Option<Confirm>,
     opened: Instant,
     settings_changed: bool,
     exit: Option<Result<(), GameError>>,
@@ -152,6 +157,8 @@ impl App {
             keyboard: KeyboardSticks::default(),
             opened: Instant::now(),
             scene_track: None,
+            nav: FocusNav::default(),
+            confirm: None,
             settings_changed: false,
             exit: None,
             opts,
@@ -160,6 +167,8 @@ impl App {
 
     /// Opens the first screen the options ask for: the calibration, or a race with the given
     /// pilot (else the menu, or the study screen, stays). Called once the window is up.
+    /// With the eye input chosen (and no race asked for), the eyes work the menus from the
+    /// first frame: the gaze link starts, and with no profile yet the calibration opens.
     pub fn begin(&mut self) {
         if self.opts.calibrate {
             self.open_calibration(None);
@@ -168,7 +177,71 @@ impl App {
                 self.settings.input = kind.clone();
             }
             self.start_live_race(kind);
+        } else if self.hands_free() {
+            self.start_eye_menus();
+            if !self.eye.status().calibrated && self.study.is_none() {
+                self.open_calibration(None);
+            }
         }
+    }
+
+    /// True when the eyes work the screens: the eye input is chosen.
+    pub fn hands_free(&self) -> bool {
+        self.settings.input == PilotKind::Eye
+    }
+
+    /// Starts the gaze link for the menus (a toast says why when it cannot).
+    fn start_eye_menus(&mut self) {
+        if let Err(e) = self.eye.ensure_link(self.settings.tuning) {
+            self.toast(format!("eye input: {e}"));
+        }
+    }
+
+    /// Which screen the focus ring is on (`None`: no ring, e.g. while flying or capturing).
+    pub fn nav_screen(&self) -> Option<NavScreen> {
+        if self.confirm.is_some() {
+            return Some(NavScreen::Question);
+        }
+        match self.screens.current() {
+            Screen::Menu(_) => Some(NavScreen::Menu),
+            Screen::Calibration(c) if c.result.is_some() => Some(if c.test_mode {
+                NavScreen::CalibrationTest
+            } else {
+                NavScreen::CalibrationReport
+            }),
+            Screen::Calibration(_) => None,
+            Screen::Race(r) if r.over() => Some(NavScreen::Results),
+            Screen::Race(r) if r.paused => Some(NavScreen::Paused),
+            Screen::Race(_) => None,
+            Screen::Study(_) => Some(NavScreen::Study),
+        }
+    }
+
+    /// Feeds the focus ring this frame's eye action (with the eye input), and goes back when
+    /// the eyes asked.
+    pub(super) fn feed_nav(&mut self) {
+        let screen = if self.hands_free() {
+            self.nav_screen()
+        } else {
+            None
+        };
+        let action = self.eye.status().action;
+        self.nav
+            .feed(self.now_s(), screen, action, &self.settings.hands_free);
+        if self.nav.take_request().cancel {
+            self.apply(Intent::NavBack);
+        }
+    }
+
+    /// This frame's focus ring for the screens (hand it back with [`App::end_nav_frame`]).
+    pub fn nav_frame(&mut self) -> NavFrame {
+        let on = self.hands_free();
+        self.nav.frame(on)
+    }
+
+    /// Takes back the frame's ring with the items the screens drew.
+    pub fn end_nav_frame(&mut self, frame: NavFrame) {
+        self.nav.end_frame(frame);
     }
 
     /// Wall seconds since the game opened: the clock of the calibration and of
@@ -234,9 +307,16 @@ impl App {
         std::mem::take(&mut self.settings_changed)
     }
 
-    /// The game as the screens see it this frame.
-    pub fn view(&self, fps: f64, picture: Option<(egui::TextureId, egui::Vec2)>) -> GameView<'_> {
+    /// The game as the screens see it this frame, with this frame's focus ring.
+    pub fn view<'a>(
+        &'a self,
+        fps: f64,
+        picture: Option<(egui::TextureId, egui::Vec2)>,
+        nav: &'a NavFrame,
+    ) -> GameView<'a> {
         GameView {
+            nav,
+            confirm: self.confirm.as_ref(),
             settings: &self.settings,
             tracks: &self.tracks,
             data: &self.data,
@@ -358,11 +438,29 @@ impl App {
                 self.leave_race();
                 self.stop(Ok(()));
             }
+            Intent::Ask { question, then } => {
+                self.confirm = Some(Confirm {
+                    question,
+                    then: *then,
+                });
+            }
+            Intent::Answer(yes) => {
+                if let Some(c) = self.confirm.take()
+                    && yes
+                {
+                    self.apply(c.then);
+                }
+            }
+            Intent::NavBack => self.nav_back(),
             Intent::EditSettings(s) => {
                 let renamed = s.pilot_name != self.settings.pilot_name;
+                let to_eyes = s.input == PilotKind::Eye && self.settings.input != PilotKind::Eye;
                 self.settings = *s;
                 if renamed {
                     self.reload_profile();
+                }
+                if to_eyes {
+                    self.start_eye_menus();
                 }
                 self.save_settings();
                 self.settings_changed = true;
@@ -377,6 +475,7 @@ impl App {
             Intent::SaveCalibration => self.save_calibration(),
             Intent::CloseCalibration => {
                 if matches!(self.screens.current(), Screen::Calibration(_)) {
+                    self.eye.end_calibration();
                     self.screens.home();
                 }
             }
@@ -415,6 +514,30 @@ impl App {
                 Some(Err(e)) => self.show_problem(e.to_string()),
                 None => {}
             },
+        }
+    }
+
+    /// The eyes' "back": no to a question, resume from the pause menu, the menu from the
+    /// results, close the calibration (asking first when its result is not saved), close the
+    /// menu's open panels.
+    fn nav_back(&mut self) {
+        if self.confirm.take().is_some() {
+            return;
+        }
+        match self.screens.current_mut() {
+            Screen::Race(r) if r.over() => self.leave_race(),
+            Screen::Race(r) if r.paused => r.paused = false,
+            Screen::Race(_) => {}
+            Screen::Calibration(c) => {
+                let next = if c.result.is_some() && !c.test_mode {
+                    Intent::ask(UNSAVED_CALIBRATION, Intent::CloseCalibration)
+                } else {
+                    Intent::CloseCalibration
+                };
+                self.apply(next);
+            }
+            Screen::Menu(m) => *m = Default::default(),
+            Screen::Study(_) => {}
         }
     }
 
@@ -461,6 +584,9 @@ impl App {
         }
     }
 }
+
+/// The question before a calibration is closed unsaved.
+pub(super) const UNSAVED_CALIBRATION: &str = "Close without saving? This calibration is lost.";
 
 /// The eye profile's file for `pilot`: `--profile`, else the pilot's in the data folder.
 fn profile_path(opts: &PlayOptions, data: &DataDir, pilot: &str) -> PathBuf {

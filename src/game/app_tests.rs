@@ -263,3 +263,47 @@ fn a_replay_of_another_airframe_says_so_and_only_live_inputs_are_kept() {
         toasts(&app)
     );
 }
+
+#[test]
+fn a_question_comes_before_what_it_guards_and_the_eyes_back_answers_no() {
+    let (mut app, dir) = app("question");
+    // Quit asks first; No (or the eyes' back) leaves the game running.
+    app.apply(Intent::ask("Quit GazeRace?", Intent::Quit));
+    assert_eq!(app.nav_screen(), Some(super::nav::NavScreen::Question));
+    app.apply(Intent::Answer(false));
+    assert!(!app.exit_requested());
+    assert_eq!(app.nav_screen(), Some(super::nav::NavScreen::Menu));
+    app.apply(Intent::ask("Quit GazeRace?", Intent::Quit));
+    app.apply(Intent::NavBack);
+    assert!(!app.exit_requested() && app.confirm.is_none());
+    // Yes does it.
+    app.apply(Intent::ask("Quit GazeRace?", Intent::Quit));
+    app.apply(Intent::Answer(true));
+    assert!(app.exit_requested());
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn the_eyes_back_leaves_the_results_for_the_menu_and_the_pause_for_the_race() {
+    let (mut app, dir) = app("navback");
+    app.apply(Intent::StartRace(PilotKind::StickBot));
+    for _ in 0..4 {
+        app.update(1.0);
+    }
+    app.apply(Intent::TogglePause);
+    assert_eq!(app.nav_screen(), Some(super::nav::NavScreen::Paused));
+    app.apply(Intent::NavBack);
+    assert!(app.screen().race().is_some_and(|r| !r.paused));
+    assert_eq!(app.nav_screen(), None, "flying: no ring");
+    // Fly the lap out: the results, then back to the menu.
+    for _ in 0..2000 {
+        app.update(0.1);
+        if app.screen().race().is_some_and(|r| r.over()) {
+            break;
+        }
+    }
+    assert_eq!(app.nav_screen(), Some(super::nav::NavScreen::Results));
+    app.apply(Intent::NavBack);
+    assert!(matches!(app.screen(), Screen::Menu(_)));
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -260,6 +260,31 @@ impl EyeInput {
         saved
     }
 
+    /// Lets the link read with a calibration's fresh result before it is saved (merged into
+    /// the profile for a redo), so that the eyes can work the report's buttons.
+    pub fn preview_profile(&self, fresh: &Profile) {
+        let candidate = match self.profile.clone() {
+            Some(mut p) => {
+                p.merge(fresh.clone());
+                p
+            }
+            None => fresh.clone(),
+        };
+        if let Some(l) = &self.link
+            && candidate.check().is_ok()
+        {
+            l.set_profile(Some(candidate));
+        }
+    }
+
+    /// The calibration closed: the link reads with the pilot's profile again (none if there
+    /// is none).
+    pub fn end_calibration(&self) {
+        if let Some(l) = &self.link {
+            l.set_profile(self.profile.clone());
+        }
+    }
+
     /// Takes the link's messages since the last frame: they go to the eye pilot's feed (which
     /// stamps them with sim time on its next step) and become the latest status; returns the
     /// new problems and the features for a calibration.

@@ -73,6 +73,39 @@ pub enum Intent {
     PracticeDone(Interface),
     /// Write the study's report into its folder.
     WriteStudyReport,
+    /// Ask first: show `question` with No (focused) and Yes; Yes applies `then`. For whatever
+    /// ends or overwrites something (quitting, replacing a profile, throwing a calibration
+    /// away, submitting answers), so that it is never one eye action away.
+    Ask {
+        /// The question, e.g. "Replace your eye profile?".
+        question: String,
+        /// What Yes does.
+        then: Box<Intent>,
+    },
+    /// The answer to the question on show: Yes applies its intent, No drops it.
+    Answer(bool),
+    /// The eyes' "back" (far-left held): no to a question, resume from the pause menu, the
+    /// menu from the results, close the calibration.
+    NavBack,
+}
+
+impl Intent {
+    /// `then`, after `question` is answered Yes.
+    pub fn ask(question: impl Into<String>, then: Intent) -> Intent {
+        Intent::Ask {
+            question: question.into(),
+            then: Box::new(then),
+        }
+    }
+}
+
+/// A question on show, asked by [`Intent::Ask`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Confirm {
+    /// The question.
+    pub question: String,
+    /// What Yes does.
+    pub then: Intent,
 }
 
 /// A question of the study's forms.

@@ -21,6 +21,7 @@ mod calibration_flow;
 mod eye_input;
 mod gfx;
 mod intent;
+mod nav;
 mod notices;
 mod options;
 mod problem;

@@ -93,6 +93,8 @@ pub struct CalibrationView {
     pub result: Option<Profile>,
     /// Showing the live recognised action with the saved profile.
     pub test_mode: bool,
+    /// The gaze link reads with the result already (for the eyes to work the report).
+    pub previewed: bool,
     /// The action the redo button calibrates again, once picked.
     pub redo: Option<GazeAction>,
 }
@@ -105,6 +107,7 @@ impl CalibrationView {
             started_s,
             result: None,
             test_mode: false,
+            previewed: false,
             redo,
         }
     }

@@ -141,11 +141,13 @@ impl Shell {
         let scene = prepare_scene(gfx, &self.app);
         let picture = upload_picture(&gfx.egui_ctx, &mut self.picture, &mut self.app);
         let raw = gfx.egui_state.take_egui_input(&gfx.window);
-        let view = self.app.view(self.fps, picture);
+        let nav = self.app.nav_frame();
+        let view = self.app.view(self.fps, picture, &nav);
         let mut intents = Vec::new();
         let full = gfx.egui_ctx.run_ui(raw, |ui| {
             screens::show(ui.ctx(), &view, self.app.screen(), &mut intents)
         });
+        self.app.end_nav_frame(nav);
         // egui may run a second pass (to size a new grid): its repeats are dropped.
         let intents = unique(intents);
         let ui = gfx.paint_ui(full);

@@ -28,6 +28,7 @@ impl App {
         }
         self.poll_track_file();
         self.drain_eye();
+        self.feed_nav();
         let keyboard = self.keyboard.update(dt_s as f32, &self.settings.keyboard);
         let pad = self.gamepads.sticks(&self.settings.gamepad);
         let Some(race) = self.screens.current_mut().race_mut() else {
@@ -122,6 +123,13 @@ impl App {
             // look at the centre once done.
             self.eye
                 .prompt(view.step(now).action().unwrap_or(GazeAction::Center));
+            // Once done, the eyes work the report with the fresh result.
+            if let Some(fresh) = &view.result
+                && !view.previewed
+            {
+                view.previewed = true;
+                self.eye.preview_profile(fresh);
+            }
         }
     }
 }

@@ -4,15 +4,18 @@
 //!
 //! [`mapping`] is pure and unit-tested; [`gamepad`] and [`keyboard`] read devices; [`pilot`]
 //! turns what they hold into a [`crate::pilot::Pilot`] the race asks every step.
+//! [`hands_free`] holds the settings of the eyes working the menus.
 //!
 //! [`Sticks`]: crate::control::Sticks
 
 pub mod gamepad;
+pub mod hands_free;
 pub mod keyboard;
 pub mod mapping;
 pub mod pilot;
 
 pub use gamepad::{GamepadEvent, Gamepads};
+pub use hands_free::{EyeConfirm, HandsFree};
 pub use keyboard::{KEY_HELP, KeyboardSettings, KeyboardSticks, key_action};
 pub use mapping::{
     AxisBinding, AxisMap, ButtonMap, GamepadSettings, PadAxis, PadButton, StickShaping,

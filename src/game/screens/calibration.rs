@@ -2,11 +2,12 @@
 //! panel), the camera preview with the gauges and set-up hints, the step being captured, then
 //! the quality report with Save, the redo pick, Done, and the test mode's live action.
 
+use super::super::app::UNSAVED_CALIBRATION;
 use super::super::eye_input::EyeStatus;
 use super::super::intent::Intent;
 use super::super::screen::CalibrationView;
 use super::GameView;
-use super::widgets::{gauges, panel};
+use super::widgets::{gauges, nav_button, panel};
 use crate::control::GazeAction;
 use crate::gaze::{CalibrationStep, instruction};
 use egui::{Align2, Color32, RichText, Vec2};
@@ -127,20 +128,48 @@ fn report(ui: &mut egui::Ui, game: &GameView, cal: &CalibrationView, out: &mut V
         );
     }
     ui.horizontal(|ui| {
-        if !cal.test_mode && ui.button(RichText::new("Save profile").strong()).clicked() {
-            out.push(Intent::SaveCalibration);
+        if !cal.test_mode {
+            let save = ui.button(RichText::new("Save profile").strong());
+            if game.nav.item(ui, &save, true, false) {
+                // A whole new calibration replaces the profile there is: ask first.
+                out.push(
+                    if game.eye.calibrated && p.actions.len() == GazeAction::ALL.len() {
+                        Intent::ask(
+                            "Replace your eye profile with this calibration?",
+                            Intent::SaveCalibration,
+                        )
+                    } else {
+                        Intent::SaveCalibration
+                    },
+                );
+            }
         }
         if cal.test_mode || game.eye.calibrated {
-            redo_pick(ui, cal, out);
+            redo_pick(ui, game, cal, out);
         }
-        if ui.button("Done").clicked() {
-            out.push(Intent::CloseCalibration);
+        let done = ui.button("Done");
+        if game.nav.item(ui, &done, cal.test_mode, false) {
+            out.push(if cal.test_mode {
+                Intent::CloseCalibration
+            } else {
+                Intent::ask(UNSAVED_CALIBRATION, Intent::CloseCalibration)
+            });
         }
     });
+    if game.nav.enabled {
+        ui.label(
+            RichText::new(if cal.test_mode {
+                "eyes: hold far-left for 3 s to leave the test"
+            } else {
+                "eyes: look left / right to move, hold raise to choose"
+            })
+            .weak(),
+        );
+    }
 }
 
 /// The redo pick and its Redo button.
-fn redo_pick(ui: &mut egui::Ui, cal: &CalibrationView, out: &mut Vec<Intent>) {
+fn redo_pick(ui: &mut egui::Ui, game: &GameView, cal: &CalibrationView, out: &mut Vec<Intent>) {
     let mut pick = cal.redo;
     egui::ComboBox::from_id_salt("redo")
         .selected_text(pick.map(|a| a.name()).unwrap_or("pick an action"))
@@ -153,7 +182,7 @@ fn redo_pick(ui: &mut egui::Ui, cal: &CalibrationView, out: &mut Vec<Intent>) {
         out.push(Intent::SetRedo(pick));
     }
     if let Some(a) = pick
-        && ui.button(format!("Redo {}", a.name())).clicked()
+        && nav_button(ui, game, format!("Redo {}", a.name()), false)
     {
         out.push(Intent::OpenCalibration { redo: Some(a) });
     }

@@ -10,6 +10,7 @@ use super::super::study_run::StudyAttempt;
 use super::GameView;
 use super::widgets::{fmt_time, panel};
 use crate::control::{FlightMode, FlightPhase};
+use crate::pilot::PilotKind;
 use crate::scene::GateLook;
 use egui::{Align2, Color32, FontId, Pos2, RichText, Stroke, Vec2};
 use glam::Vec3;
@@ -193,7 +194,14 @@ fn centre_message(ctx: &egui::Context, race: &RaceView) {
                 && race.session.phase() == FlightPhase::Disarmed
                 && !race.session.run().race().started() =>
         {
-            Some(("press Space / A to take off".into(), 30.0))
+            Some((
+                if race.pilot == PilotKind::Eye {
+                    "raise your brows to take off".into()
+                } else {
+                    "press Space / A to take off".into()
+                },
+                30.0,
+            ))
         }
         _ => None,
     };

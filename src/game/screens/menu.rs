@@ -5,10 +5,10 @@
 use super::super::intent::Intent;
 use super::super::records;
 use super::super::screen::MenuState;
-use super::widgets::{best_lap_line, panel};
+use super::widgets::{best_lap_line, nav_button, panel};
 use super::{GameView, gamepad_setup};
 use crate::control::FlightMode;
-use crate::input::KEY_HELP;
+use crate::input::{EyeConfirm, KEY_HELP};
 use crate::pilot::PilotKind;
 use crate::render::CameraKind;
 use crate::settings::Settings;
@@ -43,34 +43,37 @@ pub fn view(ctx: &egui::Context, game: &GameView, state: &MenuState, out: &mut V
             ui.horizontal(|ui| {
                 let can = game.tracks.selected().is_some()
                     && (game.settings.input != PilotKind::Eye || game.eye.calibrated);
-                if ui
-                    .add_enabled(
-                        can,
-                        egui::Button::new(RichText::new("Race").size(20.0).strong()),
-                    )
-                    .clicked()
-                {
+                let race = ui.add_enabled(
+                    can,
+                    egui::Button::new(RichText::new("Race").size(20.0).strong()),
+                );
+                if game.nav.item(ui, &race, true, false) {
                     out.push(Intent::StartRace(game.settings.input.clone()));
                 }
-                if ui.button("Calibrate eyes").clicked() {
+                if nav_button(ui, game, "Calibrate eyes", false) {
                     out.push(Intent::OpenCalibration { redo: None });
                 }
-                if ui
-                    .selectable_label(state.show_controls, "Controls")
-                    .clicked()
-                {
+                let r = ui.selectable_label(state.show_controls, "Controls");
+                if game.nav.item(ui, &r, false, false) {
                     out.push(Intent::ToggleControls);
                 }
-                if ui
-                    .selectable_label(state.show_gamepad, "Gamepad setup")
-                    .clicked()
-                {
+                let r = ui.selectable_label(state.show_gamepad, "Gamepad setup");
+                if game.nav.item(ui, &r, false, false) {
                     out.push(Intent::ToggleGamepadSetup);
                 }
-                if ui.button("Quit").clicked() {
-                    out.push(Intent::Quit);
+                if nav_button(ui, game, "Quit", false) {
+                    out.push(Intent::ask("Quit GazeRace?", Intent::Quit));
                 }
             });
+            if game.nav.enabled {
+                ui.label(
+                    RichText::new(match game.settings.hands_free.confirm {
+                        EyeConfirm::Raise => "eyes: look up / down / left / right to move the ring, hold raise to choose, hold far-left to go back",
+                        EyeConfirm::Dwell => "eyes: look up / down / left / right to move the ring, rest on an item to choose, hold far-left to go back",
+                    })
+                    .weak(),
+                );
+            }
             if state.show_controls {
                 controls(ui);
             }
@@ -113,17 +116,27 @@ fn track_row(ui: &mut egui::Ui, game: &GameView, out: &mut Vec<Intent>) {
         .get(selected)
         .map(|t| track_label(&t.path, t.loaded.as_ref().ok()))
         .unwrap_or_else(|| "no tracks found".into());
-    egui::ComboBox::from_id_salt("track")
-        .selected_text(current)
-        .width(260.0)
-        .show_ui(ui, |ui| {
-            for (i, t) in tracks.iter().enumerate() {
-                let label = track_label(&t.path, t.loaded.as_ref().ok());
-                if ui.selectable_label(i == selected, label).clicked() {
-                    out.push(Intent::SelectTrack(i));
+    ui.horizontal(|ui| {
+        // < > step through the tracks: what the eyes use (the list needs a pointer).
+        let n = tracks.len();
+        if n > 1 && nav_button(ui, game, " < ", false) {
+            out.push(Intent::SelectTrack((selected + n - 1) % n));
+        }
+        egui::ComboBox::from_id_salt("track")
+            .selected_text(current)
+            .width(260.0)
+            .show_ui(ui, |ui| {
+                for (i, t) in tracks.iter().enumerate() {
+                    let label = track_label(&t.path, t.loaded.as_ref().ok());
+                    if ui.selectable_label(i == selected, label).clicked() {
+                        out.push(Intent::SelectTrack(i));
+                    }
                 }
-            }
-        });
+            });
+        if n > 1 && nav_button(ui, game, " > ", false) {
+            out.push(Intent::SelectTrack((selected + 1) % n));
+        }
+    });
     ui.end_row();
     if let Some(Err(e)) = tracks.get(selected).map(|t| &t.loaded) {
         ui.label("");
@@ -182,17 +195,43 @@ fn input_choices(ui: &mut egui::Ui, game: &GameView, edit: &mut Settings) {
 fn settings_rows(ui: &mut egui::Ui, game: &GameView, edit: &mut Settings) -> bool {
     ui.label("Flight mode");
     ui.horizontal(|ui| {
-        let m = &mut edit.flight_mode;
-        ui.radio_value(m, FlightMode::PositionHold, "position hold (the paper's)");
-        ui.radio_value(m, FlightMode::Angle, "angle");
-        ui.radio_value(m, FlightMode::Acro, "acro (rates: gamepad setup)");
+        for (m, label) in [
+            (FlightMode::PositionHold, "position hold (the paper's)"),
+            (FlightMode::Angle, "angle"),
+            (FlightMode::Acro, "acro (rates: gamepad setup)"),
+        ] {
+            nav_radio(ui, game, &mut edit.flight_mode, m, label);
+        }
     });
     ui.end_row();
 
     ui.label("Camera");
     ui.horizontal(|ui| {
         for c in [CameraKind::Fpv, CameraKind::Chase, CameraKind::Top] {
-            ui.radio_value(&mut edit.camera, c, c.label());
+            nav_radio(ui, game, &mut edit.camera, c, c.label());
+        }
+    });
+    ui.end_row();
+
+    ui.label("Eye menus");
+    ui.horizontal(|ui| {
+        let hf = &mut edit.hands_free;
+        nav_radio(
+            ui,
+            game,
+            &mut hf.confirm,
+            EyeConfirm::Raise,
+            "confirm: hold raise",
+        );
+        nav_radio(
+            ui,
+            game,
+            &mut hf.confirm,
+            EyeConfirm::Dwell,
+            format!("confirm: dwell {:.1} s", hf.dwell_s),
+        );
+        if hf.confirm == EyeConfirm::Dwell {
+            ui.add(egui::Slider::new(&mut hf.dwell_s, 0.5..=4.0).text("s"));
         }
     });
     ui.end_row();
@@ -206,7 +245,15 @@ fn settings_rows(ui: &mut egui::Ui, game: &GameView, edit: &mut Settings) -> boo
     ui.end_row();
 
     ui.label("Laps");
-    ui.add(egui::Slider::new(&mut edit.laps, 1..=10));
+    ui.horizontal(|ui| {
+        if nav_button(ui, game, "−", false) {
+            edit.laps = edit.laps.saturating_sub(1).max(1);
+        }
+        ui.add(egui::Slider::new(&mut edit.laps, 1..=10));
+        if nav_button(ui, game, "+", false) {
+            edit.laps = (edit.laps + 1).min(10);
+        }
+    });
     ui.end_row();
 
     ui.label("Pilot");
@@ -221,6 +268,20 @@ fn settings_rows(ui: &mut egui::Ui, game: &GameView, edit: &mut Settings) -> boo
     });
     ui.end_row();
     name_done
+}
+
+/// A radio button the eyes can reach: activating it picks `value`.
+fn nav_radio<T: PartialEq>(
+    ui: &mut egui::Ui,
+    game: &GameView,
+    current: &mut T,
+    value: T,
+    label: impl Into<egui::WidgetText>,
+) {
+    let resp = ui.radio(*current == value, label);
+    if game.nav.item(ui, &resp, false, false) {
+        *current = value;
+    }
 }
 
 fn track_label(path: &std::path::Path, track: Option<&Track>) -> String {
@@ -256,7 +317,8 @@ fn recordings(ui: &mut egui::Ui, game: &GameView, track: &Track, out: &mut Vec<I
             ui.label(best_lap_line(i + 1, b));
             match records::replay_problem(&b.dir.join("replay.json")) {
                 None => {
-                    if ui.small_button("watch").clicked() {
+                    let watch = ui.small_button("watch");
+                    if game.nav.item(ui, &watch, false, false) {
                         out.push(Intent::Watch(b.dir.clone()));
                     }
                 }

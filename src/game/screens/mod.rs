@@ -21,7 +21,8 @@ pub mod study;
 pub mod widgets;
 
 use super::eye_input::EyeStatus;
-use super::intent::Intent;
+use super::intent::{Confirm, Intent};
+use super::nav::NavFrame;
 use super::notices::Notices;
 use super::screen::Screen;
 use super::study_run::StudyRun;
@@ -33,6 +34,11 @@ use crate::settings::Settings;
 
 /// The game as the screens see it: read-only, for one frame.
 pub struct GameView<'a> {
+    /// The focus ring the eyes move (off without the eye input): every button a person may
+    /// need goes through [`NavFrame::item`].
+    pub nav: &'a NavFrame,
+    /// The yes / no question on show, drawn over the screen.
+    pub confirm: Option<&'a Confirm>,
     /// The settings.
     pub settings: &'a Settings,
     /// The tracks and the selection.
@@ -77,12 +83,15 @@ pub fn show(ctx: &egui::Context, game: &GameView, screen: &Screen, out: &mut Vec
                 flight::eye_panel(ctx, game);
             }
             if race.over() {
-                results::view(ctx, race, out);
+                results::view(ctx, game, race, out);
             } else if race.paused {
-                paused::view(ctx, out);
+                paused::view(ctx, game, out);
             }
         }
         Screen::Study(form) => study::view(ctx, game, form, out),
+    }
+    if let Some(c) = game.confirm {
+        widgets::question(ctx, game, c, out);
     }
     widgets::notices(ctx, game.notices);
 }

@@ -1,12 +1,13 @@
 //! The pause menu over a race: Resume, Restart, Back to menu, and the key table.
 
 use super::super::intent::Intent;
+use super::GameView;
 use super::menu::controls;
-use super::widgets::panel;
+use super::widgets::{nav_button, panel};
 use egui::Align2;
 
 /// Draws the pause menu.
-pub fn view(ctx: &egui::Context, out: &mut Vec<Intent>) {
+pub fn view(ctx: &egui::Context, game: &GameView, out: &mut Vec<Intent>) {
     egui::Window::new("Paused")
         .anchor(Align2::CENTER_CENTER, [0.0, 0.0])
         .collapsible(false)
@@ -14,13 +15,13 @@ pub fn view(ctx: &egui::Context, out: &mut Vec<Intent>) {
         .frame(panel())
         .show(ctx, |ui| {
             ui.heading("Paused");
-            if ui.button("Resume (Esc)").clicked() {
+            if nav_button(ui, game, "Resume (Esc)", true) {
                 out.push(Intent::Resume);
             }
-            if ui.button("Restart (R)").clicked() {
+            if nav_button(ui, game, "Restart (R)", false) {
                 out.push(Intent::NextAttempt);
             }
-            if ui.button("Back to menu").clicked() {
+            if nav_button(ui, game, "Back to menu", false) {
                 out.push(Intent::BackToMenu);
             }
             ui.separator();

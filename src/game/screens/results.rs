@@ -5,11 +5,12 @@
 use super::super::intent::Intent;
 use super::super::screen::RaceView;
 use super::super::session::Stage;
-use super::widgets::{best_lap_line, crash_text, laps_table, panel, trajectory_plot};
+use super::GameView;
+use super::widgets::{best_lap_line, crash_text, laps_table, nav_button, panel, trajectory_plot};
 use egui::{Align2, RichText};
 
-/// Draws the results of the attempt on screen.
-pub fn view(ctx: &egui::Context, race: &RaceView, out: &mut Vec<Intent>) {
+/// Draws the results of the attempt on screen, with Next attempt focused for the eyes.
+pub fn view(ctx: &egui::Context, game: &GameView, race: &RaceView, out: &mut Vec<Intent>) {
     let run = race.session.run();
     let title = match race.session.stage() {
         Stage::Crashed(r) => format!("Crashed: {}", crash_text(r)),
@@ -37,15 +38,15 @@ pub fn view(ctx: &egui::Context, race: &RaceView, out: &mut Vec<Intent>) {
                 );
             }
             ui.horizontal(|ui| {
-                if ui.button("Next attempt (R)").clicked() {
+                if nav_button(ui, game, "Next attempt (R)", true) {
                     out.push(Intent::NextAttempt);
                 }
                 if let Some(d) = race.watchable()
-                    && ui.button("Watch replay").clicked()
+                    && nav_button(ui, game, "Watch replay", false)
                 {
                     out.push(Intent::Watch(d));
                 }
-                if ui.button("Menu (Esc)").clicked() {
+                if nav_button(ui, game, "Menu (Esc)", false) {
                     out.push(Intent::BackToMenu);
                 }
             });

@@ -6,7 +6,7 @@ use super::super::intent::{Intent, Question};
 use super::super::screen::StudyView;
 use super::super::study_run::StudyAttempt;
 use super::GameView;
-use super::widgets::panel;
+use super::widgets::{nav_button, panel};
 use crate::study::questionnaire::{TLX_SCALES, UEQ_ITEMS};
 use crate::study::{Interface, NextStep};
 use egui::{Align2, RichText};
@@ -63,16 +63,22 @@ pub fn view(ctx: &egui::Context, game: &GameView, form: &StudyView, out: &mut Ve
                     );
                     if iface == Interface::Eye && !game.eye.calibrated {
                         ui.label("calibrate first:");
-                        if ui.button("Calibrate eyes").clicked() {
+                        if nav_button(ui, game, "Calibrate eyes", true) {
                             out.push(Intent::OpenCalibration { redo: None });
                         }
                     }
                     ui.horizontal(|ui| {
-                        if ui.button("Practice flight").clicked() {
+                        if nav_button(ui, game, "Practice flight", game.eye.calibrated) {
                             out.push(Intent::StudyAttempt(StudyAttempt::Practice, iface));
                         }
-                        if ui.button("Practice is done").clicked() {
-                            out.push(Intent::PracticeDone(iface));
+                        if nav_button(ui, game, "Practice is done", false) {
+                            out.push(Intent::ask(
+                                format!(
+                                    "Practice with the {} is done? It cannot be undone.",
+                                    iface.label().to_lowercase()
+                                ),
+                                Intent::PracticeDone(iface),
+                            ));
                         }
                     });
                 }
@@ -101,17 +107,14 @@ pub fn view(ctx: &egui::Context, game: &GameView, form: &StudyView, out: &mut Ve
                             .color(egui::Color32::from_rgb(230, 150, 90)),
                         );
                     }
-                    if ui
-                        .button(RichText::new("Fly").strong().size(18.0))
-                        .clicked()
-                    {
+                    if nav_button(ui, game, RichText::new("Fly").strong().size(18.0), true) {
                         out.push(Intent::StudyAttempt(StudyAttempt::Flight, iface));
                     }
                 }
-                NextStep::Questionnaires(iface) => questionnaires(ui, form, iface, out),
+                NextStep::Questionnaires(iface) => questionnaires(ui, game, form, iface, out),
                 NextStep::Done => {
                     ui.label(RichText::new("All done — thank you!").size(20.0));
-                    if ui.button("Write the report").clicked() {
+                    if nav_button(ui, game, "Write the report", true) {
                         out.push(Intent::WriteStudyReport);
                     }
                     if let Some(r) = &run.report {
@@ -119,14 +122,20 @@ pub fn view(ctx: &egui::Context, game: &GameView, form: &StudyView, out: &mut Ve
                     }
                 }
             }
-            if ui.button("Quit").clicked() {
-                out.push(Intent::Quit);
+            if nav_button(ui, game, "Quit", false) {
+                out.push(Intent::ask("Quit the study for now?", Intent::Quit));
             }
         });
 }
 
 /// The NASA-TLX sliders and the UEQ scales about `iface`, and Submit.
-fn questionnaires(ui: &mut egui::Ui, form: &StudyView, iface: Interface, out: &mut Vec<Intent>) {
+fn questionnaires(
+    ui: &mut egui::Ui,
+    game: &GameView,
+    form: &StudyView,
+    iface: Interface,
+    out: &mut Vec<Intent>,
+) {
     ui.label(RichText::new(format!("About the {}", iface.label().to_lowercase())).size(20.0));
     egui::ScrollArea::vertical()
         .max_height(420.0)
@@ -141,7 +150,14 @@ fn questionnaires(ui: &mut egui::Ui, form: &StudyView, iface: Interface, out: &m
                 ui.horizontal(|ui| {
                     ui.label(format!("{name:>16}"));
                     let mut v = form.tlx[k];
+                    // − and + for the eyes (the slider needs a pointer).
+                    if nav_button(ui, game, "−", k == 0) {
+                        v = v.saturating_sub(1);
+                    }
                     ui.add(egui::Slider::new(&mut v, 0..=20).show_value(false));
+                    if nav_button(ui, game, "+", false) {
+                        v = (v + 1).min(20);
+                    }
                     if v != form.tlx[k] {
                         out.push(Intent::SetAnswer {
                             question: Question::Tlx(k),
@@ -157,7 +173,8 @@ fn questionnaires(ui: &mut egui::Ui, form: &StudyView, iface: Interface, out: &m
                 for (i, (left, right)) in UEQ_ITEMS.iter().enumerate() {
                     ui.label(*left);
                     for v in 1..=7u8 {
-                        if ui.radio(form.ueq[i] == v, "").clicked() && form.ueq[i] != v {
+                        let r = ui.radio(form.ueq[i] == v, "");
+                        if game.nav.item(ui, &r, false, false) && form.ueq[i] != v {
                             out.push(Intent::SetAnswer {
                                 question: Question::Ueq(i),
                                 value: v,
@@ -169,7 +186,10 @@ fn questionnaires(ui: &mut egui::Ui, form: &StudyView, iface: Interface, out: &m
                 }
             });
         });
-    if ui.button(RichText::new("Submit").strong()).clicked() {
-        out.push(Intent::SubmitAnswers(iface));
+    if nav_button(ui, game, RichText::new("Submit").strong(), false) {
+        out.push(Intent::ask(
+            "Submit these answers? They cannot be changed after.",
+            Intent::SubmitAnswers(iface),
+        ));
     }
 }

@@ -2,8 +2,10 @@
 //! trajectory plot, the gaze gauges, and the words for times, crashes, solids, race events and
 //! best laps.
 
+use super::super::intent::{Confirm, Intent};
 use super::super::notices::Notices;
 use super::super::records::BestLap;
+use super::GameView;
 use crate::gaze::Features;
 use crate::race::{LapMetrics, RaceEvent};
 use crate::sim::{CrashReason, Solid};
@@ -232,4 +234,46 @@ mod tests {
         assert_eq!(crash_text(&r), "hit a gate post (gate 3) at 4.3 m/s");
         assert_eq!(crash_text(&CrashReason::OutOfBounds), "left the arena");
     }
+}
+
+/// A button the eyes can reach: drawn, registered with the focus ring, true when clicked or
+/// activated by the eyes. `default`: focused when the screen opens.
+pub fn nav_button(
+    ui: &mut egui::Ui,
+    game: &GameView,
+    text: impl Into<egui::WidgetText>,
+    default: bool,
+) -> bool {
+    let resp = ui.button(text);
+    game.nav.item(ui, &resp, default, false)
+}
+
+/// The question on show over any screen: No (focused) and Yes (never by dwell: a held raise or
+/// a click). The ring covers only these two while it is up.
+pub fn question(ctx: &egui::Context, game: &GameView, c: &Confirm, out: &mut Vec<Intent>) {
+    game.nav.only_what_follows();
+    egui::Modal::new(egui::Id::unique("question"))
+        .frame(panel())
+        .show(ctx, |ui| {
+            ui.heading(RichText::new(&c.question).strong());
+            ui.add_space(8.0);
+            ui.horizontal(|ui| {
+                let no = ui.button(RichText::new("No").size(18.0));
+                if game.nav.item(ui, &no, true, false) {
+                    out.push(Intent::Answer(false));
+                }
+                ui.add_space(24.0);
+                let yes = ui.button(RichText::new("Yes").size(18.0));
+                if game.nav.item(ui, &yes, false, true) {
+                    out.push(Intent::Answer(true));
+                }
+            });
+            if game.nav.enabled {
+                ui.label(
+                    RichText::new("look right for Yes; hold far-left for No")
+                        .weak()
+                        .small(),
+                );
+            }
+        });
 }
