@@ -73,6 +73,10 @@ pub struct PlayArgs {
     /// Open the eye calibration screen first.
     #[arg(long)]
     calibrate: bool,
+    /// Open the track editor first: on the --track file (or the last raced), or with `new`
+    /// on a new track.
+    #[arg(long, num_args = 0..=1, default_missing_value = "selected", value_parser = ["selected", "new"])]
+    edit: Option<String>,
     /// Run a study in this folder (created if new) for --participant.
     #[arg(long, requires = "participant")]
     study: Option<PathBuf>,
@@ -126,6 +130,7 @@ pub fn run(a: PlayArgs) -> Result<ExitCode, CliError> {
         profile: a.profile,
         engine: a.engine,
         calibrate: a.calibrate,
+        edit: a.edit.map(|e| e == "selected"),
         study: a.study.zip(a.participant),
         autopilot: match a.autopilot {
             gazerace::autopilot::AutopilotChoice::BuiltIn => None,

@@ -68,6 +68,8 @@ pub struct App {
     pub(super) nav: FocusNav,
     /// The yes / no question on show, if one is.
     pub(super) confirm: Option<Confirm>,
+    /// The editor's track raced unsaved, with the editor waiting for it.
+    pub(super) trial: Option<super::editor_flow::Trial>,
     opened: Instant,
     settings_changed: bool,
     exit: Option<Result<(), GameError>>,
@@ -159,6 +161,7 @@ impl App {
             scene_track: None,
             nav: FocusNav::default(),
             confirm: None,
+            trial: None,
             settings_changed: false,
             exit: None,
             opts,
@@ -172,6 +175,8 @@ impl App {
     pub fn begin(&mut self) {
         if self.opts.calibrate {
             self.open_calibration(None);
+        } else if let Some(selected) = self.opts.edit {
+            self.open_editor(selected);
         } else if let Some(kind) = self.opts.input.clone() {
             if Settings::keeps_input(&kind) {
                 self.settings.input = kind.clone();
@@ -214,6 +219,8 @@ impl App {
             Screen::Race(r) if r.paused => Some(NavScreen::Paused),
             Screen::Race(_) => None,
             Screen::Study(_) => Some(NavScreen::Study),
+            // The editor is for a mouse.
+            Screen::Editor(_) => None,
         }
     }
 
@@ -410,14 +417,20 @@ impl App {
                 self.start_race(PilotKind::Replay(dir.join("replay.json")));
             }
             Intent::NextAttempt | Intent::Restart => self.next_attempt(),
-            Intent::BackToMenu => self.leave_race(),
+            Intent::BackToMenu => {
+                self.leave_race();
+                self.end_trial();
+            }
             Intent::Resume => {
                 if let Some(r) = self.screens.current_mut().race_mut() {
                     r.paused = false;
                 }
             }
             Intent::TogglePause => match self.screens.current_mut().race_mut() {
-                Some(r) if r.over() => self.leave_race(),
+                Some(r) if r.over() => {
+                    self.leave_race();
+                    self.end_trial();
+                }
                 Some(r) => r.paused = !r.paused,
                 None => {}
             },
@@ -452,6 +465,16 @@ impl App {
                 }
             }
             Intent::NavBack => self.nav_back(),
+            Intent::OpenEditor { edit_selected } => self.open_editor(edit_selected),
+            i @ (Intent::Edit(_)
+            | Intent::EditorDragEnd
+            | Intent::EditorSelect(_)
+            | Intent::EditorUndo
+            | Intent::EditorRedo
+            | Intent::EditorSaveName(_)
+            | Intent::EditorSave { .. }
+            | Intent::EditorFly
+            | Intent::CloseEditor { .. }) => self.editor_intent(i),
             Intent::EditSettings(s) => {
                 let renamed = s.pilot_name != self.settings.pilot_name;
                 let to_eyes = s.input == PilotKind::Eye && self.settings.input != PilotKind::Eye;
@@ -525,7 +548,10 @@ impl App {
             return;
         }
         match self.screens.current_mut() {
-            Screen::Race(r) if r.over() => self.leave_race(),
+            Screen::Race(r) if r.over() => {
+                self.leave_race();
+                self.end_trial();
+            }
             Screen::Race(r) if r.paused => r.paused = false,
             Screen::Race(_) => {}
             Screen::Calibration(c) => {
@@ -537,7 +563,7 @@ impl App {
                 self.apply(next);
             }
             Screen::Menu(m) => *m = Default::default(),
-            Screen::Study(_) => {}
+            Screen::Study(_) | Screen::Editor(_) => {}
         }
     }
 

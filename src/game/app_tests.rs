@@ -307,3 +307,84 @@ fn the_eyes_back_leaves_the_results_for_the_menu_and_the_pause_for_the_race() {
     assert!(matches!(app.screen(), Screen::Menu(_)));
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn the_editor_saves_into_the_tracks_folder_asks_before_replacing_or_losing_and_flies_a_trial() {
+    use crate::track::edit::{EditOp, Item};
+    let dir = std::env::temp_dir().join(format!("gazerace-app-{}-editor", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let tracks = dir.join("tracks");
+    std::fs::create_dir_all(&tracks).unwrap();
+    std::fs::copy("tracks/gazerace.ron", tracks.join("gazerace.ron")).unwrap();
+    let mut app = App::new(PlayOptions {
+        tracks_dir: tracks.clone(),
+        data_dir: Some(dir.join("data")),
+        gaze_input: Some(dir.join("no-such-stream.json")),
+        ..PlayOptions::default()
+    });
+    app.settings.input = PilotKind::StickBot;
+    app.apply(Intent::OpenEditor {
+        edit_selected: false,
+    });
+    fn editor(app: &mut App) -> Option<&mut super::screen::EditorView> {
+        app.screens.current_mut().editor_mut()
+    }
+    assert!(editor(&mut app).is_some());
+    app.apply(Intent::Edit(EditOp::AddGate {
+        at: [22.0, 5.0],
+        heading_deg: 60.0,
+    }));
+    app.apply(Intent::Edit(EditOp::Move {
+        item: Item::Gate(2),
+        to: [22.0, 6.0, 2.0],
+    }));
+    app.apply(Intent::EditorDragEnd);
+    app.update(0.01); // the live check
+    let view = editor(&mut app).unwrap();
+    assert_eq!(view.editor.track().gates.len(), 3);
+    assert!(!view.check_is_stale());
+    assert!(!view.check.has_errors(), "{:?}", view.check.problems);
+    assert!(view.check.path.len() > 2, "the shortest path is drawn");
+    // Leaving with unsaved changes asks first.
+    app.apply(Intent::CloseEditor { discard: false });
+    assert!(app.confirm.is_some());
+    app.apply(Intent::Answer(false));
+    assert!(editor(&mut app).is_some());
+    // Saving under the name of another file asks first, and No leaves that file alone.
+    app.apply(Intent::EditorSaveName("gazerace".into()));
+    app.apply(Intent::EditorSave { replace: false });
+    assert!(app.confirm.is_some(), "asks before replacing gazerace.ron");
+    app.apply(Intent::Answer(false));
+    let original = std::fs::read_to_string("tracks/gazerace.ron").unwrap();
+    assert_eq!(
+        std::fs::read_to_string(tracks.join("gazerace.ron")).unwrap(),
+        original
+    );
+    app.apply(Intent::EditorSaveName("my-loop".into()));
+    app.apply(Intent::EditorSave { replace: false });
+    let saved = tracks.join("my-loop.ron");
+    assert!(saved.is_file());
+    assert!(!editor(&mut app).unwrap().editor.is_dirty());
+    // The menu offers it, selected.
+    assert_eq!(app.tracks.selected_path(), Some(saved.as_path()));
+    // Fly it now: a race on the track as it stands, then back in the editor.
+    app.apply(Intent::Edit(EditOp::Rename("my loop, changed".into())));
+    app.update(0.01);
+    app.apply(Intent::EditorFly);
+    let race = app.screen().race().expect("a trial race");
+    assert_eq!(race.session.run().track().name, "my loop, changed");
+    for _ in 0..4000 {
+        app.update(0.1);
+        if app.screen().race().is_some_and(|r| r.over()) {
+            break;
+        }
+    }
+    assert!(app.screen().race().is_some_and(|r| r.over()));
+    app.apply(Intent::BackToMenu);
+    let view = editor(&mut app).expect("back in the editor");
+    assert!(view.editor.is_dirty(), "the unsaved change is still there");
+    app.apply(Intent::CloseEditor { discard: false });
+    app.apply(Intent::Answer(true));
+    assert!(matches!(app.screen(), Screen::Menu(_)));
+    let _ = std::fs::remove_dir_all(dir);
+}

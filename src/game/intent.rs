@@ -8,6 +8,7 @@ use crate::input::UiAction;
 use crate::pilot::PilotKind;
 use crate::settings::Settings;
 use crate::study::Interface;
+use crate::track::edit::{EditOp, Item};
 use std::path::PathBuf;
 
 /// One thing a person asked for.
@@ -87,6 +88,36 @@ pub enum Intent {
     /// The eyes' "back" (far-left held): no to a question, resume from the pause menu, the
     /// menu from the results, close the calibration.
     NavBack,
+    /// Open the track editor on a new track, or on the selected track (`edit_selected`).
+    OpenEditor {
+        /// Edit the menu's selected track rather than start a new one.
+        edit_selected: bool,
+    },
+    /// One change to the track in the editor.
+    Edit(EditOp),
+    /// The editor's mouse let go: the next move is a new undo step.
+    EditorDragEnd,
+    /// Pick an item in the editor (`None`: nothing).
+    EditorSelect(Option<Item>),
+    /// Undo the editor's last step.
+    EditorUndo,
+    /// Redo the editor's last undone step.
+    EditorRedo,
+    /// The file name (stem) the editor saves under, as typed.
+    EditorSaveName(String),
+    /// Save the editor's track as `tracks/NAME.ron`; an existing other file is replaced only
+    /// with `replace` (the editor asks first).
+    EditorSave {
+        /// Replace a file that is there.
+        replace: bool,
+    },
+    /// Race the editor's track as it stands (unsaved), then come back to the editor.
+    EditorFly,
+    /// Leave the editor (asking first when there are unsaved changes, unless `discard`).
+    CloseEditor {
+        /// Throw unsaved changes away without asking.
+        discard: bool,
+    },
 }
 
 impl Intent {

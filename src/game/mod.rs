@@ -18,6 +18,7 @@ mod app;
 #[cfg(test)]
 mod app_tests;
 mod calibration_flow;
+mod editor_flow;
 mod eye_input;
 mod gfx;
 mod intent;

@@ -50,6 +50,8 @@ pub struct PlayOptions {
     pub engine: crate::gaze::EngineChoice,
     /// Open the eye calibration screen at start.
     pub calibrate: bool,
+    /// Open the track editor at start: on the selected track (`Some(true)`) or a new one.
+    pub edit: Option<bool>,
     /// Run a study: its folder and the participant's id.
     pub study: Option<(PathBuf, String)>,
     /// Fly through ArduPilot SITL instead of the built-in controller (each attempt's
@@ -80,6 +82,7 @@ impl Default for PlayOptions {
             profile: None,
             engine: crate::gaze::EngineChoice::Auto,
             calibrate: false,
+            edit: None,
             study: None,
             autopilot: None,
         }

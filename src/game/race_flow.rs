@@ -60,10 +60,18 @@ impl App {
         laps: u32,
         study: Option<(StudyAttempt, Interface)>,
     ) {
-        let (Some(track), Some(track_path)) = (
-            self.tracks.selected().cloned(),
-            self.tracks.selected_path().map(Path::to_owned),
-        ) else {
+        // A trial of the editor's track flies it as it stands; else the menu's selection.
+        let trial = self
+            .trial
+            .as_ref()
+            .map(|t| (t.track.clone(), t.path.clone()));
+        let (Some(track), Some(track_path)) = (match &trial {
+            Some((t, p)) => (Some(t.clone()), Some(p.clone())),
+            None => (
+                self.tracks.selected().cloned(),
+                self.tracks.selected_path().map(Path::to_owned),
+            ),
+        }) else {
             self.toast("this track did not load; pick another");
             return;
         };
@@ -138,8 +146,10 @@ impl App {
                 }
             }
         };
-        self.settings.last_track = Some(track_path.clone());
-        self.tracks.watch(&track_path);
+        if trial.is_none() {
+            self.settings.last_track = Some(track_path.clone());
+            self.tracks.watch(&track_path);
+        }
         let started = SystemTime::now();
         let (folder, journal) =
             match self.open_journal(&kind, &track, &track_path, started, &session, study) {

@@ -13,6 +13,8 @@ use crate::input::LiveControls;
 use crate::pilot::PilotKind;
 use crate::render::CameraKind;
 use crate::study::Interface;
+use crate::track::Track;
+use crate::track::edit::{Item, TrackEditor};
 use glam::Vec3;
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
@@ -27,6 +29,8 @@ pub enum Screen {
     Race(Box<RaceView>),
     /// The study screen: what the participant does next, and the questionnaires.
     Study(StudyView),
+    /// The track editor.
+    Editor(Box<EditorView>),
 }
 
 impl Screen {
@@ -42,6 +46,14 @@ impl Screen {
     pub fn race_mut(&mut self) -> Option<&mut RaceView> {
         match self {
             Screen::Race(r) => Some(r),
+            _ => None,
+        }
+    }
+
+    /// The editor on screen, to change it.
+    pub fn editor_mut(&mut self) -> Option<&mut EditorView> {
+        match self {
+            Screen::Editor(e) => Some(e),
             _ => None,
         }
     }
@@ -80,6 +92,55 @@ impl Default for StudyView {
             tlx: [10; 6],
             ueq: [4; 26],
         }
+    }
+}
+
+/// The track editor's state: the track being edited with its history, the selection, the
+/// name it is saved under, and the live check of the track as it stands.
+pub struct EditorView {
+    /// The track and its undo / redo.
+    pub editor: TrackEditor,
+    /// The item picked, if any.
+    pub selected: Option<Item>,
+    /// The file name (stem) it is saved under in the tracks folder.
+    pub save_name: String,
+    /// What `track check` says about the track as it stands, and its shortest flyable path.
+    pub check: EditorCheck,
+}
+
+/// `track check` on the editor's track: problems (on their item where they have one) and the
+/// shortest flyable path, for the track it was computed on.
+#[derive(Debug, Clone, Default)]
+pub struct EditorCheck {
+    /// The track these results are for.
+    pub of: Option<Track>,
+    /// Each problem: its item, its text, and whether it is only a warning.
+    pub problems: Vec<(Option<Item>, String, bool)>,
+    /// The shortest flyable path (empty while there are errors), m.
+    pub path: Vec<Vec3>,
+}
+
+impl EditorCheck {
+    /// True when the check found errors (not only warnings).
+    pub fn has_errors(&self) -> bool {
+        self.problems.iter().any(|(_, _, warning)| !warning)
+    }
+}
+
+impl EditorView {
+    /// An editor on `editor`, saved under `save_name`.
+    pub fn new(editor: TrackEditor, save_name: String) -> Self {
+        Self {
+            editor,
+            selected: None,
+            save_name,
+            check: EditorCheck::default(),
+        }
+    }
+
+    /// True when the check is of an older version of the track.
+    pub fn check_is_stale(&self) -> bool {
+        self.check.of.as_ref() != Some(self.editor.track())
     }
 }
 
@@ -243,7 +304,7 @@ impl Screens {
         match &old {
             Screen::Menu(m) => self.parked.menu = *m,
             Screen::Calibration(c) => self.parked.redo = c.redo,
-            Screen::Race(_) | Screen::Study(_) => {}
+            Screen::Race(_) | Screen::Study(_) | Screen::Editor(_) => {}
         }
         old
     }

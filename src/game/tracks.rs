@@ -131,6 +131,26 @@ impl Tracks {
         self.refresh_backdrop(airframe);
     }
 
+    /// A track just saved into `path` (by the editor): its entry updated, or a new entry for
+    /// a new file. Returns its index, to select it.
+    pub fn saved(&mut self, path: &Path, track: Track, airframe: &Airframe) -> usize {
+        let i = match self.entries.iter().position(|t| same_file(&t.path, path)) {
+            Some(i) => {
+                self.entries[i].loaded = Ok(track);
+                i
+            }
+            None => {
+                self.entries.push(TrackEntry {
+                    path: path.to_owned(),
+                    loaded: Ok(track),
+                });
+                self.entries.len() - 1
+            }
+        };
+        self.refresh_backdrop(airframe);
+        i
+    }
+
     fn refresh_backdrop(&mut self, airframe: &Airframe) {
         self.backdrop = self
             .selected()

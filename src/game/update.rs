@@ -29,6 +29,7 @@ impl App {
         self.poll_track_file();
         self.drain_eye();
         self.feed_nav();
+        self.refresh_editor_check();
         let keyboard = self.keyboard.update(dt_s as f32, &self.settings.keyboard);
         let pad = self.gamepads.sticks(&self.settings.gamepad);
         let Some(race) = self.screens.current_mut().race_mut() else {

@@ -21,6 +21,7 @@
 //! ```
 
 mod check;
+pub mod edit;
 mod path;
 
 pub use check::{TrackProblem, check_track};

@@ -61,6 +61,16 @@ pub fn view(ctx: &egui::Context, game: &GameView, state: &MenuState, out: &mut V
                 if game.nav.item(ui, &r, false, false) {
                     out.push(Intent::ToggleGamepadSetup);
                 }
+                if nav_button(ui, game, "New track", false) {
+                    out.push(Intent::OpenEditor {
+                        edit_selected: false,
+                    });
+                }
+                if game.tracks.selected().is_some() && nav_button(ui, game, "Edit track", false) {
+                    out.push(Intent::OpenEditor {
+                        edit_selected: true,
+                    });
+                }
                 if nav_button(ui, game, "Quit", false) {
                     out.push(Intent::ask("Quit GazeRace?", Intent::Quit));
                 }

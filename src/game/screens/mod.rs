@@ -12,6 +12,7 @@
 //! - [`widgets`] — what they share.
 
 pub mod calibration;
+pub mod editor;
 pub mod flight;
 pub mod gamepad_setup;
 pub mod menu;
@@ -89,6 +90,7 @@ pub fn show(ctx: &egui::Context, game: &GameView, screen: &Screen, out: &mut Vec
             }
         }
         Screen::Study(form) => study::view(ctx, game, form, out),
+        Screen::Editor(ed) => editor::view(ctx, game, ed, out),
     }
     if let Some(c) = game.confirm {
         widgets::question(ctx, game, c, out);
