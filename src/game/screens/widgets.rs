@@ -219,23 +219,6 @@ pub fn gauges(ui: &mut egui::Ui, f: &Features) {
     bar(ui, "brow", f.brow, format!("{:.3}", f.brow));
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn times_and_crashes_read_as_before() {
-        assert_eq!(fmt_time(75.256), "01:15.26");
-        assert_eq!(fmt_time(-1.0), "00:00.00");
-        let r = CrashReason::Impact {
-            speed_mps: 4.26,
-            with: Solid::GatePost(2),
-        };
-        assert_eq!(crash_text(&r), "hit a gate post (gate 3) at 4.3 m/s");
-        assert_eq!(crash_text(&CrashReason::OutOfBounds), "left the arena");
-    }
-}
-
 /// A button the eyes can reach: drawn, registered with the focus ring, true when clicked or
 /// activated by the eyes. `default`: focused when the screen opens.
 pub fn nav_button(
@@ -276,4 +259,21 @@ pub fn question(ctx: &egui::Context, game: &GameView, c: &Confirm, out: &mut Vec
                 );
             }
         });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn times_and_crashes_read_as_before() {
+        assert_eq!(fmt_time(75.256), "01:15.26");
+        assert_eq!(fmt_time(-1.0), "00:00.00");
+        let r = CrashReason::Impact {
+            speed_mps: 4.26,
+            with: Solid::GatePost(2),
+        };
+        assert_eq!(crash_text(&r), "hit a gate post (gate 3) at 4.3 m/s");
+        assert_eq!(crash_text(&CrashReason::OutOfBounds), "left the arena");
+    }
 }
