@@ -198,6 +198,11 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
         let level = if p.is_warning() { "warning" } else { "error" };
         eprintln!("{}: {level}: {who}{p}", args.track.display());
     }
+    if args.mode != FlightMode::Acro && (args.acro_rates.is_some() || args.no_air_mode) {
+        return Err(CliError::Usage(
+            "--acro-rates and --no-air-mode are for --mode acro".into(),
+        ));
+    }
     let ardupilot = match &args.autopilot {
         AutopilotChoice::BuiltIn => None,
         AutopilotChoice::ArduPilot(_) if args.mode != FlightMode::PositionHold => {

@@ -240,7 +240,7 @@ impl FlightController {
             };
         let rates = self.attitude_to_rates(s, q_des, yaw_rate);
         let torque = self.rates_to_torque(s, rates);
-        (self.mix(collective_n, torque, true), event)
+        (self.mix(collective_n, torque, 0.0, true), event)
     }
 
     /// Acro: the sticks' body rates through the rate loop, the throttle as collective thrust
@@ -253,8 +253,7 @@ impl FlightController {
         let idle = ACRO_IDLE_FRACTION * self.max_thrust_n;
         let throttle = 0.5 * (st.throttle + 1.0);
         let collective = 4.0 * (idle + throttle * (self.max_thrust_n - idle));
-        let u = self.mix(collective, torque, self.acro.air_mode);
-        u.map(|t| t.max(idle))
+        self.mix(collective, torque, idle, self.acro.air_mode)
     }
 
     fn toggle(&mut self, s: &DroneState, headroom_m: impl FnOnce() -> f32) -> Option<FlightEvent> {
@@ -447,10 +446,11 @@ impl FlightController {
         self.inertia * ang_acc + w.cross(self.inertia * w)
     }
 
-    /// Motor mixing with saturation: attitude (roll/pitch) first, then collective, yaw last.
-    /// The collective is shifted down so that roll and pitch fit under full thrust, and, when
-    /// `raise` (air mode), up so that they fit above zero.
-    fn mix(&self, collective_n: f32, torque: Vec3, raise: bool) -> [f32; 4] {
+    /// Motor mixing with saturation: attitude (roll/pitch) first, then collective, yaw last,
+    /// each motor within `floor_n`..max (N; the idle thrust in acro, else 0). The collective is
+    /// shifted down so that roll and pitch fit under full thrust, and, when `raise` (always
+    /// outside acro; air mode in acro), up so that they fit above the floor.
+    fn mix(&self, collective_n: f32, torque: Vec3, floor_n: f32, raise: bool) -> [f32; 4] {
         let max = self.max_thrust_n;
         let rp = self.mixer_inv * Vec4::new(collective_n, torque.x, torque.y, 0.0);
         let yaw = self.mixer_inv * Vec4::new(0.0, 0.0, 0.0, torque.z);
@@ -459,9 +459,9 @@ impl FlightController {
         let (lo, hi) = u
             .iter()
             .fold((f32::MAX, f32::MIN), |(a, b), &v| (a.min(v), b.max(v)));
-        if hi - lo <= max {
-            let shift = if lo < 0.0 && raise {
-                -lo
+        if hi - lo <= max - floor_n {
+            let shift = if lo < floor_n && raise {
+                floor_n - lo
             } else if hi > max {
                 max - hi
             } else {
@@ -476,11 +476,11 @@ impl FlightController {
             let t = u[i] + y[i];
             if t > max && y[i] > 0.0 {
                 alpha = alpha.min(((max - u[i]) / y[i]).max(0.0));
-            } else if t < 0.0 && y[i] < 0.0 {
-                alpha = alpha.min((u[i] / -y[i]).max(0.0));
+            } else if t < floor_n && y[i] < 0.0 {
+                alpha = alpha.min(((u[i] - floor_n) / -y[i]).max(0.0));
             }
         }
-        std::array::from_fn(|i| (u[i] + alpha * y[i]).clamp(0.0, max))
+        std::array::from_fn(|i| (u[i] + alpha * y[i]).clamp(floor_n, max))
     }
 }
 
@@ -539,11 +539,11 @@ mod tests {
         let a = Airframe::default_iris();
         let fc = FlightController::new(&a, FlightMode::PositionHold);
         let hover = a.mass_kg * GRAVITY_MPS2;
-        let u = fc.mix(hover, Vec3::ZERO, true);
+        let u = fc.mix(hover, Vec3::ZERO, 0.0, true);
         let sum: f32 = u.iter().sum();
         assert!((sum - hover).abs() < 1e-3, "sum {sum} vs {hover}");
         // A positive roll torque (right side down) loads the left (+y) rotors.
-        let u = fc.mix(hover, Vec3::new(0.2, 0.0, 0.0), true);
+        let u = fc.mix(hover, Vec3::new(0.2, 0.0, 0.0), 0.0, true);
         assert!(u[1] > u[0] && u[2] > u[3]);
     }
 
@@ -552,7 +552,7 @@ mod tests {
         let a = Airframe::default_iris();
         let fc = FlightController::new(&a, FlightMode::PositionHold);
         for t in [0.0, 10.0, 60.0] {
-            let u = fc.mix(t, Vec3::new(5.0, -5.0, 3.0), true);
+            let u = fc.mix(t, Vec3::new(5.0, -5.0, 3.0), 0.0, true);
             assert!(
                 u.iter()
                     .all(|&v| (0.0..=a.max_thrust_per_rotor_n).contains(&v))

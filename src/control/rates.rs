@@ -7,8 +7,10 @@
 
 use serde::{Deserialize, Serialize};
 
-/// Betaflight's "actual" rates of one axis.
+/// Betaflight's "actual" rates of one axis (a file may give any subset; the rest keeps
+/// Betaflight's defaults).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct AxisRates {
     /// Centre sensitivity: the slope of the curve at centre stick, deg/s per unit stick
     /// (Betaflight `rc_rate` × 10).

@@ -219,8 +219,7 @@ impl App {
             Screen::Race(r) if r.paused => Some(NavScreen::Paused),
             Screen::Race(_) => None,
             Screen::Study(_) => Some(NavScreen::Study),
-            // The editor is for a mouse.
-            Screen::Editor(_) => None,
+            Screen::Editor(_) => Some(NavScreen::Editor),
         }
     }
 
@@ -375,6 +374,7 @@ impl App {
     /// it is already closing.
     pub fn close(&mut self, result: Result<(), GameError>) {
         self.leave_race();
+        self.keep_unsaved_track();
         self.stop(result);
     }
 
@@ -382,12 +382,15 @@ impl App {
     /// commands` once the eyes flew (for the line a scripted run prints at its end).
     pub fn eye_latency_summary(&self) -> Option<String> {
         let (l, pipeline) = self.eye.latency();
+        let frame = self.eye.frame_latency();
         Some(format!(
-            "; eye latency capture → command p50 {:.1} ms, p95 {:.1} ms (of which capture → result p50 {:.1}, p95 {:.1}) over {} commands",
+            "; eye latency capture → command p50 {:.1} ms, p95 {:.1} ms (of which capture → result p50 {:.1}, p95 {:.1}); capture → its frame p50 {:.1}, p95 {:.1} ms; over {} commands",
             l.percentile(0.5)?,
             l.percentile(0.95)?,
             pipeline.percentile(0.5)?,
             pipeline.percentile(0.95)?,
+            frame.percentile(0.5)?,
+            frame.percentile(0.95)?,
             l.len()
         ))
     }
@@ -447,10 +450,7 @@ impl App {
                     self.settings.camera = r.camera;
                 }
             }
-            Intent::Quit => {
-                self.leave_race();
-                self.stop(Ok(()));
-            }
+            Intent::Quit => self.close(Ok(())),
             Intent::Ask { question, then } => {
                 self.confirm = Some(Confirm {
                     question,
@@ -563,7 +563,8 @@ impl App {
                 self.apply(next);
             }
             Screen::Menu(m) => *m = Default::default(),
-            Screen::Study(_) | Screen::Editor(_) => {}
+            Screen::Editor(_) => self.apply(Intent::CloseEditor { discard: false }),
+            Screen::Study(_) => {}
         }
     }
 

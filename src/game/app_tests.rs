@@ -372,7 +372,10 @@ fn the_editor_saves_into_the_tracks_folder_asks_before_replacing_or_losing_and_f
     app.update(0.01);
     app.apply(Intent::EditorFly);
     let race = app.screen().race().expect("a trial race");
-    assert_eq!(race.session.run().track().name, "my loop, changed");
+    assert_eq!(
+        race.session.run().track().name,
+        "my loop, changed (editor trial)"
+    );
     for _ in 0..4000 {
         app.update(0.1);
         if app.screen().race().is_some_and(|r| r.over()) {

@@ -12,6 +12,9 @@ use crate::track::edit::{EditError, TrackEditor, problem_item};
 use crate::track::{Track, check_track};
 use std::path::PathBuf;
 
+/// During a drag the check runs at most this often, s (the planners take a few ms each).
+const CHECK_DURING_DRAG_S: f64 = 0.25;
+
 /// The editor's track being raced unsaved, and the editor waiting for it.
 pub(super) struct Trial {
     /// The track as it stood.
@@ -50,9 +53,7 @@ impl App {
                     .map(|n| format!("track-{n}"))
                     .find(|n| !self.opts.tracks_dir.join(format!("{n}.ron")).exists())
                     .expect("a free name");
-                let mut editor = TrackEditor::new_track("New track");
-                let _ = editor.apply(crate::track::edit::EditOp::Rename(name.clone()));
-                EditorView::new(editor, name)
+                EditorView::new(TrackEditor::new_track(&name), name)
             }
         };
         self.screens.show(Screen::Editor(Box::new(view)));
@@ -113,14 +114,17 @@ impl App {
     /// changed since the last check.
     pub(super) fn refresh_editor_check(&mut self) {
         let span = self.airframe.span_m();
-        let airframe = self.airframe.clone();
+        let now = self.now_s();
         let Some(view) = self.screens.current_mut().editor_mut() else {
             return;
         };
-        if !view.check_is_stale() {
+        if !view.check_is_stale()
+            || (view.editor.is_dragging() && now - view.checked_at_s < CHECK_DURING_DRAG_S)
+        {
             return;
         }
-        view.check = check_of(view.editor.track(), &airframe, span);
+        view.check = check_of(view.editor.track(), &self.airframe, span);
+        view.checked_at_s = now;
     }
 
     /// Saves the editor's track as `tracks/NAME.ron`, asking before it replaces another file;
@@ -174,7 +178,9 @@ impl App {
         if view.check_is_stale() || view.check.has_errors() {
             return self.toast("fix the errors first: the bots' check must pass to fly it");
         }
-        let track = view.editor.track().clone();
+        // Recorded under a name of its own: its laps are not the saved track's.
+        let mut track = view.editor.track().clone();
+        track.name = format!("{} (editor trial)", track.name);
         let path = view
             .editor
             .path()
@@ -190,9 +196,41 @@ impl App {
         });
         self.scene_track = Some(track);
         let kind = self.settings.input.clone();
-        self.start_race(kind);
-        if self.screens.current().race().is_none() {
-            self.end_trial(); // it could not start: the toast says why
+        self.start_race(kind); // back to the editor if it could not start: the toast says why
+    }
+
+    /// Writes an editor's unsaved changes next to the recordings when the game closes with
+    /// the editor open (or waiting for a trial race): nothing made is lost. Returns the file.
+    pub(super) fn keep_unsaved_track(&mut self) -> Option<PathBuf> {
+        let view = match (self.screens.current_mut().editor_mut(), &self.trial) {
+            (Some(v), _) => v,
+            (None, Some(t)) => &*t.editor,
+            (None, None) => return None,
+        };
+        if !view.editor.is_dirty() {
+            return None;
+        }
+        let dir = self
+            .data
+            .recordings
+            .parent()
+            .map(|d| d.join("unsaved-tracks"))
+            .unwrap_or_else(|| PathBuf::from("unsaved-tracks"));
+        let stamp = crate::files::utc_stamp(std::time::SystemTime::now()).replace([' ', ':'], "-");
+        let path = dir.join(format!("{}-{stamp}.ron", view.save_name));
+        let mut copy = view.editor.clone();
+        match copy.save(&path, false) {
+            Ok(()) => {
+                eprintln!(
+                    "gazerace: the editor's unsaved track is kept in {}",
+                    path.display()
+                );
+                Some(path)
+            }
+            Err(e) => {
+                eprintln!("gazerace: the editor's unsaved track could not be kept: {e}");
+                None
+            }
         }
     }
 

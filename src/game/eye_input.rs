@@ -262,7 +262,8 @@ impl EyeInput {
 
     /// Lets the link read with a calibration's fresh result before it is saved (merged into
     /// the profile for a redo), so that the eyes can work the report's buttons.
-    pub fn preview_profile(&self, fresh: &Profile) {
+    /// Returns false when the result cannot classify (then the link reads without it).
+    pub fn preview_profile(&self, fresh: &Profile) -> bool {
         let candidate = match self.profile.clone() {
             Some(mut p) => {
                 p.merge(fresh.clone());
@@ -270,11 +271,13 @@ impl EyeInput {
             }
             None => fresh.clone(),
         };
+        let usable = candidate.check().is_ok();
         if let Some(l) = &self.link
-            && candidate.check().is_ok()
+            && usable
         {
             l.set_profile(Some(candidate));
         }
+        usable
     }
 
     /// The calibration closed: the link reads with the pilot's profile again (none if there
@@ -334,6 +337,17 @@ impl EyeInput {
         (self.feed.latency(), self.feed.pipeline_latency())
     }
 
+    /// Steps of the attempt flown with the eyes take the messages sent by their own instant
+    /// (the session's [`crate::gaze::StepClock`]).
+    pub fn set_step_clock(&self, clock: crate::gaze::StepClock) {
+        self.feed.set_step_clock(clock);
+    }
+
+    /// Capture → the frame whose sim batch applied the message, ms.
+    pub fn frame_latency(&self) -> crate::gaze::Latency {
+        self.feed.frame_latency()
+    }
+
     /// The latency figures of the attempt flown with the eyes, for its recording (`None`
     /// before any was measured).
     pub fn latency_json(&self) -> Option<serde_json::Value> {
@@ -341,6 +355,7 @@ impl EyeInput {
         (!l.is_empty()).then(|| {
             let mut j = l.to_json();
             j["pipeline"] = self.feed.pipeline_latency().to_json();
+            j["to_frame"] = self.feed.frame_latency().to_json();
             j
         })
     }

@@ -36,6 +36,8 @@ pub enum NavScreen {
     Paused,
     /// The study screen.
     Study,
+    /// The track editor (made for a mouse: the ring offers its Close).
+    Editor,
     /// A yes / no question over any screen.
     Question,
 }

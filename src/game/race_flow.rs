@@ -33,6 +33,10 @@ impl App {
     /// `Replay(<attempt>/replay.json)`), the settings' number of laps.
     pub(super) fn start_race(&mut self, kind: PilotKind) {
         self.start_attempt(kind, self.settings.laps, None);
+        // A trial of the editor's track that could not start goes back to the editor.
+        if self.trial.is_some() && self.screens.current().race().is_none() {
+            self.end_trial();
+        }
     }
 
     /// Starts a race with a live pilot (the menu's Race, `--input`); replays are watched from
@@ -146,6 +150,9 @@ impl App {
                 }
             }
         };
+        if kind == PilotKind::Eye {
+            self.eye.set_step_clock(session.step_clock());
+        }
         if trial.is_none() {
             self.settings.last_track = Some(track_path.clone());
             self.tracks.watch(&track_path);

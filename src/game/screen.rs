@@ -106,6 +106,9 @@ pub struct EditorView {
     pub save_name: String,
     /// What `track check` says about the track as it stands, and its shortest flyable path.
     pub check: EditorCheck,
+    /// When the check last ran, s (the game's clock): during a drag at most a few times a
+    /// second.
+    pub checked_at_s: f64,
 }
 
 /// `track check` on the editor's track: problems (on their item where they have one) and the
@@ -135,6 +138,7 @@ impl EditorView {
             selected: None,
             save_name,
             check: EditorCheck::default(),
+            checked_at_s: f64::NEG_INFINITY,
         }
     }
 

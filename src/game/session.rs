@@ -7,6 +7,7 @@
 
 use crate::airframe::Airframe;
 use crate::control::{Command, DroneState, FlightPhase};
+use crate::gaze::StepClock;
 use crate::pilot::Pilot;
 use crate::race::RaceEvent;
 use crate::run::{Run, RunConfig, RunOutcome};
@@ -14,6 +15,7 @@ use crate::scene::{GateLook, RotorSpin, gate_looks};
 use crate::sim::CrashReason;
 use crate::track::Track;
 use glam::Vec3;
+use std::time::{Duration, Instant};
 
 /// Length of the countdown before the drone may arm, s.
 pub const COUNTDOWN_S: f64 = 3.0;
@@ -56,6 +58,8 @@ pub struct Session {
     autopilot_lost: Option<String>,
     /// What ArduPilot did before it was lost.
     lost_report: Option<crate::autopilot::AutopilotReport>,
+    /// The wall-clock instant of the step being taken (for pilots fed in real time).
+    clock: StepClock,
 }
 
 impl Session {
@@ -135,6 +139,7 @@ impl Session {
             autopilot: None,
             autopilot_lost: None,
             lost_report: None,
+            clock: StepClock::default(),
         }
     }
 
@@ -142,6 +147,20 @@ impl Session {
     /// many fixed sim steps as fit, asking the pilot for each step's command. Returns the race
     /// events that happened. The pilot is never asked during the countdown or after the end.
     pub fn advance(&mut self, dt_s: f64) -> Vec<RaceEvent> {
+        self.advance_at(dt_s, Instant::now(), 1.0)
+    }
+
+    /// The clock that tells a real-time pilot (the eyes) which wall-clock instant the step
+    /// being taken stands for ([`StepClock`]).
+    pub fn step_clock(&self) -> StepClock {
+        self.clock.clone()
+    }
+
+    /// As [`Session::advance`], the frame's batch ending at wall-clock `now`, with
+    /// `wall_s_per_sim_s` wall seconds per sim second (1 / the time scale): each step's
+    /// instant goes on the [`StepClock`] before the pilot is asked, so that a real-time input
+    /// acts at the step of its own arrival.
+    pub fn advance_at(&mut self, dt_s: f64, now: Instant, wall_s_per_sim_s: f64) -> Vec<RaceEvent> {
         match &mut self.stage {
             Stage::Countdown { left_s } => {
                 *left_s -= dt_s.max(0.0);
@@ -157,6 +176,10 @@ impl Session {
         self.accumulator_s += dt_s.clamp(0.0, MAX_STEP_PER_FRAME_S);
         while self.accumulator_s >= step_s && self.stage == Stage::Racing {
             self.accumulator_s -= step_s;
+            // This step ends the sim time still owed to `now` earlier.
+            let behind = Duration::from_secs_f64((self.accumulator_s * wall_s_per_sim_s).max(0.0));
+            self.clock
+                .set(Some((now.checked_sub(behind).unwrap_or(now), now)));
             let cmd = self.pilot.command(&self.run.observation());
             self.step(cmd);
         }

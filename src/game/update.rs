@@ -50,7 +50,12 @@ impl App {
             return;
         }
         let before = race.session.stage().clone();
-        let events = race.session.advance(dt_s * self.opts.time_scale);
+        let scale = self.opts.time_scale;
+        let events = race.session.advance_at(
+            dt_s * scale,
+            std::time::Instant::now(),
+            1.0 / scale.max(1e-6),
+        );
         // The flight on the disk: every half second of sim time, at once at a race event.
         let mut journal_problem = None;
         if let Some(journal) = race.journal.as_mut() {
@@ -116,6 +121,7 @@ impl App {
         for p in drained.problems {
             self.toast(p);
         }
+        let mut unusable = false;
         if let Some(view) = self.screens.current_mut().calibration_mut() {
             for f in &drained.features {
                 view.feed(now, f.as_ref(), &self.settings.pilot_name);
@@ -129,8 +135,14 @@ impl App {
                 && !view.previewed
             {
                 view.previewed = true;
-                self.eye.preview_profile(fresh);
+                unusable = !self.eye.preview_profile(fresh);
             }
+        }
+        // A first calibration that cannot classify leaves the eyes nothing to choose with on
+        // its report: for a person with only their eyes it starts again by itself.
+        if unusable && self.hands_free() && !self.eye.status().calibrated {
+            self.toast("this calibration cannot tell the actions apart: once more");
+            self.open_calibration(None);
         }
     }
 }

@@ -41,7 +41,7 @@ pub use features::Features;
 pub use link::{
     CustomSource, EyeLink, EyeMessage, GazeSourceSpec, LinkProblem, Prompter, Thumbnail,
 };
-pub use pilot::{EyeFeed, EyePilot, Latency};
+pub use pilot::{EyeFeed, EyePilot, Latency, StepClock};
 pub use pipeline::{GazePipeline, GazeSample};
 pub use setup::{SetupHint, mean_brightness, setup_hints};
 pub use source::TimedFrame;

@@ -5,20 +5,31 @@
 //! decides is timed by sim time, so a paused game neither goes stale nor lands the drone, and
 //! the same messages at the same steps give the same flight.
 //!
-//! The capture → command latency (capture instant to the step that first applies the
-//! message's command) is recorded in the feed, for the HUD and the attempt's recording: once
-//! per message flown. When several messages arrive between two steps (a slow frame, the
-//! countdown) only the newest one's command is applied, so only it is measured.
+//! The game steps the sim in a batch each frame (as many fixed steps as the frame's time
+//! holds). With a [`StepClock`] the game says which wall-clock instant each step of the batch
+//! stands for, and a step takes only the messages the gaze thread had sent by then: a message
+//! acts at the step of its own arrival, as it would with the sim on a thread of its own, not at
+//! the first step of the next frame's batch. Without a clock every waiting message is taken.
+//!
+//! The capture → command latency (capture instant to the instant of the step that first
+//! applies the message's command) is recorded in the feed, for the HUD and the attempt's
+//! recording: once per message flown; so is the capture → frame time (to the frame whose
+//! batch held that step, when the drone's answer can first be drawn). When several messages
+//! arrive between two steps only the newest one's command is applied, so only it is measured.
 
 use super::failsafe::{EyeFailsafe, EyeState};
 use super::link::EyeMessage;
 use crate::control::{ActionMagnitudes, Command, GazeAction, Sticks};
 use crate::pilot::{Observation, Pilot};
 use crate::tuning::FailsafeTuning;
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::collections::VecDeque;
 use std::rc::Rc;
 use std::time::Instant;
+
+/// The wall-clock instant the sim step being taken stands for, and the instant of the frame
+/// whose batch it is in, set by the game before each step (`None`: now, for both).
+pub type StepClock = Rc<Cell<Option<(Instant, Instant)>>>;
 
 /// Capture → command latencies, ms, with percentiles.
 #[derive(Debug, Clone, Default)]
@@ -80,6 +91,10 @@ struct Feed {
     latency: Latency,
     /// Capture → result sent by the gaze thread, ms (the pipeline's share of `latency`).
     pipeline: Latency,
+    /// Capture → the frame whose batch applied it, ms.
+    to_frame: Latency,
+    /// The instant of the step being taken, when the game gives one.
+    clock: Option<StepClock>,
 }
 
 /// The window's end of the eye pilot: a cheap handle (clones share one feed) that the window
@@ -104,7 +119,21 @@ impl EyeFeed {
             state: EyeState::NoFace,
             latency: Latency::default(),
             pipeline: Latency::default(),
+            to_frame: Latency::default(),
+            clock: None,
         })))
+    }
+
+    /// Steps take the messages sent by the instant `clock` says they stand for (see the
+    /// module's notes).
+    pub fn set_step_clock(&self, clock: StepClock) {
+        self.0.borrow_mut().clock = Some(clock);
+    }
+
+    /// Capture → the frame whose sim batch applied the message, ms: when the drone's answer
+    /// can first be drawn (the applied latency plus the wait for that frame).
+    pub fn frame_latency(&self) -> Latency {
+        self.0.borrow().to_frame.clone()
     }
 
     /// Hands the pilot one message drained from the link. A problem (no reading) is not a
@@ -181,10 +210,18 @@ impl Pilot for EyePilot {
     /// time), and returns the failsafes' command: the eye's action, hold, a landing, or the
     /// safety pilot's sticks. The newest message's latency is recorded.
     fn command(&mut self, obs: &Observation) -> Command {
-        let (arrived, pad, arm) = {
+        let (arrived, pad, arm, at, frame) = {
             let mut f = self.feed.0.borrow_mut();
             let arm = std::mem::take(&mut f.arm_pressed);
-            (std::mem::take(&mut f.waiting), f.pad, arm)
+            let (at, frame) = f
+                .clock
+                .as_ref()
+                .and_then(|c| c.get())
+                .unwrap_or_else(|| (Instant::now(), Instant::now()));
+            // The messages sent by this step's instant; later ones wait for a later step.
+            let due = f.waiting.iter().take_while(|a| a.sent <= at).count();
+            let arrived: VecDeque<Arrival> = f.waiting.drain(..due).collect();
+            (arrived, f.pad, arm, at, frame)
         };
         for a in &arrived {
             self.failsafe.message(obs.t_s, a.action);
@@ -193,8 +230,14 @@ impl Pilot for EyePilot {
         let mut f = self.feed.0.borrow_mut();
         f.state = self.failsafe.state();
         if let Some(newest) = arrived.back() {
-            f.latency
-                .push(newest.captured.elapsed().as_secs_f64() * 1e3);
+            let ms = |later: Instant| {
+                later
+                    .saturating_duration_since(newest.captured)
+                    .as_secs_f64()
+                    * 1e3
+            };
+            f.latency.push(ms(at));
+            f.to_frame.push(ms(frame));
             f.pipeline.push(
                 newest
                     .sent

@@ -140,8 +140,31 @@ pub struct TrackEditor {
     saved: Option<Track>,
     /// The file it was loaded from or last saved to.
     path: Option<PathBuf>,
-    /// The item the last op moved or turned: a drag's many small moves are one undo step.
-    dragging: Option<Item>,
+    /// What the last op changed, when it was a continuous edit (a drag of the mouse or of a
+    /// number): the next such op on the same thing merges into the same undo step.
+    dragging: Option<Merge>,
+}
+
+/// What a continuous edit changes: consecutive ops with the same key are one undo step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Merge {
+    Move(Item),
+    Rotate(Item),
+    Resize(Item),
+    Bounds,
+    Wind,
+}
+
+fn merge_key(op: &EditOp) -> Option<Merge> {
+    Some(match op {
+        EditOp::Move { item, .. } => Merge::Move(*item),
+        EditOp::Rotate { item, .. } => Merge::Rotate(*item),
+        EditOp::ResizeGate { gate, .. } => Merge::Resize(Item::Gate(*gate)),
+        EditOp::ResizeObstacle { obstacle, .. } => Merge::Resize(Item::Obstacle(*obstacle)),
+        EditOp::SetBounds(_) => Merge::Bounds,
+        EditOp::SetWind(_) => Merge::Wind,
+        _ => return None,
+    })
 }
 
 impl TrackEditor {
@@ -217,15 +240,13 @@ impl TrackEditor {
         !self.redo.is_empty()
     }
 
-    /// Applies `op` as one undo step. Consecutive [`EditOp::Move`] / [`EditOp::Rotate`] of the
-    /// same item (a drag) merge into one step until [`TrackEditor::end_drag`] or another op.
-    /// Positions snap to [`SNAP_M`] and headings to [`SNAP_DEG`]. Refused ops change nothing.
+    /// Applies `op` as one undo step. Consecutive continuous edits of the same thing (moves
+    /// of one item, turns of it, its size, the arena, the wind: a drag) merge into one step
+    /// until [`TrackEditor::end_drag`] or another kind of op. Positions snap to [`SNAP_M`] and
+    /// headings to [`SNAP_DEG`]. Refused ops change nothing.
     pub fn apply(&mut self, op: EditOp) -> Result<(), EditError> {
         let mut next = self.track.clone();
-        let drag_item = match &op {
-            EditOp::Move { item, .. } | EditOp::Rotate { item, .. } => Some(*item),
-            _ => None,
-        };
+        let drag_item = merge_key(&op);
         edit(&mut next, op)?;
         if next == self.track {
             return Ok(());
@@ -247,6 +268,11 @@ impl TrackEditor {
     /// Ends a drag: the next move starts a new undo step.
     pub fn end_drag(&mut self) {
         self.dragging = None;
+    }
+
+    /// True while a drag goes on (a continuous edit not yet ended).
+    pub fn is_dragging(&self) -> bool {
+        self.dragging.is_some()
     }
 
     /// Undoes the last step; false when there is none.
@@ -393,13 +419,22 @@ fn edit(t: &mut Track, op: EditOp) -> Result<(), EditError> {
         }
         EditOp::AddObstacle { at, shape } => {
             finite(&at, "the obstacle's position")?;
+            match shape {
+                ObstacleShape::Box { size_m } => finite(&size_m, "the obstacle's size")?,
+                ObstacleShape::Pillar { radius_m, height_m } => {
+                    finite(&[radius_m, height_m], "the obstacle's size")?
+                }
+            }
             let half_h = match shape {
                 ObstacleShape::Box { size_m } => size_m[2] / 2.0,
                 ObstacleShape::Pillar { height_m, .. } => height_m / 2.0,
             };
-            let n = t.obstacles.len() + 1;
+            let name = (1..)
+                .map(|n| format!("obstacle {n}"))
+                .find(|n| t.obstacles.iter().all(|o| &o.name != n))
+                .expect("a name is free");
             t.obstacles.push(Obstacle {
-                name: format!("obstacle {n}"),
+                name,
                 center: snap3([at[0], at[1], t.bounds.ground_z() + half_h]),
                 heading_deg: 0.0,
                 shape,
@@ -534,7 +569,7 @@ pub fn problem_item(p: &TrackProblem, t: &Track) -> Option<Item> {
         t.obstacles
             .iter()
             .position(|o| o.name == name)
-            .or_else(|| name.parse::<usize>().ok())
+            .or_else(|| name.strip_prefix('#').and_then(|i| i.parse::<usize>().ok()))
             .map(Item::Obstacle)
     };
     match p {
@@ -564,11 +599,16 @@ pub fn to_commented_ron(t: &Track) -> String {
     let n = |v: f32| format!("{v:?}");
     let v3 = |v: [f32; 3]| format!("({}, {}, {})", n(v[0]), n(v[1]), n(v[2]));
     let mut s = String::new();
+    // The name goes into a comment line: no line breaks or other control characters there.
+    let title: String = t
+        .name
+        .chars()
+        .map(|c| if c.is_control() { ' ' } else { c })
+        .collect();
     let _ = writeln!(
         s,
-        "// {} — made in the GazeRace track editor. Coordinates in m, x east, y north, z up;\n\
-         // headings in degrees counter-clockwise from +x. Check it: `gazerace track check FILE`.",
-        t.name
+        "// {title} — made in the GazeRace track editor. Coordinates in m, x east, y north, z up;\n\
+         // headings in degrees counter-clockwise from +x. Check it: `gazerace track check FILE`."
     );
     let _ = writeln!(s, "Track(");
     let _ = writeln!(s, "    name: {:?},", t.name);
@@ -793,9 +833,15 @@ mod tests {
         );
         assert_eq!(std::fs::read_to_string(&path).unwrap(), text);
         other.save(&path, true).unwrap();
-        e.apply(EditOp::Rename("Loop 2".into())).unwrap();
+        // A name with a line break stays in its comment line and loads back.
+        e.apply(EditOp::Rename("Loop\n2".into())).unwrap();
         assert!(e.is_dirty());
         e.save(&path, false).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(
+            &Track::from_ron_str(&text, &path, span()).unwrap(),
+            e.track()
+        );
         let _ = std::fs::remove_dir_all(&dir);
     }
 

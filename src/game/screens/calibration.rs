@@ -129,8 +129,9 @@ fn report(ui: &mut egui::Ui, game: &GameView, cal: &CalibrationView, out: &mut V
     }
     ui.horizontal(|ui| {
         if !cal.test_mode {
+            // Never chosen by dwell: it writes the profile.
             let save = ui.button(RichText::new("Save profile").strong());
-            if game.nav.item(ui, &save, true, false) {
+            if game.nav.item(ui, &save, true, true) {
                 // A whole new calibration replaces the profile there is: ask first.
                 out.push(
                     if game.eye.calibrated && p.actions.len() == GazeAction::ALL.len() {

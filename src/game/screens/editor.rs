@@ -30,8 +30,9 @@ const SELECTED: Color32 = Color32::from_rgb(255, 214, 0);
 /// What a drag on the map does.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Drag {
-    /// Moves the item on the ground plane.
-    Move(Item),
+    /// Moves the item on the ground plane, keeping where it was grabbed (the offset from its
+    /// centre to the pointer, m).
+    Move(Item, Vec2),
     /// Turns the item toward the pointer.
     Turn(Item),
 }
@@ -55,7 +56,15 @@ pub fn view(ctx: &egui::Context, game: &GameView, ed: &EditorView, out: &mut Vec
                 .frame(egui::Frame::NONE.fill(Color32::from_rgb(28, 34, 30)))
                 .show(ui, |ui| map(ui, ed, out));
         });
-    keys(ctx, ed, out);
+    if game.confirm.is_none() {
+        keys(ctx, ed, out);
+    }
+    // A continuous edit ends when nothing is dragged and no number is being typed: the next
+    // change is a new undo step.
+    let busy = ctx.dragged_id().is_some() || ctx.memory(|m| m.focused().is_some());
+    if !busy && ed.editor.is_dragging() {
+        out.push(Intent::EditorDragEnd);
+    }
 }
 
 /// Ctrl+Z / Ctrl+Y (or Ctrl+Shift+Z) and Delete, unless a text field has them.
@@ -198,7 +207,8 @@ fn map(ui: &mut egui::Ui, ed: &EditorView, out: &mut Vec<Intent>) {
             (Some(item), _) => Some(Drag::Turn(item)),
             (None, Some(item)) => {
                 out.push(Intent::EditorSelect(Some(item)));
-                Some(Drag::Move(item))
+                let grab = place(t, item).map_or(Vec2::ZERO, |(c, _)| p - c);
+                Some(Drag::Move(item, grab))
             }
             (None, None) => None,
         };
@@ -210,11 +220,12 @@ fn map(ui: &mut egui::Ui, ed: &EditorView, out: &mut Vec<Intent>) {
     {
         let p = m.world(q);
         match drag {
-            Drag::Move(item) => {
+            Drag::Move(item, grab) => {
                 if let Some((_, z)) = place(t, item) {
+                    let c = p - grab;
                     out.push(Intent::Edit(EditOp::Move {
                         item,
-                        to: [p.x, p.y, z],
+                        to: [c.x, c.y, z],
                     }));
                 }
             }
@@ -253,17 +264,22 @@ fn map(ui: &mut egui::Ui, ed: &EditorView, out: &mut Vec<Intent>) {
         && let Some(item @ (Item::Gate(_) | Item::Obstacle(_))) = ed.selected
         && let Some((c, z)) = place(t, item)
     {
-        let scroll = ui.input(|i| i.smooth_scroll_delta.y);
-        if scroll != 0.0 {
-            let dz = (scroll / 50.0).round().clamp(-5.0, 5.0) * SCROLL_STEP_M;
-            let dz = if dz == 0.0 {
-                SCROLL_STEP_M * scroll.signum()
-            } else {
-                dz
-            };
+        // Each wheel event is one notch (the smoothed scroll would spread one over frames).
+        let notches: f32 = ui.input(|i| {
+            i.events
+                .iter()
+                .filter_map(|e| match e {
+                    egui::Event::MouseWheel { delta, .. } if delta.y != 0.0 => {
+                        Some(delta.y.signum())
+                    }
+                    _ => None,
+                })
+                .sum()
+        });
+        if notches != 0.0 {
             out.push(Intent::Edit(EditOp::Move {
                 item,
-                to: [c.x, c.y, z + dz],
+                to: [c.x, c.y, z + notches * SCROLL_STEP_M],
             }));
             out.push(Intent::EditorDragEnd);
         }
@@ -467,7 +483,9 @@ fn panel(ui: &mut egui::Ui, game: &GameView, ed: &EditorView, out: &mut Vec<Inte
         {
             out.push(Intent::EditorFly);
         }
-        if ui.button("Close").clicked() {
+        // The editor is made for a mouse; the eyes get its Close (and far-left).
+        let close = ui.button("Close");
+        if game.nav.item(ui, &close, true, false) {
             out.push(Intent::CloseEditor { discard: false });
         }
     });
@@ -555,7 +573,8 @@ fn panel(ui: &mut egui::Ui, game: &GameView, ed: &EditorView, out: &mut Vec<Inte
                     .add(
                         egui::DragValue::new(&mut w.gust_sd_mps)
                             .speed(0.05)
-                            .range(0.0..=5.0)
+                            .clamp_existing_to_range(false)
+                            .range(0.0..=20.0)
                             .suffix(" m/s"),
                     )
                     .changed();
@@ -608,6 +627,7 @@ fn selection(ui: &mut egui::Ui, t: &Track, selected: Option<Item>, out: &mut Vec
                     .add(
                         egui::DragValue::new(&mut o)
                             .speed(0.05)
+                            .clamp_existing_to_range(false)
                             .range(0.5..=5.0)
                             .suffix(" m"),
                     )
@@ -631,6 +651,7 @@ fn selection(ui: &mut egui::Ui, t: &Track, selected: Option<Item>, out: &mut Vec
                         ui.add(
                             egui::DragValue::new(radius_m)
                                 .speed(0.05)
+                                .clamp_existing_to_range(false)
                                 .range(0.1..=10.0)
                                 .prefix("r "),
                         )
@@ -638,6 +659,7 @@ fn selection(ui: &mut egui::Ui, t: &Track, selected: Option<Item>, out: &mut Vec
                             | ui.add(
                                 egui::DragValue::new(height_m)
                                     .speed(0.05)
+                                    .clamp_existing_to_range(false)
                                     .range(0.1..=30.0)
                                     .prefix("h "),
                             )
@@ -650,6 +672,7 @@ fn selection(ui: &mut egui::Ui, t: &Track, selected: Option<Item>, out: &mut Vec
                                 .add(
                                     egui::DragValue::new(&mut size_m[k])
                                         .speed(0.05)
+                                        .clamp_existing_to_range(false)
                                         .range(0.1..=30.0)
                                         .prefix(*n),
                                 )

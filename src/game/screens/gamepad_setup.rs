@@ -97,11 +97,13 @@ fn acro_rates(ui: &mut egui::Ui, acro: &mut AcroRates, live: Option<Sticks>) {
             ui.colored_label(AXIS_COLOURS[i], name);
             ui.add(
                 egui::Slider::new(&mut r.center_dps, 10.0..=500.0)
+                    .clamping(egui::SliderClamping::Edits)
                     .text("centre deg/s")
                     .integer(),
             );
             ui.add(
                 egui::Slider::new(&mut r.max_dps, 100.0..=2000.0)
+                    .clamping(egui::SliderClamping::Edits)
                     .text("max deg/s")
                     .integer(),
             );

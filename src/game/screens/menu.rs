@@ -241,7 +241,11 @@ fn settings_rows(ui: &mut egui::Ui, game: &GameView, edit: &mut Settings) -> boo
             format!("confirm: dwell {:.1} s", hf.dwell_s),
         );
         if hf.confirm == EyeConfirm::Dwell {
-            ui.add(egui::Slider::new(&mut hf.dwell_s, 0.5..=4.0).text("s"));
+            ui.add(
+                egui::Slider::new(&mut hf.dwell_s, 0.5..=4.0)
+                    .clamping(egui::SliderClamping::Edits)
+                    .text("s"),
+            );
         }
     });
     ui.end_row();
