@@ -242,6 +242,14 @@ static WINDOW: std::sync::Mutex<()> = std::sync::Mutex::new(());
 /// Runs `gazerace play ARGS --data-dir DIR` under Xvfb, taking the window turn; `None` (test
 /// skipped) when Xvfb is missing outside CI. Fails the test on a non-zero exit.
 fn play(dir: &Path, args: &[&std::ffi::OsStr]) -> Option<String> {
+    let (ok, stderr) = play_once(dir, args)?;
+    assert!(ok, "{stderr}");
+    Some(stderr)
+}
+
+/// As [`play`], returning whether the game exited with success and its stderr (with the exit
+/// code) instead of failing the test.
+fn play_once(dir: &Path, args: &[&std::ffi::OsStr]) -> Option<(bool, String)> {
     let _turn = WINDOW.lock().unwrap_or_else(|e| e.into_inner());
     let xvfb = xvfb()?;
     let out = Command::new(xvfb)
@@ -253,13 +261,12 @@ fn play(dir: &Path, args: &[&std::ffi::OsStr]) -> Option<String> {
         .arg(dir)
         .output()
         .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(
-        out.status.success(),
-        "exit {:?}\n{stderr}",
-        out.status.code()
+    let stderr = format!(
+        "exit {:?}\n{}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
     );
-    Some(stderr)
+    Some((out.status.success(), stderr))
 }
 
 fn xvfb() -> Option<PathBuf> {
@@ -350,9 +357,23 @@ fn a_lap_in_the_game_through_ardupilot_is_recorded_with_its_modes() {
         "ardupilot",
     ];
     let argv: Vec<&std::ffi::OsStr> = args.iter().map(std::ffi::OsStr::new).collect();
-    let Some(stderr) = play(&dir, &argv) else {
-        return;
-    };
+    // ArduPilot's flights are not reproducible (its own threads and timers): with the other
+    // tests of this file loading the cores, one run of this test in three failed here
+    // (December 15; alone, eight of eight passed). One more try, the first one's output shown.
+    let mut stderr = String::new();
+    for attempt in 1..=2 {
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let Some((ok, said)) = play_once(&dir, &argv) else {
+            return;
+        };
+        stderr = said;
+        if ok {
+            break;
+        }
+        assert!(attempt < 2, "{stderr}");
+        eprintln!("first try did not finish the lap, trying once more:\n{stderr}");
+    }
     let attempts = records::attempts(&DataDir::at(&dir), "GazeRace");
     assert_eq!(attempts.len(), 1, "{stderr}");
     let (folder, rec) = &attempts[0];

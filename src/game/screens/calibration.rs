@@ -172,6 +172,12 @@ fn report(ui: &mut egui::Ui, game: &GameView, cal: &CalibrationView, out: &mut V
 /// The redo pick and its Redo button.
 fn redo_pick(ui: &mut egui::Ui, game: &GameView, cal: &CalibrationView, out: &mut Vec<Intent>) {
     let mut pick = cal.redo;
+    // < > step through the actions: what the eyes use (the list needs a pointer).
+    let n = GazeAction::ALL.len();
+    let at = pick.and_then(|a| GazeAction::ALL.iter().position(|&b| b == a));
+    if nav_button(ui, game, " < ", false) {
+        pick = Some(GazeAction::ALL[at.map_or(n - 1, |i| (i + n - 1) % n)]);
+    }
     egui::ComboBox::from_id_salt("redo")
         .selected_text(pick.map(|a| a.name()).unwrap_or("pick an action"))
         .show_ui(ui, |ui| {
@@ -179,6 +185,9 @@ fn redo_pick(ui: &mut egui::Ui, game: &GameView, cal: &CalibrationView, out: &mu
                 ui.selectable_value(&mut pick, Some(a), a.name());
             }
         });
+    if nav_button(ui, game, " > ", false) {
+        pick = Some(GazeAction::ALL[at.map_or(0, |i| (i + 1) % n)]);
+    }
     if pick != cal.redo {
         out.push(Intent::SetRedo(pick));
     }
