@@ -36,6 +36,15 @@ const LOITER_INPUT_TC_S: f32 = 0.15;
 const LOITER_BRAKE_DELAY_S: f32 = 1.0;
 /// Smallest collective fraction of hover thrust when flying.
 const MIN_THRUST_FRACTION: f32 = 0.2;
+/// A drone this slow, m/s, with its position target this far ahead, m, for this long, s, is
+/// held by a solid: the target is drawn back to it (ArduPilot's position controller does the
+/// same when its output saturates), so that it stops leaning into what holds it.
+const BLOCKED_SPEED_MPS: f32 = 0.3;
+/// See [`BLOCKED_SPEED_MPS`].
+const BLOCKED_LEAD_M: f32 = 0.5;
+/// See [`BLOCKED_SPEED_MPS`].
+const BLOCKED_AFTER_S: f32 = 0.7;
+
 /// Acro: each motor's thrust at idle (armed, zero throttle), share of its full thrust
 /// (Betaflight's default `dshot_idle_value` 5.5 %).
 pub const ACRO_IDLE_FRACTION: f32 = 0.055;
@@ -66,6 +75,8 @@ pub struct FlightController {
     loiter_brake: f32,
     /// Loiter model: time since the horizontal sticks centred, s.
     loiter_centred_s: f32,
+    /// How long the drone has been held short of its position target, s.
+    blocked_s: f32,
 }
 
 impl FlightController {
@@ -103,6 +114,7 @@ impl FlightController {
             loiter_accel: Vec2::ZERO,
             loiter_brake: 0.0,
             loiter_centred_s: 0.0,
+            blocked_s: 0.0,
         }
     }
 
@@ -215,6 +227,7 @@ impl FlightController {
                     }
                 } else if self.mode == FlightMode::PositionHold {
                     self.shape_targets(&sticks, s, dt_s, None);
+                    self.relax_if_blocked(s, dt_s);
                 }
             }
         }
@@ -286,6 +299,25 @@ impl FlightController {
                 Some(FlightEvent::LandingStarted)
             }
             FlightPhase::Landing | FlightPhase::Crashed => None,
+        }
+    }
+
+    /// Draws the targets back to a drone that a solid holds short of them (slow, the target
+    /// far ahead, for [`BLOCKED_AFTER_S`]): the velocity target and the integrator are
+    /// cleared and the position target put at the drone, so it hovers where it is held
+    /// instead of leaning into the solid; the sticks move it again from there.
+    fn relax_if_blocked(&mut self, s: &DroneState, dt: f32) {
+        let lead = (self.pos_tgt - s.position).length();
+        if s.velocity.length() < BLOCKED_SPEED_MPS && lead > BLOCKED_LEAD_M {
+            self.blocked_s += dt;
+        } else {
+            self.blocked_s = 0.0;
+        }
+        if self.blocked_s >= BLOCKED_AFTER_S {
+            let yaw = self.yaw_tgt;
+            self.reset_targets(s);
+            self.yaw_tgt = yaw;
+            self.blocked_s = 0.0;
         }
     }
 
@@ -575,6 +607,52 @@ mod tests {
         assert_eq!(fc.phase(), FlightPhase::TakingOff);
         let (_, ev) = fc.update(&Command::toggle(), &level(0.3), 0.0025, || f32::INFINITY);
         assert_eq!(ev, Some(FlightEvent::LandingStarted));
+    }
+
+    #[test]
+    fn a_drone_held_by_a_solid_stops_leaning_into_it_and_flies_on_from_there() {
+        let a = Airframe::default_iris();
+        let dt = 0.0025;
+        let mut fc = FlightController::new(&a, FlightMode::PositionHold);
+        fc.update(&Command::toggle(), &level(0.05), dt, || f32::INFINITY);
+        // Airborne at the take-off height.
+        let hover = level(a.controller.takeoff_height_m);
+        while fc.phase() != FlightPhase::Flying {
+            fc.update(&Command::HOLD, &hover, dt, || f32::INFINITY);
+        }
+        // Full forward stick against a wall: the drone does not move.
+        let push = Command {
+            sticks: Sticks {
+                pitch: 1.0,
+                ..Sticks::CENTER
+            },
+            ..Command::HOLD
+        };
+        let (mut drawn_back, mut led) = (0, false);
+        let mut at_leash_s = 0.0;
+        for _ in 0..(6.0 / dt) as usize {
+            fc.update(&push, &hover, dt, || f32::INFINITY);
+            let lead = (fc.position_target() - hover.position).length();
+            if lead >= a.controller.leash_m - 1e-3 {
+                at_leash_s += dt;
+            }
+            if lead > 0.5 {
+                led = true;
+            } else if led && lead < 0.05 {
+                drawn_back += 1;
+                led = false;
+            }
+        }
+        // Without the rule the target would sit at the leash, 2 m into the wall, for good;
+        // with it, it is drawn back to the drone every time it has led a held drone by half a
+        // metre for 0.7 s.
+        assert!(drawn_back >= 3, "drawn back {drawn_back} times");
+        assert!(at_leash_s < 3.0, "at the leash for {at_leash_s} s of 6");
+        // Once the wall is gone the same stick flies it forward again.
+        let mut moving = hover;
+        moving.velocity = glam::Vec3::new(1.0, 0.0, 0.0);
+        fc.update(&push, &moving, dt, || f32::INFINITY);
+        assert!((fc.position_target() - moving.position).x > 0.0);
     }
 
     #[test]
