@@ -405,7 +405,8 @@ mod tests {
         assert_eq!(s.laps, 1);
         assert!(changed[0].contains("chase_distance_m") || changed[1].contains("chase_distance_m"));
         // Loaded from a file: the message names the file and the fields; the rest is used.
-        let dir = std::env::temp_dir().join(format!("gazerace-settings-{}", std::process::id()));
+        let dir =
+            std::env::temp_dir().join(format!("gazerace-settings-clamp-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("settings.ron");
         std::fs::write(
@@ -426,7 +427,9 @@ mod tests {
 
     #[test]
     fn only_a_live_input_is_kept_and_another_loads_as_the_default_with_a_message() {
-        let dir = std::env::temp_dir().join(format!("gazerace-settings-{}", std::process::id()));
+        // A folder of its own: the tests run in parallel, and each removes its folder.
+        let dir =
+            std::env::temp_dir().join(format!("gazerace-settings-input-{}", std::process::id()));
         let path = dir.join("settings.ron");
         for input in [PilotKind::EyeBot, PilotKind::Replay("r.json".into())] {
             let s = Settings {

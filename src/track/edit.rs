@@ -592,24 +592,35 @@ pub fn problem_item(p: &TrackProblem, t: &Track) -> Option<Item> {
     }
 }
 
-/// The track as a readable RON file: a header comment, one line per gate with its distance
-/// and climb from the one before, every field written (so that it loads back identical), and
-/// numbers in their shortest exact form.
+/// The track as a readable RON file headed as made in the editor (see
+/// [`to_commented_ron_with`]).
 pub fn to_commented_ron(t: &Track) -> String {
-    let n = |v: f32| format!("{v:?}");
-    let v3 = |v: [f32; 3]| format!("({}, {}, {})", n(v[0]), n(v[1]), n(v[2]));
-    let mut s = String::new();
     // The name goes into a comment line: no line breaks or other control characters there.
     let title: String = t
         .name
         .chars()
         .map(|c| if c.is_control() { ' ' } else { c })
         .collect();
-    let _ = writeln!(
-        s,
-        "// {title} — made in the GazeRace track editor. Coordinates in m, x east, y north, z up;\n\
-         // headings in degrees counter-clockwise from +x. Check it: `gazerace track check FILE`."
-    );
+    to_commented_ron_with(
+        t,
+        &format!(
+            "{title} — made in the GazeRace track editor. Coordinates in m, x east, y north, z up;\n\
+             headings in degrees counter-clockwise from +x. Check it: `gazerace track check FILE`."
+        ),
+    )
+}
+
+/// The track as a readable RON file: `header` as comment lines (one `//` per line), one line
+/// per gate with its distance and climb from the one before, every field written (so that it
+/// loads back identical), and numbers in their shortest exact form. The editor and `track
+/// generate` write their files with it.
+pub fn to_commented_ron_with(t: &Track, header: &str) -> String {
+    let n = |v: f32| format!("{v:?}");
+    let v3 = |v: [f32; 3]| format!("({}, {}, {})", n(v[0]), n(v[1]), n(v[2]));
+    let mut s = String::new();
+    for line in header.lines() {
+        let _ = writeln!(s, "// {line}");
+    }
     let _ = writeln!(s, "Track(");
     let _ = writeln!(s, "    name: {:?},", t.name);
     let _ = writeln!(s, "    description: {:?},", t.description);
