@@ -358,6 +358,49 @@ mod tests {
     }
 
     #[test]
+    fn with_a_step_clock_a_message_acts_at_the_step_of_its_arrival() {
+        use std::time::Duration;
+        let (feed, mut p) = pilot();
+        let clock = StepClock::default();
+        feed.set_step_clock(clock.clone());
+        let mut rig = Rig::new();
+        let t0 = Instant::now();
+        let ms = |n: u64| t0 + Duration::from_millis(n);
+        // Two messages drained in one frame: wide sent at +10 ms, far-left at +30 ms, both
+        // captured at +0 ms; the frame's batch steps through +0 … +40 ms.
+        for (sent, a) in [(10, GazeAction::Wide), (30, GazeAction::FarLeft)] {
+            let mut m = message(Some(a));
+            (m.captured, m.sent) = (ms(0), ms(sent));
+            feed.push(&m);
+        }
+        let frame = ms(40);
+        clock.set(Some((ms(5), frame)));
+        assert_eq!(
+            rig.at(&mut p, 0.0, FlightPhase::Flying),
+            Command::HOLD,
+            "nothing sent yet"
+        );
+        clock.set(Some((ms(15), frame)));
+        assert!(
+            rig.at(&mut p, 0.01, FlightPhase::Flying).sticks.pitch > 0.0,
+            "wide, at +15"
+        );
+        clock.set(Some((ms(25), frame)));
+        assert!(rig.at(&mut p, 0.02, FlightPhase::Flying).sticks.pitch > 0.0);
+        clock.set(Some((ms(35), frame)));
+        assert!(
+            rig.at(&mut p, 0.03, FlightPhase::Flying).sticks.yaw < 0.0,
+            "far-left, at +35"
+        );
+        // Each is measured to its own step, and to the frame.
+        let l = feed.latency();
+        assert_eq!(l.len(), 2);
+        assert!((l.percentile(0.0).unwrap() - 15.0).abs() < 0.5, "{l:?}");
+        assert!((l.percentile(1.0).unwrap() - 35.0).abs() < 0.5, "{l:?}");
+        assert!((feed.frame_latency().percentile(1.0).unwrap() - 40.0).abs() < 0.5);
+    }
+
+    #[test]
     fn a_stale_feed_holds_and_problems_are_not_messages() {
         let (feed, mut p) = pilot();
         let mut rig = Rig::new();
