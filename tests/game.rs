@@ -689,6 +689,23 @@ fn a_flight_killed_mid_air_is_recovered_as_interrupted_at_the_next_start() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// The game on the GazeRace track with no input chosen on the command line (the settings in
+/// `dir` choose the eyes), eye input from the recorded `stream`, closed after `exit_s` seconds
+/// with its last frame in `shot` (see [`play`]).
+fn play_eyes(dir: &Path, stream: &Path, exit_s: &str, shot: &Path) -> Option<String> {
+    let args: Vec<&std::ffi::OsStr> = vec![
+        "--track".as_ref(),
+        "tracks/gazerace.ron".as_ref(),
+        "--gaze-input".as_ref(),
+        stream.as_os_str(),
+        "--exit-after-seconds".as_ref(),
+        exit_s.as_ref(),
+        "--screenshot".as_ref(),
+        shot.as_os_str(),
+    ];
+    play(dir, &args)
+}
+
 /// The four classifier values of each action in the synthetic profile (its means).
 fn action_features(a: gazerace::control::GazeAction) -> [f32; 4] {
     let p = common::synthetic_profile();
@@ -792,17 +809,7 @@ fn the_eyes_alone_go_from_the_menu_through_calibration_a_race_and_the_results_to
     let (stream, length_s) = hands_free_stream(&dir, 3.0, 15, &script);
     let exit = format!("{:.0}", length_s + 2.0);
     let shot = dir.join("second-attempt.png");
-    let args: Vec<&std::ffi::OsStr> = vec![
-        "--track".as_ref(),
-        "tracks/gazerace.ron".as_ref(),
-        "--gaze-input".as_ref(),
-        stream.as_os_str(),
-        "--exit-after-seconds".as_ref(),
-        exit.as_ref(),
-        "--screenshot".as_ref(),
-        shot.as_os_str(),
-    ];
-    let Some(stderr) = play(&dir, &args) else {
+    let Some(stderr) = play_eyes(&dir, &stream, &exit, &shot) else {
         return;
     };
     // The calibration was saved as the pilot's profile, by eye.
@@ -848,17 +855,7 @@ fn with_the_eye_input_the_menu_opens_with_the_focus_ring_on_race() {
     let stream = dir.join("centre.json");
     std::fs::write(&stream, serde_json::to_string(&samples).unwrap()).unwrap();
     let shot = dir.join("menu.png");
-    let args: Vec<&std::ffi::OsStr> = vec![
-        "--track".as_ref(),
-        "tracks/gazerace.ron".as_ref(),
-        "--gaze-input".as_ref(),
-        stream.as_os_str(),
-        "--exit-after-seconds".as_ref(),
-        "4".as_ref(),
-        "--screenshot".as_ref(),
-        shot.as_os_str(),
-    ];
-    let Some(stderr) = play(&dir, &args) else {
+    let Some(stderr) = play_eyes(&dir, &stream, "4", &shot) else {
         return;
     };
     // No race was started and nothing was recorded: the menu stayed.

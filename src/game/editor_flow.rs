@@ -100,11 +100,9 @@ impl App {
         };
         // A selection past the end (after a delete or an undo) picks nothing.
         let t = view.editor.track();
-        view.selected = view.selected.filter(|i| match i {
-            crate::track::edit::Item::Gate(k) => *k < t.gates.len(),
-            crate::track::edit::Item::Obstacle(k) => *k < t.obstacles.len(),
-            crate::track::edit::Item::Start => true,
-        });
+        view.selected = view
+            .selected
+            .filter(|&i| crate::track::edit::item_center(t, i).is_some());
         if let Some(e) = refused {
             self.toast(e.to_string());
         }

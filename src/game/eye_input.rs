@@ -360,6 +360,12 @@ impl EyeInput {
         })
     }
 
+    /// The latest message's filtered action (`None`: no face, no profile, or none yet): what
+    /// the focus ring reads each frame, without the rest of [`EyeInput::status`].
+    pub fn action(&self) -> Option<GazeAction> {
+        self.last.as_ref().and_then(|m| m.action)
+    }
+
     /// What the screens show.
     pub fn status(&self) -> EyeStatus<'_> {
         let l = self.feed.latency();
@@ -374,7 +380,7 @@ impl EyeInput {
                 .map(|l| (l.source.as_str(), l.engine.as_str())),
             heard: self.last.is_some(),
             features: self.last.as_ref().and_then(|m| m.features),
-            action: self.last.as_ref().and_then(|m| m.action),
+            action: self.action(),
             confidence: self
                 .last
                 .as_ref()

@@ -21,6 +21,7 @@ mod calibration_flow;
 mod editor_flow;
 mod eye_input;
 mod gfx;
+mod hands_free_flow;
 mod intent;
 mod nav;
 mod notices;

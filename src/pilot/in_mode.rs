@@ -153,21 +153,3 @@ impl<P: Pilot> Pilot for InMode<P> {
         }
     }
 }
-
-impl<P: Pilot + ?Sized> Pilot for Box<P> {
-    fn name(&self) -> &str {
-        (**self).name()
-    }
-    fn command(&mut self, obs: &Observation) -> Command {
-        (**self).command(obs)
-    }
-}
-
-impl<P: Pilot + ?Sized> Pilot for &mut P {
-    fn name(&self) -> &str {
-        (**self).name()
-    }
-    fn command(&mut self, obs: &Observation) -> Command {
-        (**self).command(obs)
-    }
-}

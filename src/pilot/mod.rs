@@ -46,3 +46,23 @@ pub trait Pilot {
     /// The command for this step.
     fn command(&mut self, obs: &Observation) -> Command;
 }
+
+/// A boxed pilot is a pilot (the recipes hand out boxes).
+impl<P: Pilot + ?Sized> Pilot for Box<P> {
+    fn name(&self) -> &str {
+        (**self).name()
+    }
+    fn command(&mut self, obs: &Observation) -> Command {
+        (**self).command(obs)
+    }
+}
+
+/// A borrowed pilot is a pilot (a wrapper such as [`InMode`] may hold either).
+impl<P: Pilot + ?Sized> Pilot for &mut P {
+    fn name(&self) -> &str {
+        (**self).name()
+    }
+    fn command(&mut self, obs: &Observation) -> Command {
+        (**self).command(obs)
+    }
+}

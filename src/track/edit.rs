@@ -1,7 +1,7 @@
 //! Track editing as values: [`EditOp`] is one change a person makes (place a gate, drag it,
 //! turn it, reorder the passes…), [`TrackEditor`] applies it with undo and redo, knows whether
-//! the track has changed since it was saved, and writes it as a readable, commented RON file
-//! that loads back identical. The game's editor screen turns mouse and eye gestures into these
+//! the track has changed since it was saved, and saves it as a readable, commented RON file
+//! that loads back identical ([`super::write`]). The game's editor screen turns mouse and eye gestures into these
 //! ops; tests script them directly.
 //!
 //! Pure: no egui, no clock. Saving is the only I/O, and never replaces a file unless asked.
@@ -10,7 +10,6 @@ use super::{
     Bounds, DEFAULT_GATE_DEPTH_M, DEFAULT_GATE_FRAME_M, DEFAULT_GATE_OPENING_M, Gate, GatePass,
     Obstacle, ObstacleShape, StartPose, Track, TrackProblem, WindSpec,
 };
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Height a new gate's centre is placed at, m above the ground.
@@ -313,7 +312,7 @@ impl TrackEditor {
         Ok(dir.join(format!("{name}.ron")))
     }
 
-    /// Writes the track to `path` as commented RON ([`to_commented_ron`]), through a temporary
+    /// Writes the track to `path` as commented RON ([`super::write::to_commented_ron`]), through a temporary
     /// file and a rename. A file that is there is replaced only with `replace`, or when it is
     /// the file this track was opened from or last saved to.
     pub fn save(&mut self, path: &Path, replace: bool) -> Result<(), EditError> {
@@ -329,7 +328,7 @@ impl TrackEditor {
             std::fs::create_dir_all(dir).map_err(io)?;
         }
         let tmp = path.with_extension("ron.saving");
-        std::fs::write(&tmp, to_commented_ron(&self.track)).map_err(io)?;
+        std::fs::write(&tmp, super::write::to_commented_ron(&self.track)).map_err(io)?;
         std::fs::rename(&tmp, path).map_err(io)?;
         self.saved = Some(self.track.clone());
         self.path = Some(path.to_owned());
@@ -562,6 +561,24 @@ fn flipped(p: &GatePass) -> GatePass {
     }
 }
 
+/// Where an item's centre is, m (`None`: no such item).
+pub fn item_center(t: &Track, item: Item) -> Option<[f32; 3]> {
+    Some(match item {
+        Item::Gate(i) => t.gates.get(i)?.center,
+        Item::Obstacle(i) => t.obstacles.get(i)?.center,
+        Item::Start => t.start.position,
+    })
+}
+
+/// Which way an item faces, degrees CCW from +x (`None`: no such item).
+pub fn item_heading(t: &Track, item: Item) -> Option<f32> {
+    Some(match item {
+        Item::Gate(i) => t.gates.get(i)?.heading_deg,
+        Item::Obstacle(i) => t.obstacles.get(i)?.heading_deg,
+        Item::Start => t.start.heading_deg,
+    })
+}
+
 /// The item a problem is about, to show it there (`None`: the whole track).
 pub fn problem_item(p: &TrackProblem, t: &Track) -> Option<Item> {
     let gate = |id: &str| t.gate_index(id).map(Item::Gate);
@@ -590,119 +607,6 @@ pub fn problem_item(p: &TrackProblem, t: &Track) -> Option<Item> {
         | TrackProblem::ShortRun { gate: g, .. }
         | TrackProblem::TightTurn { gate: g, .. } => gate(g),
     }
-}
-
-/// The track as a readable RON file headed as made in the editor (see
-/// [`to_commented_ron_with`]).
-pub fn to_commented_ron(t: &Track) -> String {
-    // The name goes into a comment line: no line breaks or other control characters there.
-    let title: String = t
-        .name
-        .chars()
-        .map(|c| if c.is_control() { ' ' } else { c })
-        .collect();
-    to_commented_ron_with(
-        t,
-        &format!(
-            "{title} — made in the GazeRace track editor. Coordinates in m, x east, y north, z up;\n\
-             headings in degrees counter-clockwise from +x. Check it: `gazerace track check FILE`."
-        ),
-    )
-}
-
-/// The track as a readable RON file: `header` as comment lines (one `//` per line), one line
-/// per gate with its distance and climb from the one before, every field written (so that it
-/// loads back identical), and numbers in their shortest exact form. The editor and `track
-/// generate` write their files with it.
-pub fn to_commented_ron_with(t: &Track, header: &str) -> String {
-    let n = |v: f32| format!("{v:?}");
-    let v3 = |v: [f32; 3]| format!("({}, {}, {})", n(v[0]), n(v[1]), n(v[2]));
-    let mut s = String::new();
-    for line in header.lines() {
-        let _ = writeln!(s, "// {line}");
-    }
-    let _ = writeln!(s, "Track(");
-    let _ = writeln!(s, "    name: {:?},", t.name);
-    let _ = writeln!(s, "    description: {:?},", t.description);
-    let _ = writeln!(
-        s,
-        "    bounds: (min: {}, max: {}),",
-        v3(t.bounds.min),
-        v3(t.bounds.max)
-    );
-    let _ = writeln!(
-        s,
-        "    start: (position: {}, heading_deg: {}),",
-        v3(t.start.position),
-        n(t.start.heading_deg)
-    );
-    let _ = writeln!(s, "    gates: [");
-    let mut prev = glam::Vec3::from(t.start.position);
-    for g in &t.gates {
-        let c = g.center();
-        let _ = writeln!(
-            s,
-            "        (id: {:?}, center: {}, heading_deg: {}, opening_m: {}, frame_m: {}, depth_m: {}), // {:.1} m on, {:+.1} m up",
-            g.id,
-            v3(g.center),
-            n(g.heading_deg),
-            n(g.opening_m),
-            n(g.frame_m),
-            n(g.depth_m),
-            (c - prev).truncate().length(),
-            c.z - prev.z
-        );
-        prev = c;
-    }
-    let _ = writeln!(s, "    ],");
-    let _ = writeln!(
-        s,
-        "    // The passes in flying order; a gate may come more than once."
-    );
-    let _ = writeln!(s, "    order: [");
-    for chunk in t.order.chunks(6) {
-        let passes: Vec<String> = chunk
-            .iter()
-            .map(|p| match p {
-                GatePass::Forward(id) => format!("Forward({id:?})"),
-                GatePass::Reverse(id) => format!("Reverse({id:?})"),
-            })
-            .collect();
-        let _ = writeln!(s, "        {},", passes.join(", "));
-    }
-    let _ = writeln!(s, "    ],");
-    let _ = writeln!(s, "    obstacles: [");
-    for o in &t.obstacles {
-        let shape = match o.shape {
-            ObstacleShape::Pillar { radius_m, height_m } => {
-                format!(
-                    "Pillar(radius_m: {}, height_m: {})",
-                    n(radius_m),
-                    n(height_m)
-                )
-            }
-            ObstacleShape::Box { size_m } => format!("Box(size_m: {})", v3(size_m)),
-        };
-        let _ = writeln!(
-            s,
-            "        (name: {:?}, center: {}, heading_deg: {}, shape: {shape}),",
-            o.name,
-            v3(o.center),
-            n(o.heading_deg)
-        );
-    }
-    let _ = writeln!(s, "    ],");
-    if let Some(w) = &t.wind {
-        let _ = writeln!(
-            s,
-            "    wind: Some((mean_mps: {}, gust_sd_mps: {}, gust_time_s: {})),",
-            v3(w.mean_mps),
-            n(w.gust_sd_mps),
-            n(w.gust_time_s)
-        );
-    }
-    let _ = writeln!(s, ")");
-    s
 }
 
 #[cfg(test)]

@@ -23,6 +23,7 @@
 mod check;
 pub mod edit;
 mod path;
+pub mod write;
 
 pub use check::{TrackProblem, check_track};
 pub use path::best_crossings;
