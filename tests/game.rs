@@ -359,7 +359,7 @@ fn a_lap_in_the_game_through_ardupilot_is_recorded_with_its_modes() {
     let argv: Vec<&std::ffi::OsStr> = args.iter().map(std::ffi::OsStr::new).collect();
     // ArduPilot's flights are not reproducible (its own threads and timers): with the other
     // tests of this file loading the cores, one run of this test in three failed here
-    // (December 15; alone, eight of eight passed). One more try, the first one's output shown.
+    // (December 15; alone, five of five passed). One more try, the first one's output shown.
     let mut stderr = String::new();
     for attempt in 1..=2 {
         let _ = std::fs::remove_dir_all(&dir);
