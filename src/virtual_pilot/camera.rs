@@ -4,7 +4,7 @@
 
 use super::actor::{Actor, Person};
 use super::face::{Expression, FaceError, FaceRig};
-use super::raster::{Look, Truth, Webcam, render};
+use super::raster::{Look, Sensor, Truth, Webcam, render_with};
 use crate::control::GazeAction;
 use crate::gaze::RgbFrame;
 use crate::gaze::source::TimedFrame;
@@ -52,6 +52,7 @@ pub struct VirtualCamera {
     /// Light and sensor.
     pub look: Look,
     noise: Rng,
+    sensor: Sensor,
 }
 
 impl VirtualCamera {
@@ -69,6 +70,7 @@ impl VirtualCamera {
             webcam: Webcam::default(),
             look: Look::default(),
             noise: Rng::fork(seed, "virtual camera noise"),
+            sensor: Sensor::default(),
         }
     }
 
@@ -89,7 +91,14 @@ impl VirtualCamera {
     pub fn capture(&mut self, t_s: f64, intent: GazeAction) -> VirtualFrame {
         let e = self.actor.express(t_s, intent);
         let blinking = self.actor.blinking();
-        let (frame, truth) = render(&self.rig, &e, &self.webcam, &self.look, &mut self.noise);
+        let (frame, truth) = render_with(
+            &self.rig,
+            &e,
+            &self.webcam,
+            &self.look,
+            &mut self.noise,
+            &mut self.sensor,
+        );
         VirtualFrame {
             frame,
             t_s,

@@ -281,6 +281,8 @@ pub struct FaceRig {
     pub identity: Identity,
     eye_centers_cm: [Vec3; 2],
     eye_width_cm: f32,
+    /// The identity's photo as linear floats, for the rasteriser's bilinear fetches.
+    pub(crate) texture: super::raster::Texture,
 }
 
 impl FaceRig {
@@ -298,11 +300,13 @@ impl FaceRig {
             c - Vec3::Z * EYEBALL_DEPTH_CM
         });
         let eye_width_cm = v[EYE_CORNERS[0][0]].distance(v[EYE_CORNERS[0][1]]);
+        let texture = super::raster::Texture::new(&identity.photo);
         Self {
             mesh,
             identity,
             eye_centers_cm,
             eye_width_cm,
+            texture,
         }
     }
 

@@ -31,7 +31,7 @@ pub mod source;
 pub use actor::{Actor, Person};
 pub use camera::{VIRTUAL_FPS, VirtualCamera, VirtualFrame};
 pub use face::{Expression, FaceError, FaceRig, Identity};
-pub use raster::{Look, Truth, Webcam, render};
+pub use raster::{Look, Sensor, Truth, Webcam, render, render_with};
 
 #[cfg(test)]
 mod tests {

@@ -1,5 +1,5 @@
 //! A small CPU rasteriser for the virtual pilot's webcam: the posed face mesh textured from
-//! its photo (perspective-correct, depth-tested, Lambert-lit), ray-traced eyeballs behind the
+//! its photo (depth-tested, Lambert-lit), ray-traced eyeballs behind the
 //! eye openings (sclera, the photo's iris with a darker limbus, a pupil, a specular glint),
 //! then a webcam's blur and sensor noise. No GPU: it runs wherever the tests run, and is
 //! deterministic for a given noise generator.
@@ -7,7 +7,7 @@
 use super::face::{Expression, FaceRig, IRIS_RADIUS_CM, PUPIL_RADIUS_CM, PosedFace};
 use crate::gaze::RgbFrame;
 use crate::rng::Rng;
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec3A};
 
 /// A pinhole webcam: image size and horizontal field of view.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -93,6 +93,10 @@ pub struct Truth {
 }
 
 /// Renders `e` of `rig` through `cam` under `look`; `noise` draws the sensor noise.
+///
+/// Only the face's box (its projected vertices and eyeballs, with a margin for the blur) is
+/// shaded in floating point; the rest of the frame is the wall's gradient. Every value then
+/// gets the sensor noise and is rounded to 8 bits in one pass, row by row.
 pub fn render(
     rig: &FaceRig,
     e: &Expression,
@@ -100,17 +104,33 @@ pub fn render(
     look: &Look,
     noise: &mut Rng,
 ) -> (RgbFrame, Truth) {
+    render_with(rig, e, cam, look, noise, &mut Sensor::default())
+}
+
+/// [`render`] with a [`Sensor`] kept from frame to frame (its noise scaled once per noise
+/// strength, not once per frame): what a camera filming many frames uses. The frame is the
+/// same as [`render`]'s for the same generator.
+pub fn render_with(
+    rig: &FaceRig,
+    e: &Expression,
+    cam: &Webcam,
+    look: &Look,
+    noise: &mut Rng,
+    sensor: &mut Sensor,
+) -> (RgbFrame, Truth) {
     let posed = rig.pose(e);
     let (w, h) = (cam.width as usize, cam.height as usize);
-    let mut color = vec![Vec3::ZERO; w * h];
-    let bg = Vec3::from(look.background.map(|c| c as f32 / 255.0));
-    for (y, row) in color.chunks_mut(w).enumerate() {
-        let shade = 1.08 - 0.16 * y as f32 / h as f32;
-        row.fill(bg * shade);
-    }
-    let mut depth = vec![f32::INFINITY; w * h];
+    let bg = Vec3A::from(look.background.map(|c| c as f32 / 255.0));
+    let shade = |y: usize| 1.08 - 0.16 * y as f32 / h as f32;
     let light = look.light_dir.normalize_or(Vec3::NEG_Z);
     let screen: Vec<Option<Vec2>> = posed.vertices_m.iter().map(|&p| cam.project(p)).collect();
+    let region = face_region(&posed, &screen, cam);
+    let mut color = vec![Vec3A::ZERO; region.w * region.h];
+    for (y, row) in color.chunks_mut(region.w.max(1)).enumerate() {
+        row.fill(bg * shade(region.y0 + y));
+    }
+    // Inverse depth, 1/m (0: nothing drawn).
+    let mut depth = vec![0.0f32; region.w * region.h];
     for t in &rig.mesh.triangles {
         let [a, b, c] = t.map(|i| i as usize);
         let (Some(sa), Some(sb), Some(sc)) = (screen[a], screen[b], screen[c]) else {
@@ -123,45 +143,90 @@ pub fn render(
         }
         let lit = look.ambient + look.light * n.dot(light).max(0.0);
         let tex = [a, b, c].map(|i| rig.identity.vertex_px[i]);
+        // Every point of the triangle lies between its corners: no clamping needed there.
+        let inside = tex.iter().all(|&t| rig.texture.holds(t));
         fill_triangle(
             [sa, sb, sc],
             [p[0].z, p[1].z, p[2].z],
-            cam,
+            tex,
+            &region,
             &mut depth,
-            |px, bary, _z| {
-                let uv = tex[0] * bary[0] + tex[1] * bary[1] + tex[2] * bary[2];
-                color[px] = sample(&rig.identity.photo, uv) * lit;
+            |px, uv| {
+                color[px] = if inside {
+                    rig.texture.sample_inside(uv)
+                } else {
+                    rig.texture.sample(uv)
+                } * lit;
             },
         );
     }
     for (k, eye) in posed.eyes.iter().enumerate() {
-        draw_eyeball(rig, k, eye, cam, look, light, &mut color, &mut depth);
+        draw_eyeball(rig, k, eye, cam, &region, look, light, &mut color, &mut depth);
     }
     if look.blur {
         // Only the face has edges to soften: the wall is a smooth gradient.
-        let (lo, hi) = screen.iter().flatten().fold(
-            (Vec2::splat(f32::MAX), Vec2::splat(f32::MIN)),
-            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
-        );
-        let clip = |v: f32, n: usize| (v.max(0.0) as usize).min(n.saturating_sub(1));
-        let x = clip(lo.x - 2.0, w)..=clip(hi.x + 2.0, w);
-        let y = clip(lo.y - 2.0, h)..=clip(hi.y + 2.0, h);
-        box_blur(&mut color, w, h, x, y);
+        box_blur(&mut color, &region, w, h);
     }
     let mut data = vec![0u8; w * h * 3];
-    let table = GaussianTable::new(noise);
-    let frame_key = noise.next_u64();
-    // Rounded to the nearest level (values are clamped first, so adding ½ and truncating is
-    // rounding: no libm call per value).
-    let level = |v: f32| (v.clamp(0.0, 255.0) + 0.5) as u8;
-    for (i, (c, out)) in color.iter().zip(data.chunks_exact_mut(3)).enumerate() {
-        for (ch, (v, o)) in c.to_array().into_iter().zip(out).enumerate() {
-            let n = if look.noise_sd > 0.0 {
-                table.pick(frame_key, (i * 3 + ch) as u64) * look.noise_sd
-            } else {
-                0.0
-            };
-            *o = level(v * 255.0 + n);
+    let frame_offset = noise.next_u64() as usize;
+    let plane = sensor.noise(look.noise_sd);
+    // Values in fixed point, 1/64 of a level, so that adding a row's noise and rounding are
+    // integer steps over 8 values at a time.
+    // Clamped, then rounded by truncating from a positive offset (no libm call per value).
+    let fixed = |v: f32| ((v * 255.0 * 64.0).clamp(-4096.0, 20000.0) + 4096.5) as i32 as i16 - 4096;
+    // Rounded to the nearest level, clamped to 8 bits.
+    let level = |b: i16, n: i16| (b.saturating_add(n).saturating_add(32) >> 6).clamp(0, 255) as u8;
+    let mut row_base = vec![0i16; w * 3];
+    for (y, out) in data.chunks_exact_mut(w * 3).enumerate() {
+        let wall = (bg * shade(y)).to_array().map(fixed);
+        // The wall, 8 pixels at a time.
+        let pattern: [i16; 24] = std::array::from_fn(|i| wall[i % 3]);
+        let offset = frame_offset.wrapping_add(y * w * 3);
+        let noise = plane.row(offset, w * 3);
+        let in_region = (region.y0..region.y0 + region.h).contains(&y);
+        if let (Some(noise), false) = (noise, in_region) {
+            // A row of wall only: its three values and the noise, no row to build.
+            let (mut o, mut n) = (out.chunks_exact_mut(24), noise.chunks_exact(24));
+            for (o, n) in (&mut o).zip(&mut n) {
+                for j in 0..24 {
+                    o[j] = level(pattern[j], n[j]);
+                }
+            }
+            let tail = o.into_remainder().iter_mut().zip(n.remainder());
+            for (j, (o, &n)) in tail.enumerate() {
+                *o = level(pattern[j], n);
+            }
+            continue;
+        }
+        let mut chunks = row_base.chunks_exact_mut(24);
+        for c in &mut chunks {
+            c.copy_from_slice(&pattern);
+        }
+        for (i, v) in chunks.into_remainder().iter_mut().enumerate() {
+            *v = wall[i % 3];
+        }
+        if in_region {
+            // The face's region over the wall.
+            let src = &color[(y - region.y0) * region.w..][..region.w];
+            let span = &mut row_base[region.x0 * 3..][..region.w * 3];
+            // As `fixed`, four lanes at once: 1.5·2²³ added to a clamped value leaves it
+            // rounded to an integer in the low bits of the mantissa.
+            let (lo, hi) = (Vec3A::splat(-4096.0), Vec3A::splat(20000.0));
+            for (d, c) in span.chunks_exact_mut(3).zip(src) {
+                let q = (*c * (255.0 * 64.0)).clamp(lo, hi) + Vec3A::splat(12_582_912.0);
+                d.copy_from_slice(&q.to_array().map(|v| v.to_bits() as i16));
+            }
+        }
+        if let Some(noise) = noise {
+            for ((o, &b), &n) in out.iter_mut().zip(&row_base).zip(noise) {
+                *o = level(b, n);
+            }
+        } else {
+            // A row wider than the plane (never a webcam) reads it round.
+            let noise = plane.0.iter().cycle().skip(offset % plane.0.len());
+            for ((o, &b), &n) in out.iter_mut().zip(&row_base).zip(noise) {
+                *o = level(b, n);
+            }
         }
     }
     let frame = RgbFrame {
@@ -171,6 +236,130 @@ pub fn render(
     };
     (frame, truth(&posed, &screen, cam))
 }
+
+/// The part of the image the face covers (with a margin for the blur), px: where the
+/// rasteriser shades in floating point. Colour and depth buffers are this size.
+#[derive(Debug, Clone, Copy)]
+struct Region {
+    x0: usize,
+    y0: usize,
+    w: usize,
+    h: usize,
+    /// The box the blur softens (the face's own box and 2 px), inside the region, image px.
+    blur_x: (usize, usize),
+    blur_y: (usize, usize),
+}
+
+impl Region {
+    /// The buffer index of image pixel (x, y), which must be inside the region.
+    fn index(&self, x: usize, y: usize) -> usize {
+        (y - self.y0) * self.w + (x - self.x0)
+    }
+}
+
+/// The face's region: the box of its projected vertices and its eyeballs' discs, 2 px more for
+/// the blur and one more for the blur's neighbours, clipped to the image.
+fn face_region(posed: &PosedFace, screen: &[Option<Vec2>], cam: &Webcam) -> Region {
+    let (mut lo, mut hi) = screen.iter().flatten().fold(
+        (Vec2::splat(f32::MAX), Vec2::splat(f32::MIN)),
+        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+    );
+    for eye in &posed.eyes {
+        if let Some(c) = cam.project(eye.center_m) {
+            let r = cam.focal_px() * eye.radius_m / eye.center_m.z + 2.0;
+            lo = lo.min(c - Vec2::splat(r));
+            hi = hi.max(c + Vec2::splat(r));
+        }
+    }
+    let (w, h) = (cam.width as usize, cam.height as usize);
+    let clip = |v: f32, n: usize| {
+        if v.is_nan() {
+            0
+        } else {
+            (v.max(0.0) as usize).min(n.saturating_sub(1))
+        }
+    };
+    if lo.x > hi.x || lo.y > hi.y || w == 0 || h == 0 {
+        return Region {
+            x0: 0,
+            y0: 0,
+            w: 0,
+            h: 0,
+            blur_x: (1, 0),
+            blur_y: (1, 0),
+        };
+    }
+    let blur_x = (clip(lo.x - 2.0, w), clip(hi.x + 2.0, w));
+    let blur_y = (clip(lo.y - 2.0, h), clip(hi.y + 2.0, h));
+    let (x0, x1) = (blur_x.0.saturating_sub(1), (blur_x.1 + 1).min(w - 1));
+    let (y0, y1) = (blur_y.0.saturating_sub(1), (blur_y.1 + 1).min(h - 1));
+    Region {
+        x0,
+        y0,
+        w: x1 + 1 - x0,
+        h: y1 + 1 - y0,
+        blur_x,
+        blur_y,
+    }
+}
+
+/// The webcam's sensor noise: a plane of normal numbers drawn once (from a fixed seed),
+/// scaled to the look's strength in 1/64 of a level. Each frame reads its rows from a window of
+/// the plane at an offset drawn from the frame's generator, so a frame costs one draw, not a
+/// million, and no two frames share a pattern in place.
+#[derive(Debug, Clone, Default)]
+pub struct Sensor {
+    /// The strength the plane is scaled to, levels (sd).
+    sd: f32,
+    /// The scaled plane, [`NOISE_PLANE_LEN`] values (empty until first used).
+    plane: Vec<i16>,
+}
+
+/// A sensor's noise at one strength, to read rows from.
+struct NoisePlane<'a>(&'a [i16]);
+
+impl NoisePlane<'_> {
+    /// `len` noise values starting at `offset`; `None` for a row as wide as the plane.
+    fn row(&self, offset: usize, len: usize) -> Option<&[i16]> {
+        let n = self.0.len();
+        (len < n).then(|| {
+            let start = offset % (n - len);
+            &self.0[start..start + len]
+        })
+    }
+}
+
+impl Sensor {
+    /// The plane scaled to `sd` levels (rescaled only when `sd` changed).
+    fn noise(&mut self, sd: f32) -> NoisePlane<'_> {
+        let sd = if sd.is_finite() { sd.clamp(0.0, 64.0) } else { 0.0 };
+        if self.plane.is_empty() || self.sd.to_bits() != sd.to_bits() {
+            let k = sd * 64.0 / NOISE_ONE;
+            self.plane = unit_noise()
+                .iter()
+                .map(|&n| (f32::from(n) * k).round().clamp(-12000.0, 12000.0) as i16)
+                .collect();
+            self.sd = sd;
+        }
+        NoisePlane(&self.plane)
+    }
+}
+
+/// Unit normal numbers in fixed point ([`NOISE_ONE`] = 1 sd), drawn once from a fixed seed.
+fn unit_noise() -> &'static [i16] {
+    static PLANE: std::sync::OnceLock<Vec<i16>> = std::sync::OnceLock::new();
+    PLANE.get_or_init(|| {
+        let mut rng = Rng::fork(0x5e45_0a15, "virtual camera sensor noise");
+        (0..NOISE_PLANE_LEN)
+            .map(|_| (rng.normal() * NOISE_ONE).round().clamp(-32767.0, 32767.0) as i16)
+            .collect()
+    })
+}
+
+/// Values in the noise plane (2 MB).
+const NOISE_PLANE_LEN: usize = 1 << 20;
+/// The unit plane's fixed point: one standard deviation.
+const NOISE_ONE: f32 = 1024.0;
 
 /// Where the irises and corners are; `screen` is the posed vertices already projected.
 fn truth(posed: &PosedFace, screen: &[Option<Vec2>], cam: &Webcam) -> Truth {
@@ -185,41 +374,94 @@ fn truth(posed: &PosedFace, screen: &[Option<Vec2>], cam: &Webcam) -> Truth {
     }
 }
 
-/// Rasterises one screen triangle with perspective-correct barycentrics, depth-testing
-/// against and writing `depth` (camera z, m); `shade(pixel, bary, z)` colours each pixel.
+/// Rasterises one screen triangle into `region`, depth-testing against and writing `depth`
+/// (inverse camera depth, 1/m: larger is nearer, 0 is empty); `shade(index, uv)` colours each
+/// pixel (its index into the region's buffers, the texture point there).
+///
+/// Barycentrics, inverse depth and texture point are affine in the image, so each is stepped
+/// by a constant per pixel. Inverse depth is exact that way; the texture point is not
+/// perspective-corrected: across one face-mesh triangle (≈ 1 cm, its depth varying by well
+/// under 1 % at 35–70 cm) that errs by a hundredth of a texel.
 fn fill_triangle(
     s: [Vec2; 3],
     z: [f32; 3],
-    cam: &Webcam,
+    tex: [Vec2; 3],
+    region: &Region,
     depth: &mut [f32],
-    mut shade: impl FnMut(usize, [f32; 3], f32),
+    mut shade: impl FnMut(usize, Vec2),
 ) {
     let area = (s[1] - s[0]).perp_dot(s[2] - s[0]);
-    if area.abs() < 1e-6 {
+    if area.abs() < 1e-6 || region.w == 0 {
         return;
     }
-    let (w, h) = (cam.width as i32, cam.height as i32);
-    let lo = s[0].min(s[1]).min(s[2]).floor();
-    let hi = s[0].max(s[1]).max(s[2]).ceil();
-    let (x0, y0) = ((lo.x as i32).max(0), (lo.y as i32).max(0));
-    let (x1, y1) = ((hi.x as i32).min(w - 1), (hi.y as i32).min(h - 1));
-    for y in y0..=y1 {
-        for x in x0..=x1 {
-            let q = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
-            let b0 = (s[1] - q).perp_dot(s[2] - q) / area;
-            let b1 = (s[2] - q).perp_dot(s[0] - q) / area;
-            let b2 = 1.0 - b0 - b1;
-            if b0 < 0.0 || b1 < 0.0 || b2 < 0.0 {
-                continue;
+    // The box in whole pixels, a pixel wider each side (truncation instead of floor and
+    // ceil; the edge test decides each pixel).
+    let lo = s[0].min(s[1]).min(s[2]) - Vec2::ONE;
+    let hi = s[0].max(s[1]).max(s[2]) + Vec2::ONE;
+    let (rx1, ry1) = (
+        (region.x0 + region.w - 1) as i32,
+        (region.y0 + region.h - 1) as i32,
+    );
+    let (x0, y0) = (
+        (lo.x as i32).max(region.x0 as i32),
+        (lo.y as i32).max(region.y0 as i32),
+    );
+    let (x1, y1) = ((hi.x as i32).min(rx1), (hi.y as i32).min(ry1));
+    if x0 > x1 || y0 > y1 {
+        return;
+    }
+    // Barycentric k at q is (s[k+1] − q) ⊥ (s[k+2] − q) / area.
+    let edge = |k: usize, q: Vec2| (s[(k + 1) % 3] - q).perp_dot(s[(k + 2) % 3] - q) / area;
+    let q0 = Vec2::new(x0 as f32 + 0.5, y0 as f32 + 0.5);
+    let at = |q: Vec2| {
+        let b = [edge(0, q), edge(1, q)];
+        let b2 = 1.0 - b[0] - b[1];
+        let inv_z = b[0] / z[0] + b[1] / z[1] + b2 / z[2];
+        let uv = tex[0] * b[0] + tex[1] * b[1] + tex[2] * b2;
+        (b, inv_z, uv)
+    };
+    let (b_0, w_0, uv_0) = at(q0);
+    let (bx, wx, uvx) = at(q0 + Vec2::X);
+    let (by, wy, uvy) = at(q0 + Vec2::Y);
+    let (dx0, dx1, dwx, duvx) = (bx[0] - b_0[0], bx[1] - b_0[1], wx - w_0, uvx - uv_0);
+    let (dy0, dy1, dwy, duvy) = (by[0] - b_0[0], by[1] - b_0[1], wy - w_0, uvy - uv_0);
+    let dx2 = -(dx0 + dx1);
+    let last = (x1 - x0) as f32;
+    for (row, y) in (y0..=y1).enumerate() {
+        let r = row as f32;
+        let (r0, r1) = (b_0[0] + dy0 * r, b_0[1] + dy1 * r);
+        // The span of this row inside all three edges (each b + d·t ≥ 0), one pixel wider
+        // each side for rounding; the exact test below decides each pixel.
+        let (mut t_lo, mut t_hi) = (0.0f32, last);
+        for (v, d) in [(r0, dx0), (r1, dx1), (1.0 - r0 - r1, dx2)] {
+            if d > 0.0 {
+                t_lo = t_lo.max(-v / d - 1.0);
+            } else if d < 0.0 {
+                t_hi = t_hi.min(-v / d + 1.0);
+            } else if v < 0.0 {
+                t_hi = -1.0;
             }
-            let inv = b0 / z[0] + b1 / z[1] + b2 / z[2];
-            let zq = 1.0 / inv;
-            let i = (y * w + x) as usize;
-            if zq >= depth[i] {
-                continue;
+        }
+        if t_lo.is_nan() || t_hi.is_nan() || t_lo > t_hi {
+            continue;
+        }
+        // Both are ≥ 0 here, so truncation is floor (the span's slack covers the rest).
+        let (from, to) = (t_lo as usize, t_hi as usize);
+        let t = from as f32;
+        let (mut b0, mut b1) = (r0 + dx0 * t, r1 + dx1 * t);
+        let mut w = w_0 + dwy * r + dwx * t;
+        let mut uv = uv_0 + duvy * r + duvx * t;
+        let base = region.index(x0 as usize, y as usize);
+        let first = base + from;
+        for (i, d) in (first..).zip(&mut depth[first..=base + to]) {
+            if b0 >= 0.0 && b1 >= 0.0 && 1.0 - b0 - b1 >= 0.0 && w > *d {
+                *d = w;
+                shade(i, uv);
             }
-            depth[i] = zq;
-            shade(i, [b0 / z[0] * zq, b1 / z[1] * zq, b2 / z[2] * zq], zq);
+            b0 += dx0;
+            b1 += dx1;
+            w += dwx;
+            uv += duvx;
         }
     }
 }
@@ -231,9 +473,10 @@ fn draw_eyeball(
     k: usize,
     eye: &super::face::Eyeball,
     cam: &Webcam,
+    region: &Region,
     look: &Look,
     light: Vec3,
-    color: &mut [Vec3],
+    color: &mut [Vec3A],
     depth: &mut [f32],
 ) {
     let Some(c_px) = cam.project(eye.center_m) else {
@@ -241,16 +484,23 @@ fn draw_eyeball(
     };
     let f = cam.focal_px();
     let r_px = f * eye.radius_m / eye.center_m.z + 2.0;
-    let (w, h) = (cam.width as i32, cam.height as i32);
     let (cx, cy) = (cam.width as f32 / 2.0, cam.height as f32 / 2.0);
+    if region.w == 0 {
+        return;
+    }
+    let (rx1, ry1) = (
+        (region.x0 + region.w - 1) as i32,
+        (region.y0 + region.h - 1) as i32,
+    );
     let iris_angle = (IRIS_RADIUS_CM / (eye.radius_m * 100.0)).asin();
     let pupil_angle = (PUPIL_RADIUS_CM / (eye.radius_m * 100.0)).asin();
     // The image's right on the iris (up × gaze): the photo's iris is drawn unmirrored.
     let right = eye.up.cross(eye.gaze);
     let id = &rig.identity;
     let iris_radius_px = rig.iris_radius_px();
-    for y in ((c_px.y - r_px) as i32).max(0)..=((c_px.y + r_px) as i32).min(h - 1) {
-        for x in ((c_px.x - r_px) as i32).max(0)..=((c_px.x + r_px) as i32).min(w - 1) {
+    for y in ((c_px.y - r_px) as i32).max(region.y0 as i32)..=((c_px.y + r_px) as i32).min(ry1) {
+        for x in ((c_px.x - r_px) as i32).max(region.x0 as i32)..=((c_px.x + r_px) as i32).min(rx1)
+        {
             let d =
                 Vec3::new((x as f32 + 0.5 - cx) / f, (y as f32 + 0.5 - cy) / f, 1.0).normalize();
             let b = d.dot(eye.center_m);
@@ -259,15 +509,15 @@ fn draw_eyeball(
                 continue;
             }
             let p = d * (b - disc.sqrt());
-            let i = (y * w + x) as usize;
-            if p.z >= depth[i] {
+            let i = region.index(x as usize, y as usize);
+            if 1.0 / p.z <= depth[i] {
                 continue;
             }
-            depth[i] = p.z;
+            depth[i] = 1.0 / p.z;
             let n = (p - eye.center_m) / eye.radius_m;
             let angle = n.dot(eye.gaze).clamp(-1.0, 1.0).acos();
             let albedo = if angle < pupil_angle {
-                Vec3::splat(0.03)
+                Vec3A::splat(0.03)
             } else if angle < iris_angle {
                 let frac = angle / iris_angle;
                 let az = n.dot(eye.up).atan2(n.dot(right));
@@ -277,82 +527,250 @@ fn draw_eyeball(
                 } else {
                     1.0
                 };
-                sample(&id.photo, uv) * limbus.max(0.35)
+                rig.texture.sample(uv) * limbus.max(0.35)
             } else {
-                Vec3::new(0.86, 0.82, 0.78)
+                Vec3A::new(0.86, 0.82, 0.78)
             };
             let lit = look.ambient + look.light * n.dot(light).max(0.0);
             let reflected = d - 2.0 * d.dot(n) * n;
             let glint = reflected.dot(light).max(0.0).powf(120.0) * 1.5 * look.light;
-            color[i] = albedo * lit + Vec3::splat(glint);
+            color[i] = albedo * lit + Vec3A::splat(glint);
         }
     }
 }
 
-/// Bilinear sample of an RGB frame at pixel coordinates (clamped at the edges), 0..1.
-fn sample(img: &RgbFrame, uv: Vec2) -> Vec3 {
-    let (w, h) = (img.width as i32, img.height as i32);
-    let x = (uv.x - 0.5).clamp(0.0, (w - 1) as f32);
-    let y = (uv.y - 0.5).clamp(0.0, (h - 1) as f32);
-    let (x0, y0) = (x as i32, y as i32);
-    let (x1, y1) = ((x0 + 1).min(w - 1), (y0 + 1).min(h - 1));
-    let (fx, fy) = (x - x0 as f32, y - y0 as f32);
-    let at = |x: i32, y: i32| {
-        let i = ((y * w + x) * 3) as usize;
-        Vec3::new(
-            img.data[i] as f32,
-            img.data[i + 1] as f32,
-            img.data[i + 2] as f32,
-        ) / 255.0
-    };
-    let top = at(x0, y0).lerp(at(x1, y0), fx);
-    let bottom = at(x0, y1).lerp(at(x1, y1), fx);
-    top.lerp(bottom, fy)
+/// A photo as linear 0..1 floats, four lanes per texel: the rasteriser's bilinear fetches
+/// without a byte conversion each.
+#[derive(Debug, Clone)]
+pub(crate) struct Texture {
+    width: usize,
+    height: usize,
+    texels: Vec<Vec3A>,
 }
 
-/// Standard normal numbers for sensor noise, drawn once per frame and picked per pixel value
-/// by a hash of the frame's key and the value's index: a million Box–Muller draws (or generator
-/// steps) per frame would cost more than the rest of the frame.
-struct GaussianTable([f32; 1024]);
-
-impl GaussianTable {
-    fn new(rng: &mut Rng) -> Self {
-        Self(std::array::from_fn(|_| rng.normal()))
+impl Texture {
+    /// The texture of an RGB frame.
+    pub(crate) fn new(img: &RgbFrame) -> Self {
+        let texels = img
+            .data
+            .chunks_exact(3)
+            .map(|c| Vec3A::new(c[0] as f32, c[1] as f32, c[2] as f32) / 255.0)
+            .collect();
+        Self {
+            width: img.width as usize,
+            height: img.height as usize,
+            texels,
+        }
     }
 
-    /// The table's entry for value `k` of the frame keyed `key` (SplitMix64's finaliser).
-    fn pick(&self, key: u64, k: u64) -> f32 {
-        let mut z = key ^ k.wrapping_mul(0x9E37_79B9_7F4A_7C15);
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        self.0[(z >> 54) as usize]
+    /// True when a bilinear sample at `uv` needs no clamping: its four texels are inside, with
+    /// 1/16 texel to spare (more than a rasterised point strays outside its triangle).
+    fn holds(&self, uv: Vec2) -> bool {
+        const SPARE: f32 = 1.0 / 16.0;
+        let (w, h) = (self.width as f32, self.height as f32);
+        let (lo, hi) = (0.5 + SPARE, Vec2::new(w, h) - (1.5 + SPARE));
+        w < 4e6 && h < 4e6 && uv.x >= lo && uv.y >= lo && uv.x <= hi.x && uv.y <= hi.y
+    }
+
+    /// [`Texture::sample`] at a point that [`Texture::holds`], without its clamps: the
+    /// integer part is taken by adding 2²³ to a value ≥ 0, which leaves it rounded to the
+    /// nearest integer in the mantissa's low bits, then one less where that rounded up. A
+    /// point outside reads a wrong texel near the edge, never out of bounds.
+    fn sample_inside(&self, uv: Vec2) -> Vec3A {
+        let (x, y) = (uv.x - 0.5, uv.y - 0.5);
+        let cell = |v: f32| {
+            let r = ((v + 8_388_608.0).to_bits() & 0x7f_ffff) as usize;
+            r.saturating_sub(usize::from(r as f32 > v))
+        };
+        let (w, h) = (self.width, self.height);
+        if w < 2 || h < 2 {
+            return self.sample(uv);
+        }
+        let (x0, y0) = (cell(x).min(w - 2), cell(y).min(h - 2));
+        let (fx, fy) = (x - x0 as f32, y - y0 as f32);
+        let row0 = y0 * w + x0;
+        let t = &self.texels;
+        let top = t[row0].lerp(t[row0 + 1], fx);
+        let bottom = t[row0 + w].lerp(t[row0 + w + 1], fx);
+        top.lerp(bottom, fy)
+    }
+
+    /// Bilinear sample at pixel coordinates (pixel centres at +0.5, clamped at the edges),
+    /// 0..1; black for an empty texture.
+    fn sample(&self, uv: Vec2) -> Vec3A {
+        let (w, h) = (self.width, self.height);
+        if w == 0 || h == 0 {
+            return Vec3A::ZERO;
+        }
+        // Clamped first, so the conversions to i32 are exact and in range.
+        let x = (uv.x - 0.5).clamp(0.0, (w - 1) as f32);
+        let y = (uv.y - 0.5).clamp(0.0, (h - 1) as f32);
+        let (x0, y0) = (x as i32 as usize, y as i32 as usize);
+        let (fx, fy) = (x - x0 as f32, y - y0 as f32);
+        let dx = usize::from(x0 + 1 < w);
+        let row0 = y0 * w + x0;
+        let row1 = if y0 + 1 < h { row0 + w } else { row0 };
+        let t = &self.texels;
+        let top = t[row0].lerp(t[row0 + dx], fx);
+        let bottom = t[row1].lerp(t[row1 + dx], fx);
+        top.lerp(bottom, fy)
     }
 }
 
-/// 3×3 box blur in place over the pixels in `xs` × `ys` (edges use the pixels there are).
-fn box_blur(
-    c: &mut [Vec3],
-    w: usize,
-    h: usize,
-    xs: std::ops::RangeInclusive<usize>,
-    ys: std::ops::RangeInclusive<usize>,
-) {
-    // The source of each blurred pixel: its rows of the region (and one row each side).
-    let (y0, y1) = (ys.start().saturating_sub(1), (*ys.end() + 1).min(h - 1));
-    let src = c[y0 * w..(y1 + 1) * w].to_vec();
-    let at = |x: usize, y: usize| src[(y - y0) * w + x];
-    for y in ys {
-        for x in xs.clone() {
-            let mut sum = Vec3::ZERO;
-            let mut n = 0.0;
-            for yy in y.saturating_sub(1)..=(y + 1).min(h - 1) {
-                for xx in x.saturating_sub(1)..=(x + 1).min(w - 1) {
-                    sum += at(xx, yy);
-                    n += 1.0;
-                }
+/// 3×3 box blur in place over the region's blur box (at the image's edges, of the pixels
+/// there are): a horizontal pass, then a vertical one, each dividing by the taps it had.
+fn box_blur(c: &mut [Vec3A], region: &Region, w: usize, h: usize) {
+    let (bx0, bx1) = region.blur_x;
+    let (by0, by1) = region.blur_y;
+    if bx0 > bx1 || by0 > by1 {
+        return;
+    }
+    // The mean of a pixel's neighbours along one axis: `at(k)` for k in a..=b, the pixel at i.
+    fn taps(at: impl Fn(usize) -> Vec3A, i: usize, last: usize) -> Vec3A {
+        if i > 0 && i < last {
+            (at(i - 1) + at(i) + at(i + 1)) * (1.0 / 3.0)
+        } else {
+            let (a, b) = (i.saturating_sub(1), (i + 1).min(last));
+            (a..=b).map(&at).sum::<Vec3A>() / (b + 1 - a) as f32
+        }
+    }
+    // Horizontal means for the blur box's columns, over its rows and one row each side (the
+    // region holds them).
+    let (ry0, ry1) = (by0.saturating_sub(1), (by1 + 1).min(h - 1));
+    let cols = bx1 + 1 - bx0;
+    let mut rows = vec![Vec3A::ZERO; cols * (ry1 + 1 - ry0)];
+    for (y, out) in (ry0..=ry1).zip(rows.chunks_exact_mut(cols)) {
+        let src = &c[region.index(region.x0, y)..][..region.w];
+        let at = |x: usize| src[x - region.x0];
+        if bx0 > 0 && bx1 + 1 < w {
+            // Inside the image: three taps each, no edge to mind.
+            let from = bx0 - 1 - region.x0;
+            for (o, t) in out.iter_mut().zip(src[from..from + cols + 2].windows(3)) {
+                *o = (t[0] + t[1] + t[2]) * (1.0 / 3.0);
             }
-            c[y * w + x] = sum / n;
+        } else {
+            for (j, o) in out.iter_mut().enumerate() {
+                *o = taps(at, bx0 + j, w - 1);
+            }
+        }
+    }
+    for y in by0..=by1 {
+        let dst = region.index(bx0, y);
+        let row = |yy: usize| &rows[(yy - ry0) * cols..][..cols];
+        let out = &mut c[dst..dst + cols];
+        if y > 0 && y + 1 < h {
+            let (a, b, d) = (row(y - 1), row(y), row(y + 1));
+            for (((o, &a), &b), &d) in out.iter_mut().zip(a).zip(b).zip(d) {
+                *o = (a + b + d) * (1.0 / 3.0);
+            }
+        } else {
+            for (j, o) in out.iter_mut().enumerate() {
+                *o = taps(|yy| row(yy)[j], y, h - 1);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rig() -> FaceRig {
+        FaceRig::astronaut().unwrap()
+    }
+
+    #[test]
+    fn a_kept_sensor_renders_the_frame_a_fresh_one_does() {
+        let (rig, cam, look) = (rig(), Webcam::default(), Look::default());
+        let e = Expression::default();
+        let mut sensor = Sensor::default();
+        // The sensor is scaled for another strength first: it must rescale, not reuse.
+        let weak = Look {
+            noise_sd: 0.5,
+            ..look
+        };
+        let _ = render_with(&rig, &e, &cam, &weak, &mut Rng::new(9), &mut sensor);
+        let (kept, _) = render_with(&rig, &e, &cam, &look, &mut Rng::new(4), &mut sensor);
+        let (fresh, _) = render(&rig, &e, &cam, &look, &mut Rng::new(4));
+        assert_eq!(kept.data, fresh.data);
+    }
+
+    #[test]
+    fn the_wall_gets_unbiased_noise_of_the_asked_strength_and_fresh_each_frame() {
+        let (rig, cam) = (rig(), Webcam::default());
+        let e = Expression::default();
+        let quiet = Look {
+            noise_sd: 0.0,
+            ..Look::default()
+        };
+        let noisy = Look {
+            noise_sd: 3.0,
+            ..quiet
+        };
+        let mut rng = Rng::new(2);
+        let mut sensor = Sensor::default();
+        let (clean, _) = render_with(&rig, &e, &cam, &quiet, &mut rng, &mut sensor);
+        let (a, _) = render_with(&rig, &e, &cam, &noisy, &mut rng, &mut sensor);
+        let (b, _) = render_with(&rig, &e, &cam, &noisy, &mut rng, &mut sensor);
+        // The top 40 rows are wall only.
+        let n = 40 * 640 * 3;
+        let diff: Vec<f64> = (0..n)
+            .map(|i| f64::from(a.data[i]) - f64::from(clean.data[i]))
+            .collect();
+        let mean = diff.iter().sum::<f64>() / n as f64;
+        let sd = (diff.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / n as f64).sqrt();
+        assert!(mean.abs() < 0.05, "noise mean {mean}");
+        // Rounding to levels adds 1/12 of a level² to the 9 asked.
+        assert!((sd - (9.0f64 + 1.0 / 12.0).sqrt()).abs() < 0.1, "noise sd {sd}");
+        let same = (0..n).filter(|&i| a.data[i] == b.data[i]).count();
+        assert!(same < n / 4, "{same} of {n} values repeat from one frame to the next");
+        // Neighbouring values are not correlated.
+        let corr = (0..n - 3).map(|i| diff[i] * diff[i + 3]).sum::<f64>() / (n as f64 * sd * sd);
+        assert!(corr.abs() < 0.03, "neighbour correlation {corr}");
+    }
+
+    #[test]
+    fn the_unclamped_sample_equals_the_clamped_one_inside() {
+        let tex = &rig().texture;
+        let mut rng = Rng::new(7);
+        let mut inside = 0;
+        for _ in 0..5000 {
+            let uv = Vec2::new(rng.range(-2.0, 130.0), rng.range(-2.0, 140.0));
+            if tex.holds(uv) {
+                inside += 1;
+                let d = (tex.sample_inside(uv) - tex.sample(uv)).abs().max_element();
+                assert!(d < 1e-5, "at {uv}: {d}");
+            }
+        }
+        assert!(inside > 3000);
+        // Cell edges, where the rounding trick takes the lower cell with weight 1.
+        for k in 1..100 {
+            let uv = Vec2::new(k as f32 + 0.5, 60.5);
+            assert!((tex.sample_inside(uv) - tex.sample(uv)).abs().max_element() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn only_the_face_region_is_shaded_and_it_holds_the_whole_face() {
+        let (rig, cam) = (rig(), Webcam::default());
+        for e in [
+            Expression::default(),
+            Expression {
+                head_yaw_deg: 10.0,
+                distance_m: 0.35,
+                ..Default::default()
+            },
+        ] {
+            let posed = rig.pose(&e);
+            let screen: Vec<Option<Vec2>> =
+                posed.vertices_m.iter().map(|&p| cam.project(p)).collect();
+            let r = face_region(&posed, &screen, &cam);
+            for p in screen.iter().flatten() {
+                assert!(p.x >= r.blur_x.0 as f32 && p.x <= r.blur_x.1 as f32 + 1.0);
+                assert!(p.y >= r.blur_y.0 as f32 && p.y <= r.blur_y.1 as f32 + 1.0);
+            }
+            assert!(r.x0 + 1 <= r.blur_x.0 && r.blur_x.1 + 1 < r.x0 + r.w);
+            assert!(r.w * r.h < 640 * 480 / 3, "{}×{}", r.w, r.h);
         }
     }
 }
