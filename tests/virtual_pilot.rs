@@ -90,6 +90,11 @@ fn a_turned_head_looking_at_the_same_point_gives_the_same_compensated_features()
         center: front.vector(),
     };
     let base = compensate(&front, &reference, &c);
+    // Head turns of 10° each way with the eyes counter-rotating to the same point. One pose
+    // alone is within the fit's residual spread (≈ 0.02 per feature), so the whole set is
+    // judged: compensated, the features move by less than half as much as raw, and no pose
+    // is made worse by more than half that spread.
+    let (mut moved_sum, mut left_sum) = (0.0, 0.0);
     for e in [
         Expression {
             head_yaw_deg: 10.0,
@@ -97,24 +102,37 @@ fn a_turned_head_looking_at_the_same_point_gives_the_same_compensated_features()
             ..Default::default()
         },
         Expression {
+            head_yaw_deg: -10.0,
+            gaze_right_deg: 10.0,
+            ..Default::default()
+        },
+        Expression {
             head_pitch_deg: 10.0,
             gaze_up_deg: -10.0,
+            ..Default::default()
+        },
+        Expression {
+            head_pitch_deg: -10.0,
+            gaze_up_deg: 10.0,
             ..Default::default()
         },
     ] {
         let f = features(e);
         let raw = f.vector();
         let fixed = compensate(&f, &reference, &c);
-        // The turn moves the raw features by several hundredths; compensated, they stay put.
-        let moved = (0..4).map(|k| (raw[k] - base[k]).abs()).fold(0.0, f32::max);
-        let left = (0..4)
-            .map(|k| (fixed[k] - base[k]).abs())
-            .fold(0.0, f32::max);
+        let off = |v: [f32; 4]| (0..4).map(|k| (v[k] - base[k]).abs()).fold(0.0, f32::max);
+        let (moved, left) = (off(raw), off(fixed));
         assert!(
-            moved > 0.025 && left < moved / 2.0,
+            moved > 0.02 && left < moved + 0.01,
             "{e:?}: raw off by {moved}, compensated {left}"
         );
+        moved_sum += moved;
+        left_sum += left;
     }
+    assert!(
+        left_sum < moved_sum / 2.0,
+        "raw off by {moved_sum} in all, compensated {left_sum}"
+    );
 }
 
 #[test]

@@ -2,8 +2,8 @@
 """Fits the gaze classifier's pose compensation (`tuning::PoseCompensation`) and measures the
 nuisance spread (`ClassifierTuning::nuisance_sd`) from virtual pilots' frames.
 
-    gazerace gaze eval --persons 8 --first-seed 101 --frontal-blocks 1 --nuisance \
-        --posed-blocks 4 --frames train.csv
+    gazerace gaze eval --persons 16 --first-seed 101 --frontal-blocks 1 --nuisance \
+        --posed-blocks 6 --frames train.csv
     python3 scripts/gaze/fit_pose.py train.csv [test.csv]
 
 Each person's profile is rebuilt from their calibration frames (the last `frames_per_action`

@@ -24,6 +24,11 @@ pub struct GazeBotParams {
     pub confusion: Option<std::sync::Arc<Confusion>>,
     /// Stick magnitudes per action.
     pub magnitudes: ActionMagnitudes,
+    /// Time the pilot knows its controller takes from performing an action to the drone
+    /// feeling it, s, on top of the reaction delay; its predictions allow for it, as a person
+    /// learns their controller's lag. 0 for the statistical bot (its misreadings come without
+    /// delay); the eye bot sets the gaze filter's latency.
+    pub controller_latency_s: f32,
 }
 
 impl Default for GazeBotParams {
@@ -34,6 +39,7 @@ impl Default for GazeBotParams {
             misclassification_rate: 0.05,
             confusion: None,
             magnitudes: ActionMagnitudes::default(),
+            controller_latency_s: 0.0,
         }
     }
 }
@@ -64,6 +70,10 @@ pub struct GazeBot {
     next_decision_s: f64,
     pending: VecDeque<(f64, GazeAction)>,
     current: GazeAction,
+    /// The action performed before `current`, and when `current` began, s: until the
+    /// controller's latency has passed, the drone still feels the one before.
+    previous: GazeAction,
+    current_since_s: f64,
     controller: ControllerParams,
     radius_m: f32,
 }
@@ -85,6 +95,8 @@ impl GazeBot {
             next_decision_s: 0.0,
             pending: VecDeque::new(),
             current: GazeAction::Center,
+            previous: GazeAction::Center,
+            current_since_s: 0.0,
             controller: airframe.controller.clone(),
             radius_m: airframe.span_m() / 2.0,
         }
@@ -175,7 +187,8 @@ impl GazeBot {
     fn predict(&self, s: &crate::control::DroneState, t_s: f64) -> (glam::Vec3, glam::Vec3) {
         let c = &self.controller;
         let body = glam::Quat::from_rotation_z(s.yaw());
-        let effect_s = t_s + self.params.reaction_delay_s as f64;
+        let lag = self.params.controller_latency_s as f64;
+        let effect_s = t_s + self.params.reaction_delay_s as f64 + lag;
         let (mut p, mut v) = (s.position, s.velocity);
         let mut step = |action: GazeAction, from_s: f64, to_s: f64| {
             let dt = (to_s - from_s).max(0.0) as f32;
@@ -192,8 +205,16 @@ impl GazeBot {
         };
         let mut from = t_s;
         let mut action = self.current;
+        // The action performed last is not felt until the controller's latency has passed:
+        // the one before it flies until then.
+        let felt_s = self.current_since_s + lag;
+        if felt_s > t_s {
+            let until = felt_s.min(effect_s);
+            step(self.previous, from, until);
+            from = until;
+        }
         for &(at, next) in &self.pending {
-            let at = at.min(effect_s);
+            let at = (at + lag).min(effect_s);
             step(action, from, at);
             from = at;
             action = next;
@@ -235,8 +256,8 @@ impl GazeBot {
     /// behind it).
     fn too_fast_for_the_exit(&self, g: &Guidance, velocity: glam::Vec3) -> bool {
         let v = velocity.dot(g.pass.travel).max(0.0);
-        let stop =
-            v * self.params.reaction_delay_s + v * v / (2.0 * self.controller.brake_accel_mps2);
+        let delay_s = self.params.reaction_delay_s + self.params.controller_latency_s;
+        let stop = v * delay_s + v * v / (2.0 * self.controller.brake_accel_mps2);
         stop > -g.along_m + g.pass.exit_run_m
     }
 
@@ -288,9 +309,65 @@ impl Pilot for GazeBot {
             if t > obs.t_s {
                 break;
             }
-            self.current = a;
+            if a != self.current {
+                self.previous = self.current;
+                self.current = a;
+                self.current_since_s = t;
+            }
             self.pending.pop_front();
         }
         self.mapper.command(Some(self.current))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::DroneState;
+    use glam::{Quat, Vec3};
+
+    fn bot(lag_s: f32) -> GazeBot {
+        let airframe = Airframe::default_iris();
+        let text = std::fs::read_to_string("tracks/gazerace.ron").unwrap();
+        let track = crate::track::Track::from_ron_str(
+            &text,
+            std::path::Path::new("gazerace.ron"),
+            airframe.span_m(),
+        )
+        .unwrap();
+        let params = GazeBotParams {
+            controller_latency_s: lag_s,
+            ..GazeBotParams::default()
+        };
+        GazeBot::new(&track, &airframe, params, 1)
+    }
+
+    #[test]
+    fn a_known_controller_lag_is_allowed_for_in_the_prediction() {
+        let hover = DroneState {
+            position: Vec3::new(0.0, 0.0, 2.0),
+            velocity: Vec3::ZERO,
+            attitude: Quat::IDENTITY,
+            body_rates: Vec3::ZERO,
+            height_m: 2.0,
+            on_ground: false,
+        };
+        // Forward was performed from t = 1 s on; the prediction is made at t = 1.05 s.
+        let forward_since = |mut b: GazeBot| {
+            b.previous = GazeAction::Center;
+            b.current = GazeAction::Wide;
+            b.current_since_s = 1.0;
+            b.predict(&hover, 1.05).0.x
+        };
+        let prompt = forward_since(bot(0.0));
+        let lagged = forward_since(bot(0.2));
+        // Without lag the drone accelerates from now on for the reaction delay (0.3 s); with a
+        // known 0.2 s lag it hovers another 0.15 s, then accelerates for 0.35 s.
+        assert!(prompt > 0.05, "{prompt}");
+        assert!(lagged > prompt, "{lagged} vs {prompt}: a longer horizon goes further");
+        let c = &Airframe::default_iris().controller;
+        let accel_only = |t: f32| 0.5 * c.max_accel_mps2 * t * t;
+        assert!((prompt - accel_only(0.3)).abs() < 0.02, "{prompt}");
+        assert!((lagged - accel_only(0.35)).abs() < 0.02, "{lagged}");
     }
 }

@@ -19,7 +19,8 @@ use std::collections::VecDeque;
 #[derive(Debug, Clone, PartialEq)]
 pub struct EyeBotParams {
     /// The decisions (its misclassification is not used: the pipeline misreads, or not). Its
-    /// reaction delay stands for the person's and comes on top of the pipeline's filter window.
+    /// reaction delay stands for the person's and comes on top of the pipeline's filter window;
+    /// its `controller_latency_s` is set to [`anticipated_latency_s`] of these settings.
     pub bot: GazeBotParams,
     /// Camera frame rate, frames/s.
     pub fps: f64,
@@ -46,6 +47,14 @@ impl Default for EyeBotParams {
             engine: EngineChoice::Auto,
         }
     }
+}
+
+/// The lag a person flying with their eyes learns to allow for, s: from performing an action
+/// to the drone feeling it — the filter's majority vote (half its window), a frame's wait
+/// for the camera, and the pipeline's processing time. About 0.19 s by default, the
+/// intent → flown action latency the bench measures (0.20 s p50).
+pub fn anticipated_latency_s(tuning: &Tuning, fps: f64, processing_s: f64) -> f32 {
+    (tuning.filter.window_s / 2.0 + 1.0 / fps.max(1.0) + processing_s.max(0.0)) as f32
 }
 
 /// What the eye bot saw and read, for the bench's JSON.
@@ -96,7 +105,19 @@ impl EyeBot {
     ) -> Result<Self, EvalError> {
         let (camera, pipe, end_s) = calibrated_person(seed, &params.tuning, params.engine)?;
         Ok(Self {
-            bot: GazeBot::new(track, airframe, params.bot.clone(), seed),
+            bot: GazeBot::new(
+                track,
+                airframe,
+                GazeBotParams {
+                    controller_latency_s: anticipated_latency_s(
+                        &params.tuning,
+                        params.fps,
+                        params.latency_s,
+                    ),
+                    ..params.bot.clone()
+                },
+                seed,
+            ),
             camera,
             pipe,
             failsafe: EyeFailsafe::new(params.tuning.failsafe, params.tuning.actions),
