@@ -17,6 +17,8 @@ use crate::run::{RunConfig, RunOutcome};
 use crate::sim::SimConfig;
 use crate::study::Interface;
 use crate::track::Track;
+use crate::virtual_pilot::VIRTUAL_FPS;
+use crate::virtual_pilot::eye_bot::{DEFAULT_PROCESSING_S, anticipated_latency_s};
 use crate::virtual_pilot::live::LivePilot;
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
@@ -208,6 +210,13 @@ impl App {
                             &self.airframe,
                             GazeBotParams {
                                 misclassification_rate: 0.0,
+                                // The person allows for the eye link's lag, as the bench's
+                                // eye bot does.
+                                controller_latency_s: anticipated_latency_s(
+                                    &self.settings.tuning,
+                                    VIRTUAL_FPS,
+                                    DEFAULT_PROCESSING_S,
+                                ),
                                 ..GazeBotParams::default()
                             },
                             self.seed,

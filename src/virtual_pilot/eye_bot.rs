@@ -42,12 +42,16 @@ impl Default for EyeBotParams {
                 ..GazeBotParams::default()
             },
             fps: VIRTUAL_FPS,
-            latency_s: 0.008,
+            latency_s: DEFAULT_PROCESSING_S,
             tuning: Tuning::default(),
             engine: EngineChoice::Auto,
         }
     }
 }
+
+/// The pipeline's processing time the eye bot carries by default, s (ONNX Runtime's tracked
+/// frame on this project's machines; `bench --gaze` measures it).
+pub const DEFAULT_PROCESSING_S: f64 = 0.008;
 
 /// The lag a person flying with their eyes learns to allow for, s: from performing an action
 /// to the drone feeling it — the filter's majority vote (half its window), a frame's wait
