@@ -105,7 +105,7 @@ pub struct BenchArgs {
     misclassification: f32,
     /// Eye bot: the pipeline's processing time carried from a frame's capture to its action
     /// reaching the sim, ms (fixed, so runs stay deterministic; `bench --gaze` measures it).
-    #[arg(long, default_value_t = 8.0)]
+    #[arg(long, default_value_t = gazerace::virtual_pilot::eye_bot::DEFAULT_PROCESSING_S * 1e3)]
     eye_latency_ms: f64,
     /// Eye bot: the inference engine, auto | litert | ort | tract.
     #[arg(long, default_value = "auto")]

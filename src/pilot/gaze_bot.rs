@@ -364,7 +364,10 @@ mod tests {
         // Without lag the drone accelerates from now on for the reaction delay (0.3 s); with a
         // known 0.2 s lag it hovers another 0.15 s, then accelerates for 0.35 s.
         assert!(prompt > 0.05, "{prompt}");
-        assert!(lagged > prompt, "{lagged} vs {prompt}: a longer horizon goes further");
+        assert!(
+            lagged > prompt,
+            "{lagged} vs {prompt}: a longer horizon goes further"
+        );
         let c = &Airframe::default_iris().controller;
         let accel_only = |t: f32| 0.5 * c.max_accel_mps2 * t * t;
         assert!((prompt - accel_only(0.3)).abs() < 0.02, "{prompt}");

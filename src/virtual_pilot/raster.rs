@@ -161,7 +161,9 @@ pub fn render_with(
         );
     }
     for (k, eye) in posed.eyes.iter().enumerate() {
-        draw_eyeball(rig, k, eye, cam, &region, look, light, &mut color, &mut depth);
+        draw_eyeball(
+            rig, k, eye, cam, &region, look, light, &mut color, &mut depth,
+        );
     }
     if look.blur {
         // Only the face has edges to soften: the wall is a smooth gradient.
@@ -306,7 +308,7 @@ fn face_region(posed: &PosedFace, screen: &[Option<Vec2>], cam: &Webcam) -> Regi
 /// The webcam's sensor noise: a plane of normal numbers drawn once (from a fixed seed),
 /// scaled to the look's strength in 1/64 of a level. Each frame reads its rows from a window of
 /// the plane at an offset drawn from the frame's generator, so a frame costs one draw, not a
-/// million, and no two frames share a pattern in place.
+/// million; two frames share a pixel's noise only where their offsets coincide.
 #[derive(Debug, Clone, Default)]
 pub struct Sensor {
     /// The strength the plane is scaled to, levels (sd).
@@ -332,7 +334,11 @@ impl NoisePlane<'_> {
 impl Sensor {
     /// The plane scaled to `sd` levels (rescaled only when `sd` changed).
     fn noise(&mut self, sd: f32) -> NoisePlane<'_> {
-        let sd = if sd.is_finite() { sd.clamp(0.0, 64.0) } else { 0.0 };
+        let sd = if sd.is_finite() {
+            sd.clamp(0.0, 64.0)
+        } else {
+            0.0
+        };
         if self.plane.is_empty() || self.sd.to_bits() != sd.to_bits() {
             let k = sd * 64.0 / NOISE_ONE;
             self.plane = unit_noise()
@@ -721,9 +727,15 @@ mod tests {
         let sd = (diff.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / n as f64).sqrt();
         assert!(mean.abs() < 0.05, "noise mean {mean}");
         // Rounding to levels adds 1/12 of a level² to the 9 asked.
-        assert!((sd - (9.0f64 + 1.0 / 12.0).sqrt()).abs() < 0.1, "noise sd {sd}");
+        assert!(
+            (sd - (9.0f64 + 1.0 / 12.0).sqrt()).abs() < 0.1,
+            "noise sd {sd}"
+        );
         let same = (0..n).filter(|&i| a.data[i] == b.data[i]).count();
-        assert!(same < n / 4, "{same} of {n} values repeat from one frame to the next");
+        assert!(
+            same < n / 4,
+            "{same} of {n} values repeat from one frame to the next"
+        );
         // Neighbouring values are not correlated.
         let corr = (0..n - 3).map(|i| diff[i] * diff[i + 3]).sum::<f64>() / (n as f64 * sd * sd);
         assert!(corr.abs() < 0.03, "neighbour correlation {corr}");
@@ -769,7 +781,7 @@ mod tests {
                 assert!(p.x >= r.blur_x.0 as f32 && p.x <= r.blur_x.1 as f32 + 1.0);
                 assert!(p.y >= r.blur_y.0 as f32 && p.y <= r.blur_y.1 as f32 + 1.0);
             }
-            assert!(r.x0 + 1 <= r.blur_x.0 && r.blur_x.1 + 1 < r.x0 + r.w);
+            assert!(r.x0 < r.blur_x.0 && r.blur_x.1 + 1 < r.x0 + r.w);
             assert!(r.w * r.h < 640 * 480 / 3, "{}×{}", r.w, r.h);
         }
     }
