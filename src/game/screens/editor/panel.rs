@@ -219,13 +219,7 @@ fn selection(ui: &mut egui::Ui, t: &Track, selected: Option<Item>, out: &mut Vec
             ui.horizontal(|ui| {
                 ui.label("opening");
                 if ui
-                    .add(
-                        egui::DragValue::new(&mut o)
-                            .speed(0.05)
-                            .clamp_existing_to_range(false)
-                            .range(0.5..=5.0)
-                            .suffix(" m"),
-                    )
+                    .add(length_field(&mut o, 0.5..=5.0).suffix(" m"))
                     .changed()
                 {
                     out.push(Intent::Edit(EditOp::ResizeGate {
@@ -243,34 +237,16 @@ fn selection(ui: &mut egui::Ui, t: &Track, selected: Option<Item>, out: &mut Vec
             let changed = ui
                 .horizontal(|ui| match &mut shape {
                     ObstacleShape::Pillar { radius_m, height_m } => {
-                        ui.add(
-                            egui::DragValue::new(radius_m)
-                                .speed(0.05)
-                                .clamp_existing_to_range(false)
-                                .range(0.1..=10.0)
-                                .prefix("r "),
-                        )
-                        .changed()
-                            | ui.add(
-                                egui::DragValue::new(height_m)
-                                    .speed(0.05)
-                                    .clamp_existing_to_range(false)
-                                    .range(0.1..=30.0)
-                                    .prefix("h "),
-                            )
+                        ui.add(length_field(radius_m, 0.1..=10.0).prefix("r "))
                             .changed()
+                            | ui.add(length_field(height_m, 0.1..=30.0).prefix("h "))
+                                .changed()
                     }
                     ObstacleShape::Box { size_m } => {
                         let mut c = false;
                         for (k, n) in ["x ", "y ", "z "].iter().enumerate() {
                             c |= ui
-                                .add(
-                                    egui::DragValue::new(&mut size_m[k])
-                                        .speed(0.05)
-                                        .clamp_existing_to_range(false)
-                                        .range(0.1..=30.0)
-                                        .prefix(*n),
-                                )
+                                .add(length_field(&mut size_m[k], 0.1..=30.0).prefix(*n))
                                 .changed();
                         }
                         c
@@ -354,4 +330,13 @@ fn check(ui: &mut egui::Ui, ed: &EditorView) {
             .sum();
         ui.label(format!("shortest flyable path (drawn in blue): {len:.1} m"));
     }
+}
+
+/// A length field, m: 5 cm per pixel dragged, kept within `range` when dragged or typed, a
+/// value already outside it shown as it is (the track check reports it).
+fn length_field(value: &mut f32, range: std::ops::RangeInclusive<f32>) -> egui::DragValue<'_> {
+    egui::DragValue::new(value)
+        .speed(0.05)
+        .clamp_existing_to_range(false)
+        .range(range)
 }
