@@ -13,6 +13,43 @@ use glam::{Mat3, Mat4, Quat, Vec2, Vec3, Vec4};
 /// Free height above the drone needed to take off, beyond the take-off height, m.
 const TAKEOFF_CLEARANCE_M: f32 = 0.5;
 
+/// One step of position hold's target shaping with the `Velocity` stick response: the
+/// velocity target (m/s) moves toward the sticks' velocity — pitch and roll in the frame of
+/// `yaw_tgt_rad` scaled by the top speed, `vz_des_mps` up — at [`SHAPER_GAIN_PER_S`], its
+/// acceleration (m/s²) limited to the horizontal (braking with centred sticks) and vertical
+/// maxima and changed at most at the jerk limit. The controller flies this; the gaze bot plays
+/// the same response forward to predict it (one implementation, so the two cannot part).
+pub fn shape_velocity_response(
+    p: &ControllerParams,
+    yaw_tgt_rad: f32,
+    st: &Sticks,
+    vz_des_mps: f32,
+    vel_tgt_mps: &mut Vec3,
+    acc_tgt_mps2: &mut Vec3,
+    dt_s: f32,
+) {
+    let fwd = Vec2::new(yaw_tgt_rad.cos(), yaw_tgt_rad.sin());
+    let left = Vec2::new(-fwd.y, fwd.x);
+    let mut stick = Vec2::new(st.pitch, st.roll);
+    if stick.length() > 1.0 {
+        stick = stick.normalize();
+    }
+    let a_des_z = ((vz_des_mps - vel_tgt_mps.z) * SHAPER_GAIN_PER_S)
+        .clamp(-p.max_accel_z_mps2, p.max_accel_z_mps2);
+    let jerk_step = p.max_jerk_mps3 * dt_s;
+    let v_des_h = (fwd * stick.x - left * stick.y) * p.max_speed_mps;
+    let h_limit = if stick.length() < 0.02 {
+        p.brake_accel_mps2
+    } else {
+        p.max_accel_mps2
+    };
+    let a_des_h =
+        ((v_des_h - vel_tgt_mps.truncate()) * SHAPER_GAIN_PER_S).clamp_length_max(h_limit);
+    let a_des = a_des_h.extend(a_des_z);
+    *acc_tgt_mps2 += (a_des - *acc_tgt_mps2).clamp_length_max(jerk_step);
+    *vel_tgt_mps += *acc_tgt_mps2 * dt_s;
+}
+
 /// Free height above the drone's centre a take-off needs, m: the take-off height plus a
 /// margin. Below it the controller refuses ([`TakeoffRefusal::Blocked`]); `track check` asks
 /// the same of the start pad.
@@ -20,12 +57,13 @@ pub fn takeoff_headroom_needed_m(p: &ControllerParams) -> f32 {
     p.takeoff_height_m + TAKEOFF_CLEARANCE_M
 }
 
-/// Gain of the target-velocity shaper, 1/s.
+/// Gain of the target-velocity shaper, 1/s: position hold's velocity target moves toward the
+/// sticks' velocity at this rate, within the acceleration and jerk limits.
 const SHAPER_GAIN_PER_S: f32 = 2.0;
 /// Largest magnitude of the velocity integrator, m.
 const VEL_INTEGRAL_LIMIT_M: f32 = 1.0;
 /// Largest yaw lead of the yaw target over the drone, rad.
-const YAW_LEASH_RAD: f32 = 0.6;
+pub const YAW_LEASH_RAD: f32 = 0.6;
 /// Time on the ground, slow, before a landing counts as touched down, s.
 const TOUCHDOWN_TIME_S: f32 = 0.4;
 /// Loiter's lean-angle limit as a share of the tilt limit (LOIT_ANG_MAX 0: ⅔ of ANGLE_MAX).
@@ -353,17 +391,15 @@ impl FlightController {
             self.vel_tgt = v_h.extend(self.vel_tgt.z + self.acc_tgt.z * dt);
             self.acc_tgt = a_h.extend(self.acc_tgt.z);
         } else {
-            let v_des_h = (fwd * stick.x - left * stick.y) * p.max_speed_mps;
-            let h_limit = if stick.length() < 0.02 {
-                p.brake_accel_mps2
-            } else {
-                p.max_accel_mps2
-            };
-            let a_des_h =
-                ((v_des_h - self.vel_tgt.truncate()) * SHAPER_GAIN_PER_S).clamp_length_max(h_limit);
-            let a_des = a_des_h.extend(a_des_z);
-            self.acc_tgt += (a_des - self.acc_tgt).clamp_length_max(jerk_step);
-            self.vel_tgt += self.acc_tgt * dt;
+            shape_velocity_response(
+                &p,
+                yaw,
+                st,
+                vz_des,
+                &mut self.vel_tgt,
+                &mut self.acc_tgt,
+                dt,
+            );
         }
         self.pos_tgt += self.vel_tgt * dt;
         let lead = self.pos_tgt - s.position;

@@ -14,8 +14,8 @@ mod state;
 pub use action::{ActionMagnitudes, ActionMapper, GazeAction};
 pub use confusion::{Confusion, ConfusionError, action_index};
 pub use controller::{
-    ACRO_IDLE_FRACTION, FlightController, attitude_from_thrust_dir, takeoff_headroom_needed_m,
-    wrap_angle,
+    ACRO_IDLE_FRACTION, FlightController, YAW_LEASH_RAD, attitude_from_thrust_dir,
+    shape_velocity_response, takeoff_headroom_needed_m, wrap_angle,
 };
 pub use external::{ExternalController, MotorInput};
 pub use rates::{AcroRates, AxisRates};

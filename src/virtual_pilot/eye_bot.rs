@@ -197,6 +197,8 @@ impl Pilot for EyeBot {
             self.failsafe.message(obs.t_s, a);
             self.due.pop_front();
         }
-        self.failsafe.command(obs.t_s, obs.phase, None, false)
+        let cmd = self.failsafe.command(obs.t_s, obs.phase, None, false);
+        self.bot.flown(obs.t_s, cmd.sticks);
+        cmd
     }
 }

@@ -42,6 +42,8 @@ impl Pilot for LivePilot {
             self.prompter.prompt(intent);
             self.intent = Some(intent);
         }
-        self.eyes.command(obs)
+        let cmd = self.eyes.command(obs);
+        self.bot.flown(obs.t_s, cmd.sticks);
+        cmd
     }
 }
