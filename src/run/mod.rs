@@ -186,6 +186,8 @@ pub struct Run {
     race: Race,
     hasher: TrajectoryHasher,
     trajectory: Vec<TrajectorySample>,
+    /// The command of the last step, for the trajectory's closing sample.
+    last_cmd: Command,
     replay: Replay,
     finish_s: Option<f64>,
     /// The order index being approached, the closest it has come (m) and since when, s.
@@ -268,6 +270,7 @@ impl Run {
             race: Race::new(track, cfg.laps),
             hasher: TrajectoryHasher::default(),
             trajectory: Vec::new(),
+            last_cmd: Command::HOLD,
             replay,
             finish_s: None,
             progress: None,
@@ -297,6 +300,7 @@ impl Run {
         let step = self.sim.step_index();
         let t0 = self.sim.time_s();
         self.replay.push(step, cmd);
+        self.last_cmd = cmd;
         let p0 = self.sim.state().position;
         let out = self.sim.step(&cmd);
         if out.flight_event == Some(FlightEvent::TakeoffStarted) {
@@ -451,10 +455,25 @@ impl Run {
         RunEnd::Unfinished
     }
 
-    /// Ends the run and hands over everything it produced.
+    /// Ends the run and hands over everything it produced; the trajectory closes with the
+    /// final state.
     pub fn finish(mut self, pilot: &str) -> RunOutcome {
         let t = self.sim.time_s();
         self.race.abandon(t);
+        // The trajectory ends where the run does, also between two samples (a run cut short
+        // at a gate keeps the sample that shows it there).
+        let every = self.cfg.sample_every_steps;
+        if every > 0
+            && self.sim.step_index() > 0
+            && self.trajectory.last().is_none_or(|r| r.t_s < t)
+        {
+            self.trajectory.push(TrajectorySample::new(
+                t,
+                self.sim.state(),
+                self.last_cmd,
+                self.sim.phase(),
+            ));
+        }
         self.outcome(pilot)
     }
 }
