@@ -13,7 +13,8 @@ use glam::Vec3;
 pub struct StickBotParams {
     /// Speed between gates, m/s (the paper's gamepad pilots peaked at 6.5 m/s).
     pub cruise_speed_mps: f32,
-    /// Speed in the last metres before a gate, m/s.
+    /// Speed in the last metres before a gate, m/s (2.5: at 3.0 the bot brushed a frame on
+    /// one lap in four of `sweeps/targets.ron`, at 2.5 one in sixteen, for 3 % on the lap).
     pub approach_speed_mps: f32,
     /// Standard deviation of the hand noise on each stick (fraction of full stick).
     pub stick_noise: f32,
@@ -23,7 +24,7 @@ impl Default for StickBotParams {
     fn default() -> Self {
         Self {
             cruise_speed_mps: 6.0,
-            approach_speed_mps: 3.0,
+            approach_speed_mps: 2.5,
             stick_noise: 0.03,
         }
     }
