@@ -90,6 +90,19 @@ impl BenchPilot {
         }
     }
 
+    /// This pilot for a drone whose answer the gaze bot has no copy of (an outside
+    /// autopilot): it predicts from the drone's visible motion
+    /// ([`crate::pilot::GazeBotParams::feel_targets`]).
+    pub fn by_sight(&self) -> Self {
+        let mut p = self.clone();
+        match &mut p {
+            BenchPilot::Recipe(crate::pilot::PilotRecipe::GazeBot(b)) => b.feel_targets = false,
+            BenchPilot::EyeBot(e) => e.bot.feel_targets = false,
+            BenchPilot::Recipe(_) => {}
+        }
+        p
+    }
+
     /// A fresh pilot for one seed in `sim`'s flight mode (the eye bot calibrates its virtual
     /// person first).
     pub fn build(
@@ -102,7 +115,7 @@ impl BenchPilot {
         Ok(match self {
             BenchPilot::Recipe(r) => r.build(track, airframe, seed, sim),
             BenchPilot::EyeBot(p) => Box::new(InMode::new(
-                EyeBot::new(track, airframe, p, seed)?,
+                EyeBot::new(track, airframe, &p.flown_in(airframe, sim), seed)?,
                 airframe,
                 sim,
             )),
@@ -156,6 +169,14 @@ fn fly_one(
     batch: &Batch,
 ) -> Result<BenchRun, BenchError> {
     cfg.sim.seed = seed;
+    // The gaze bot's feel is of the built-in controller: through ArduPilot it flies by sight.
+    let by_sight;
+    let pilot = if batch.ardupilot.is_some() {
+        by_sight = pilot.by_sight();
+        &by_sight
+    } else {
+        pilot
+    };
     let t0 = Instant::now();
     let mut autopilot = None;
     let mut fly_with = |p: &mut dyn Pilot| -> Result<crate::run::RunOutcome, BenchError> {
@@ -182,6 +203,8 @@ fn fly_one(
             None,
         ),
         BenchPilot::EyeBot(p) => {
+            let p = p.flown_in(airframe, &cfg.sim);
+            let p = &p;
             let mut bot = InMode::new(EyeBot::new(track, airframe, p, seed)?, airframe, &cfg.sim);
             let outcome = fly_with(&mut bot)?;
             (

@@ -217,6 +217,9 @@ impl App {
                                     VIRTUAL_FPS,
                                     DEFAULT_PROCESSING_S,
                                 ),
+                                // Its feel is of the built-in position hold, not ArduPilot's.
+                                feel_targets: self.opts.autopilot.is_none()
+                                    && GazeBot::copies_response(&self.airframe, &cfg.sim),
                                 ..GazeBotParams::default()
                             },
                             self.seed,

@@ -29,6 +29,12 @@ pub struct GazeBotParams {
     /// learns their controller's lag. 0 for the statistical bot (its misreadings come without
     /// delay); the eye bot sets the gaze filter's latency.
     pub controller_latency_s: f32,
+    /// Whether the bot flies by its copy of position hold's targets, which copies the built-in
+    /// controller's position hold with the `Velocity` stick response
+    /// ([`GazeBot::copies_response`]). False: it predicts from the drone's visible position and
+    /// velocity instead, as for a drone whose answer it has no copy of (angle and acro through
+    /// [`super::InMode`], `stick_response: Loiter`, ArduPilot); the pilot builders set it.
+    pub feel_targets: bool,
 }
 
 impl Default for GazeBotParams {
@@ -40,6 +46,7 @@ impl Default for GazeBotParams {
             confusion: None,
             magnitudes: ActionMagnitudes::default(),
             controller_latency_s: 0.0,
+            feel_targets: true,
         }
     }
 }
@@ -312,6 +319,14 @@ impl GazeBot {
         m.yaw = wrap_angle(m.yaw - sticks.yaw * c.max_yaw_rate_dps.to_radians() * dt_s);
     }
 
+    /// True when a drone of `airframe` flown in `sim` answers the sticks as the bot's copy of
+    /// position hold's targets does: the built-in controller (the caller knows whether an
+    /// outside autopilot flies instead) in position hold with the `Velocity` stick response.
+    pub fn copies_response(airframe: &Airframe, sim: &crate::sim::SimConfig) -> bool {
+        sim.flight_mode == crate::control::FlightMode::PositionHold
+            && airframe.controller.stick_response == crate::airframe::StickResponse::Velocity
+    }
+
     /// Tells the bot which sticks fly from `t_s` on when something else turns its decisions
     /// into commands (the eye pipeline reads them from a face, and misreads or lags): its
     /// feel for the drone then follows what flew, not what it meant, as a person sees the
@@ -323,7 +338,8 @@ impl GazeBot {
     /// Brings the felt targets up to `obs`: the sticks last returned were flown since the
     /// last command; on the ground, taking off or landing the targets rest where the drone
     /// is, and held still they settle on it; like the controller's, they stay within its
-    /// leashes of the drone.
+    /// leashes of the drone. Without [`GazeBotParams::feel_targets`] position and velocity are
+    /// the drone's own, seen.
     fn feel(&mut self, obs: &Observation) {
         let s = obs.state;
         match (obs.phase, self.last_command) {
@@ -341,6 +357,11 @@ impl GazeBot {
                 }
             }
             _ => self.felt = Targets::at_rest(s),
+        }
+        if !self.params.feel_targets {
+            // No copy of this drone's answer: from where it is and how it moves, seen.
+            self.felt.p = s.position;
+            self.felt.v = s.velocity;
         }
         let lead = self.felt.p - s.position;
         if lead.length() > self.controller.leash_m {

@@ -178,7 +178,15 @@ impl PilotRecipe {
     ) -> Box<dyn Pilot> {
         match self {
             PilotRecipe::GazeBot(p) => Box::new(InMode::new(
-                GazeBot::new(track, airframe, p.clone(), seed),
+                GazeBot::new(
+                    track,
+                    airframe,
+                    GazeBotParams {
+                        feel_targets: p.feel_targets && GazeBot::copies_response(airframe, sim),
+                        ..p.clone()
+                    },
+                    seed,
+                ),
                 airframe,
                 sim,
             )),

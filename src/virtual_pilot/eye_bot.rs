@@ -49,6 +49,17 @@ impl Default for EyeBotParams {
     }
 }
 
+impl EyeBotParams {
+    /// These settings for a drone of `airframe` flown in `sim`: the person flies by their copy
+    /// of position hold's targets only where it is the drone's answer
+    /// ([`GazeBot::copies_response`]).
+    pub fn flown_in(&self, airframe: &Airframe, sim: &crate::sim::SimConfig) -> Self {
+        let mut p = self.clone();
+        p.bot.feel_targets &= GazeBot::copies_response(airframe, sim);
+        p
+    }
+}
+
 /// The pipeline's processing time the eye bot carries by default, s (ONNX Runtime's tracked
 /// frame on this project's machines; `bench --gaze` measures it).
 pub const DEFAULT_PROCESSING_S: f64 = 0.008;
