@@ -94,13 +94,14 @@ impl BenchPilot {
     /// autopilot): it predicts from the drone's visible motion
     /// ([`crate::pilot::GazeBotParams::feel_targets`]).
     pub fn by_sight(&self) -> Self {
-        let mut p = self.clone();
-        match &mut p {
-            BenchPilot::Recipe(crate::pilot::PilotRecipe::GazeBot(b)) => b.feel_targets = false,
-            BenchPilot::EyeBot(e) => e.bot.feel_targets = false,
-            BenchPilot::Recipe(_) => {}
+        match self {
+            BenchPilot::Recipe(r) => BenchPilot::Recipe(r.by_sight()),
+            BenchPilot::EyeBot(e) => {
+                let mut e = e.clone();
+                e.bot.feel_targets = false;
+                BenchPilot::EyeBot(e)
+            }
         }
-        p
     }
 
     /// A fresh pilot for one seed in `sim`'s flight mode (the eye bot calibrates its virtual
@@ -203,8 +204,7 @@ fn fly_one(
             None,
         ),
         BenchPilot::EyeBot(p) => {
-            let p = p.flown_in(airframe, &cfg.sim);
-            let p = &p;
+            let p = &p.flown_in(airframe, &cfg.sim);
             let mut bot = InMode::new(EyeBot::new(track, airframe, p, seed)?, airframe, &cfg.sim);
             let outcome = fly_with(&mut bot)?;
             (

@@ -15,8 +15,8 @@ const TAKEOFF_CLEARANCE_M: f32 = 0.5;
 
 /// One step of position hold's target shaping with the `Velocity` stick response: the
 /// velocity target (m/s) moves toward the sticks' velocity — pitch and roll in the frame of
-/// `yaw_tgt_rad` scaled by the top speed, `vz_des_mps` up — at [`SHAPER_GAIN_PER_S`], its
-/// acceleration (m/s²) limited to the horizontal (braking with centred sticks) and vertical
+/// `yaw_tgt_rad` scaled by the top speed, `vz_des_mps` up — at the shaper's gain
+/// (`SHAPER_GAIN_PER_S`), its acceleration (m/s²) limited to the horizontal (braking with centred sticks) and vertical
 /// maxima and changed at most at the jerk limit. The controller flies this; the gaze bot plays
 /// the same response forward to predict it (one implementation, so the two cannot part).
 pub fn shape_velocity_response(

@@ -236,7 +236,10 @@ impl App {
             }
             PilotKind::EyeBot => Err(StartProblem::EyeBot),
             PilotKind::StickBot | PilotKind::GazeBot | PilotKind::Replay(_) => {
-                let recipe = PilotRecipe::new(kind, &BotParams::default())?;
+                let mut recipe = PilotRecipe::new(kind, &BotParams::default())?;
+                if self.opts.autopilot.is_some() {
+                    recipe = recipe.by_sight();
+                }
                 let cfg = match recipe.replay() {
                     Some(r) => {
                         r.check_flyable_on(track, &self.airframe)?;

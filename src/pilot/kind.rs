@@ -166,6 +166,19 @@ impl PilotRecipe {
         }
     }
 
+    /// This recipe for a drone whose answer the gaze bot has no copy of (an outside
+    /// autopilot flies it): the gaze bot then predicts from the drone's visible motion
+    /// ([`GazeBotParams::feel_targets`]); other pilots are unchanged.
+    pub fn by_sight(&self) -> Self {
+        match self {
+            PilotRecipe::GazeBot(p) => PilotRecipe::GazeBot(GazeBotParams {
+                feel_targets: false,
+                ..p.clone()
+            }),
+            other => other.clone(),
+        }
+    }
+
     /// A fresh pilot for one seed, flying in `sim`'s flight mode: the bots think in position
     /// hold and are flown in angle or acro through [`InMode`]; a replay gives its recorded
     /// commands (and is flown in the mode it was recorded in, [`crate::run::RunConfig::of_replay`]).
