@@ -92,13 +92,13 @@ impl BenchPilot {
 
     /// This pilot for a drone whose answer the gaze bot has no copy of (an outside
     /// autopilot): it predicts from the drone's visible motion
-    /// ([`crate::pilot::GazeBotParams::feel_targets`]).
+    /// ([`crate::pilot::Feel::Sight`]).
     pub fn by_sight(&self) -> Self {
         match self {
             BenchPilot::Recipe(r) => BenchPilot::Recipe(r.by_sight()),
             BenchPilot::EyeBot(e) => {
                 let mut e = e.clone();
-                e.bot.feel_targets = false;
+                e.bot.feel = crate::pilot::Feel::Sight;
                 BenchPilot::EyeBot(e)
             }
         }

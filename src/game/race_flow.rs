@@ -12,7 +12,7 @@ use super::study_run::{StudyAttempt, StudyRun};
 use super::tracks;
 use crate::control::FlightMode;
 use crate::input::{HumanPilot, LiveControls};
-use crate::pilot::{BotParams, GazeBot, GazeBotParams, Pilot, PilotKind, PilotRecipe};
+use crate::pilot::{BotParams, Feel, GazeBot, GazeBotParams, Pilot, PilotKind, PilotRecipe};
 use crate::run::{RunConfig, RunOutcome};
 use crate::sim::SimConfig;
 use crate::study::Interface;
@@ -217,9 +217,12 @@ impl App {
                                     VIRTUAL_FPS,
                                     DEFAULT_PROCESSING_S,
                                 ),
-                                // Its feel is of the built-in position hold, not ArduPilot's.
-                                feel_targets: self.opts.autopilot.is_none()
-                                    && GazeBot::copies_response(&self.airframe, &cfg.sim),
+                                // Its feel is of the built-in controller, not ArduPilot.
+                                feel: if self.opts.autopilot.is_some() {
+                                    Feel::Sight
+                                } else {
+                                    Feel::PositionHold.within(&self.airframe, &cfg.sim)
+                                },
                                 ..GazeBotParams::default()
                             },
                             self.seed,

@@ -29,12 +29,47 @@ pub struct GazeBotParams {
     /// learns their controller's lag. 0 for the statistical bot (its misreadings come without
     /// delay); the eye bot sets the gaze filter's latency.
     pub controller_latency_s: f32,
-    /// Whether the bot flies by its copy of position hold's targets, which copies the built-in
-    /// controller's position hold with the `Velocity` stick response
-    /// ([`GazeBot::copies_response`]). False: it predicts from the drone's visible position and
-    /// velocity instead, as for a drone whose answer it has no copy of (angle and acro through
-    /// [`super::InMode`], `stick_response: Loiter`, ArduPilot); the pilot builders set it.
-    pub feel_targets: bool,
+    /// What the bot's feel for the drone is a copy of ([`Feel`]); the pilot builders narrow
+    /// it to the drone flown ([`Feel::within`]).
+    pub feel: Feel,
+}
+
+/// What the gaze bot's feel for the drone copies: how the drone answers its sticks, as a
+/// person learns the drone they fly.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Feel {
+    /// The built-in controller's position hold with the `Velocity` stick response: a copy of
+    /// its targets, driven by the sticks that flew through its own shaping
+    /// ([`crate::control::shape_velocity_response`]).
+    PositionHold,
+    /// Angle or acro through [`super::InMode`]: from the drone's seen position and velocity,
+    /// its velocity led as the converter leads it ([`super::converter_accel_mps2`]).
+    Converted(crate::control::FlightMode),
+    /// A drone whose answer the bot has no copy of (`stick_response: Loiter`, ArduPilot): from
+    /// its seen position and velocity, through position hold's shaping as the nearest answer
+    /// it knows.
+    Sight,
+}
+
+impl Feel {
+    /// This feel for a drone of `airframe` flown in `sim` by the built-in controller: its
+    /// copy where the flight mode and stick response are the ones it copies, else the
+    /// converter's (angle, acro) or sight (another stick response). `Sight` stays `Sight`
+    /// (the caller knows an outside autopilot flies).
+    pub fn within(self, airframe: &Airframe, sim: &crate::sim::SimConfig) -> Self {
+        use crate::control::FlightMode;
+        match (self, sim.flight_mode) {
+            (Feel::Sight, _) => Feel::Sight,
+            (_, FlightMode::PositionHold)
+                if airframe.controller.stick_response
+                    == crate::airframe::StickResponse::Velocity =>
+            {
+                Feel::PositionHold
+            }
+            (_, FlightMode::PositionHold) => Feel::Sight,
+            (_, mode) => Feel::Converted(mode),
+        }
+    }
 }
 
 impl Default for GazeBotParams {
@@ -46,7 +81,7 @@ impl Default for GazeBotParams {
             confusion: None,
             magnitudes: ActionMagnitudes::default(),
             controller_latency_s: 0.0,
-            feel_targets: true,
+            feel: Feel::PositionHold,
         }
     }
 }
@@ -87,9 +122,8 @@ const CHECK_BEFORE_PLANE_M: f32 = 1.0;
 /// asked to be, how fast and how hard it is asked to move, and the heading it is asked to
 /// hold. The bot keeps them from the sticks it has flown, the way a person's feel for a drone
 /// is a copy of what they asked of it ([`GazeBot::feel`]), and plays them forward to predict.
-/// The copy is of the built-in controller's default (`Velocity`) stick response; through
-/// `stick_response: Loiter` or ArduPilot it is an approximation, as a person's feel for another
-/// drone would be at first.
+/// The copy is of the built-in controller's default (`Velocity`) stick response; for other
+/// answers see [`Feel`].
 #[derive(Debug, Clone, Copy)]
 struct Targets {
     p: glam::Vec3,
@@ -303,9 +337,27 @@ impl GazeBot {
         }
     }
 
-    /// One step of position hold's targets under `sticks`, as the controller takes it.
+    /// One step of the drone's answer to `sticks` as the bot's [`Feel`] has it: position
+    /// hold's targets as the controller shapes them, or the converter's lean.
     fn shape(&self, m: &mut Targets, sticks: &crate::control::Sticks, dt_s: f32) {
         let c = &self.controller;
+        if let Feel::Converted(mode) = self.params.feel {
+            let fwd = glam::Vec2::new(m.yaw.cos(), m.yaw.sin());
+            let left = glam::Vec2::new(-fwd.y, fwd.x);
+            let mut stick = glam::Vec2::new(sticks.pitch, sticks.roll);
+            if stick.length() > 1.0 {
+                stick = stick.normalize();
+            }
+            let v_want = (fwd * stick.x - left * stick.y) * c.max_speed_mps;
+            let a_h = super::converter_accel_mps2(c, mode, v_want, m.v.truncate());
+            let a_z =
+                super::converter_climb_accel_mps2(c, c.climb_rate_mps(sticks.throttle), m.v.z);
+            m.a = a_h.extend(a_z);
+            m.v += m.a * dt_s;
+            m.p += m.v * dt_s;
+            m.yaw = wrap_angle(m.yaw - sticks.yaw * c.max_yaw_rate_dps.to_radians() * dt_s);
+            return;
+        }
         crate::control::shape_velocity_response(
             c,
             m.yaw,
@@ -319,14 +371,6 @@ impl GazeBot {
         m.yaw = wrap_angle(m.yaw - sticks.yaw * c.max_yaw_rate_dps.to_radians() * dt_s);
     }
 
-    /// True when a drone of `airframe` flown in `sim` answers the sticks as the bot's copy of
-    /// position hold's targets does: the built-in controller (the caller knows whether an
-    /// outside autopilot flies instead) in position hold with the `Velocity` stick response.
-    pub fn copies_response(airframe: &Airframe, sim: &crate::sim::SimConfig) -> bool {
-        sim.flight_mode == crate::control::FlightMode::PositionHold
-            && airframe.controller.stick_response == crate::airframe::StickResponse::Velocity
-    }
-
     /// Tells the bot which sticks fly from `t_s` on when something else turns its decisions
     /// into commands (the eye pipeline reads them from a face, and misreads or lags): its
     /// feel for the drone then follows what flew, not what it meant, as a person sees the
@@ -338,8 +382,8 @@ impl GazeBot {
     /// Brings the felt targets up to `obs`: the sticks last returned were flown since the
     /// last command; on the ground, taking off or landing the targets rest where the drone
     /// is, and held still they settle on it; like the controller's, they stay within its
-    /// leashes of the drone. Without [`GazeBotParams::feel_targets`] position and velocity are
-    /// the drone's own, seen.
+    /// leashes of the drone. For any other [`Feel`] position and velocity are the drone's
+    /// own, seen.
     fn feel(&mut self, obs: &Observation) {
         let s = obs.state;
         match (obs.phase, self.last_command) {
@@ -358,8 +402,8 @@ impl GazeBot {
             }
             _ => self.felt = Targets::at_rest(s),
         }
-        if !self.params.feel_targets {
-            // No copy of this drone's answer: from where it is and how it moves, seen.
+        if self.params.feel != Feel::PositionHold {
+            // No copy of this drone's targets: from where it is and how it moves, seen.
             self.felt.p = s.position;
             self.felt.v = s.velocity;
         }

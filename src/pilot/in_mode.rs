@@ -20,6 +20,34 @@ const VEL_GAIN_PER_S: f32 = 2.5;
 /// Climb-rate loop of the converter in acro, (m/s²)/(m/s).
 const CLIMB_GAIN_PER_S: f32 = 3.0;
 
+/// The lean limit of `mode`, rad.
+fn max_tilt_rad(p: &ControllerParams, mode: FlightMode) -> f32 {
+    match mode {
+        FlightMode::Angle => p.angle_mode_max_tilt_deg,
+        _ => p.max_tilt_deg,
+    }
+    .to_radians()
+}
+
+/// The horizontal acceleration the converter leans for in `mode` to bring the drone's velocity
+/// `v_h` to the position-hold stick's `v_want_h` (m/s, m/s²): its velocity loop's gain, within
+/// the mode's lean limit. The gaze bot's feel for a drone flown through the converter plays
+/// the same answer forward ([`super::Feel::Converted`]).
+pub fn converter_accel_mps2(
+    p: &ControllerParams,
+    mode: FlightMode,
+    v_want_h: Vec2,
+    v_h: Vec2,
+) -> Vec2 {
+    ((v_want_h - v_h) * VEL_GAIN_PER_S).clamp_length_max(GRAVITY_MPS2 * max_tilt_rad(p, mode).tan())
+}
+
+/// The vertical acceleration the converter asks for in acro to bring the climb rate `vz` to
+/// `climb` (m/s, m/s²): its climb loop's gain, within the controller's vertical limit.
+pub fn converter_climb_accel_mps2(p: &ControllerParams, climb: f32, vz: f32) -> f32 {
+    ((climb - vz) * CLIMB_GAIN_PER_S).clamp(-p.max_accel_z_mps2, p.max_accel_z_mps2)
+}
+
 /// Turns position-hold commands into angle- or acro-mode sticks.
 #[derive(Debug, Clone)]
 pub struct ModeSticks {
@@ -61,13 +89,8 @@ impl ModeSticks {
             stick = stick.normalize();
         }
         let v_want = (fwd * stick.x - left * stick.y) * self.p.max_speed_mps;
-        let max_tilt = match self.mode {
-            FlightMode::Angle => self.p.angle_mode_max_tilt_deg,
-            _ => self.p.max_tilt_deg,
-        }
-        .to_radians();
-        let a_h = ((v_want - s.velocity.truncate()) * VEL_GAIN_PER_S)
-            .clamp_length_max(GRAVITY_MPS2 * max_tilt.tan());
+        let a_h = converter_accel_mps2(&self.p, self.mode, v_want, s.velocity.truncate());
+        let max_tilt = max_tilt_rad(&self.p, self.mode);
         let sticks = match self.mode {
             FlightMode::PositionHold => st,
             FlightMode::Angle => {
@@ -90,8 +113,7 @@ impl ModeSticks {
     fn acro_sticks(&self, st: &Sticks, obs: &Observation, a_h: Vec2) -> Sticks {
         let s = obs.state;
         let climb = self.p.climb_rate_mps(st.throttle);
-        let a_z = ((climb - s.velocity.z) * CLIMB_GAIN_PER_S)
-            .clamp(-self.p.max_accel_z_mps2, self.p.max_accel_z_mps2);
+        let a_z = converter_climb_accel_mps2(&self.p, climb, s.velocity.z);
         let drag = self.drag * s.velocity * s.velocity.abs();
         let mut f = self.mass_kg * (a_h.extend(a_z) + Vec3::Z * GRAVITY_MPS2) + drag;
         f.z = f.z.max(0.2 * self.mass_kg * GRAVITY_MPS2);

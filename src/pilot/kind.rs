@@ -168,11 +168,11 @@ impl PilotRecipe {
 
     /// This recipe for a drone whose answer the gaze bot has no copy of (an outside
     /// autopilot flies it): the gaze bot then predicts from the drone's visible motion
-    /// ([`GazeBotParams::feel_targets`]); other pilots are unchanged.
+    /// ([`super::Feel::Sight`]); other pilots are unchanged.
     pub fn by_sight(&self) -> Self {
         match self {
             PilotRecipe::GazeBot(p) => PilotRecipe::GazeBot(GazeBotParams {
-                feel_targets: false,
+                feel: super::Feel::Sight,
                 ..p.clone()
             }),
             other => other.clone(),
@@ -195,7 +195,7 @@ impl PilotRecipe {
                     track,
                     airframe,
                     GazeBotParams {
-                        feel_targets: p.feel_targets && GazeBot::copies_response(airframe, sim),
+                        feel: p.feel.within(airframe, sim),
                         ..p.clone()
                     },
                     seed,

@@ -10,9 +10,9 @@ mod kind;
 mod replay;
 mod stick_bot;
 
-pub use gaze_bot::{GazeBot, GazeBotParams};
+pub use gaze_bot::{Feel, GazeBot, GazeBotParams};
 pub use guidance::{Guidance, Progress, Route};
-pub use in_mode::{InMode, ModeSticks};
+pub use in_mode::{InMode, ModeSticks, converter_accel_mps2, converter_climb_accel_mps2};
 pub use kind::{BotParams, PilotKind, PilotRecipe, RecipeError, UnknownPilot};
 pub use replay::ReplayPilot;
 pub use stick_bot::{StickBot, StickBotParams};

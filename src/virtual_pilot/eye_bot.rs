@@ -50,12 +50,11 @@ impl Default for EyeBotParams {
 }
 
 impl EyeBotParams {
-    /// These settings for a drone of `airframe` flown in `sim`: the person flies by their copy
-    /// of position hold's targets only where it is the drone's answer
-    /// ([`GazeBot::copies_response`]).
+    /// These settings for a drone of `airframe` flown in `sim`: the person's feel for the
+    /// drone narrowed to what flies ([`crate::pilot::Feel::within`]).
     pub fn flown_in(&self, airframe: &Airframe, sim: &crate::sim::SimConfig) -> Self {
         let mut p = self.clone();
-        p.bot.feel_targets &= GazeBot::copies_response(airframe, sim);
+        p.bot.feel = p.bot.feel.within(airframe, sim);
         p
     }
 }
