@@ -1,5 +1,7 @@
 //! A model of an eye-control user: only the ten discrete actions, chosen at a bounded rate,
-//! applied after a reaction delay, and sometimes misrecognised.
+//! applied after a reaction delay, and sometimes misrecognised. It decides with a feel for the
+//! drone ([`Feel`]): a copy of how the drone answers the sticks that flew, played forward to
+//! where the drone will be, and head, when a decision is felt.
 
 use super::{Guidance, Observation, Pilot, Progress, Route};
 use crate::airframe::{Airframe, ControllerParams};
