@@ -13,10 +13,23 @@ use glam::{Mat3, Mat4, Quat, Vec2, Vec3, Vec4};
 /// Free height above the drone needed to take off, beyond the take-off height, m.
 const TAKEOFF_CLEARANCE_M: f32 = 0.5;
 
+/// The horizontal velocity position hold's sticks ask for, m/s: pitch forward and roll to the
+/// right in the frame of heading `yaw_rad`, the stick pair limited to full deflection, scaled
+/// by the top speed.
+pub fn stick_velocity_mps(p: &ControllerParams, yaw_rad: f32, st: &Sticks) -> Vec2 {
+    let fwd = Vec2::new(yaw_rad.cos(), yaw_rad.sin());
+    let left = Vec2::new(-fwd.y, fwd.x);
+    let mut stick = Vec2::new(st.pitch, st.roll);
+    if stick.length() > 1.0 {
+        stick = stick.normalize();
+    }
+    (fwd * stick.x - left * stick.y) * p.max_speed_mps
+}
+
 /// One step of position hold's target shaping with the `Velocity` stick response: the
-/// velocity target (m/s) moves toward the sticks' velocity — pitch and roll in the frame of
-/// `yaw_tgt_rad` scaled by the top speed, `vz_des_mps` up — at the shaper's gain
-/// (`SHAPER_GAIN_PER_S`), its acceleration (m/s²) limited to the horizontal (braking with centred sticks) and vertical
+/// velocity target (m/s) moves toward the sticks' velocity ([`stick_velocity_mps`] in the
+/// frame of `yaw_tgt_rad`, `vz_des_mps` up) at the shaper's gain (`SHAPER_GAIN_PER_S`), its
+/// acceleration (m/s²) limited to the horizontal (braking with centred sticks) and vertical
 /// maxima and changed at most at the jerk limit. The controller flies this; the gaze bot plays
 /// the same response forward to predict it (one implementation, so the two cannot part).
 pub fn shape_velocity_response(
@@ -28,17 +41,11 @@ pub fn shape_velocity_response(
     acc_tgt_mps2: &mut Vec3,
     dt_s: f32,
 ) {
-    let fwd = Vec2::new(yaw_tgt_rad.cos(), yaw_tgt_rad.sin());
-    let left = Vec2::new(-fwd.y, fwd.x);
-    let mut stick = Vec2::new(st.pitch, st.roll);
-    if stick.length() > 1.0 {
-        stick = stick.normalize();
-    }
     let a_des_z = ((vz_des_mps - vel_tgt_mps.z) * SHAPER_GAIN_PER_S)
         .clamp(-p.max_accel_z_mps2, p.max_accel_z_mps2);
     let jerk_step = p.max_jerk_mps3 * dt_s;
-    let v_des_h = (fwd * stick.x - left * stick.y) * p.max_speed_mps;
-    let h_limit = if stick.length() < 0.02 {
+    let v_des_h = stick_velocity_mps(p, yaw_tgt_rad, st);
+    let h_limit = if Vec2::new(st.pitch, st.roll).length() < 0.02 {
         p.brake_accel_mps2
     } else {
         p.max_accel_mps2

@@ -15,7 +15,7 @@ pub use action::{ActionMagnitudes, ActionMapper, GazeAction};
 pub use confusion::{Confusion, ConfusionError, action_index};
 pub use controller::{
     ACRO_IDLE_FRACTION, FlightController, YAW_LEASH_RAD, attitude_from_thrust_dir,
-    shape_velocity_response, takeoff_headroom_needed_m, wrap_angle,
+    shape_velocity_response, stick_velocity_mps, takeoff_headroom_needed_m, wrap_angle,
 };
 pub use external::{ExternalController, MotorInput};
 pub use rates::{AcroRates, AxisRates};

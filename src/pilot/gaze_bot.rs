@@ -3,6 +3,7 @@
 //! drone ([`Feel`]): a copy of how the drone answers the sticks that flew, played forward to
 //! where the drone will be, and head, when a decision is felt.
 
+use super::feel::{Feel, Targets};
 use super::{Guidance, Observation, Pilot, Progress, Route};
 use crate::airframe::{Airframe, ControllerParams};
 use crate::control::wrap_angle;
@@ -34,44 +35,6 @@ pub struct GazeBotParams {
     /// What the bot's feel for the drone is a copy of ([`Feel`]); the pilot builders narrow
     /// it to the drone flown ([`Feel::within`]).
     pub feel: Feel,
-}
-
-/// What the gaze bot's feel for the drone copies: how the drone answers its sticks, as a
-/// person learns the drone they fly.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Feel {
-    /// The built-in controller's position hold with the `Velocity` stick response: a copy of
-    /// its targets, driven by the sticks that flew through its own shaping
-    /// ([`crate::control::shape_velocity_response`]).
-    PositionHold,
-    /// Angle or acro through [`super::InMode`]: from the drone's seen position and velocity,
-    /// its velocity led as the converter leads it ([`super::converter_accel_mps2`]).
-    Converted(crate::control::FlightMode),
-    /// A drone whose answer the bot has no copy of (`stick_response: Loiter`, ArduPilot): from
-    /// its seen position and velocity, through position hold's shaping as the nearest answer
-    /// it knows.
-    Sight,
-}
-
-impl Feel {
-    /// This feel for a drone of `airframe` flown in `sim` by the built-in controller: its
-    /// copy where the flight mode and stick response are the ones it copies, else the
-    /// converter's (angle, acro) or sight (another stick response). `Sight` stays `Sight`
-    /// (the caller knows an outside autopilot flies).
-    pub fn within(self, airframe: &Airframe, sim: &crate::sim::SimConfig) -> Self {
-        use crate::control::FlightMode;
-        match (self, sim.flight_mode) {
-            (Feel::Sight, _) => Feel::Sight,
-            (_, FlightMode::PositionHold)
-                if airframe.controller.stick_response
-                    == crate::airframe::StickResponse::Velocity =>
-            {
-                Feel::PositionHold
-            }
-            (_, FlightMode::PositionHold) => Feel::Sight,
-            (_, mode) => Feel::Converted(mode),
-        }
-    }
 }
 
 impl Default for GazeBotParams {
@@ -119,32 +82,6 @@ const CLEAR_SHARE: f32 = 0.9;
 /// How far before a gate's plane [`GazeBot::clear_through`] asks the path to be inside the
 /// opening, m (the frame's depth and the airframe's radius, with a margin).
 const CHECK_BEFORE_PLANE_M: f32 = 1.0;
-
-/// Position hold's targets as the bot knows them (m, m/s, m/s², rad): where the drone is
-/// asked to be, how fast and how hard it is asked to move, and the heading it is asked to
-/// hold. The bot keeps them from the sticks it has flown, the way a person's feel for a drone
-/// is a copy of what they asked of it ([`GazeBot::feel`]), and plays them forward to predict.
-/// The copy is of the built-in controller's default (`Velocity`) stick response; for other
-/// answers see [`Feel`].
-#[derive(Debug, Clone, Copy)]
-struct Targets {
-    p: glam::Vec3,
-    v: glam::Vec3,
-    a: glam::Vec3,
-    yaw: f32,
-}
-
-impl Targets {
-    /// Targets at rest where the drone is (as position hold's are on take-off).
-    fn at_rest(s: &crate::control::DroneState) -> Self {
-        Self {
-            p: s.position,
-            v: glam::Vec3::ZERO,
-            a: glam::Vec3::ZERO,
-            yaw: s.yaw(),
-        }
-    }
-}
 
 /// The gaze bot. Deterministic for a given seed.
 pub struct GazeBot {
@@ -335,42 +272,8 @@ impl GazeBot {
         while left > 1e-6 {
             let dt = left.min(PREDICT_STEP_S);
             left -= dt;
-            self.shape(m, &sticks, dt);
+            m.answer(self.params.feel, &self.controller, &sticks, dt);
         }
-    }
-
-    /// One step of the drone's answer to `sticks` as the bot's [`Feel`] has it: position
-    /// hold's targets as the controller shapes them, or the converter's lean.
-    fn shape(&self, m: &mut Targets, sticks: &crate::control::Sticks, dt_s: f32) {
-        let c = &self.controller;
-        if let Feel::Converted(mode) = self.params.feel {
-            let fwd = glam::Vec2::new(m.yaw.cos(), m.yaw.sin());
-            let left = glam::Vec2::new(-fwd.y, fwd.x);
-            let mut stick = glam::Vec2::new(sticks.pitch, sticks.roll);
-            if stick.length() > 1.0 {
-                stick = stick.normalize();
-            }
-            let v_want = (fwd * stick.x - left * stick.y) * c.max_speed_mps;
-            let a_h = super::converter_accel_mps2(c, mode, v_want, m.v.truncate());
-            let a_z =
-                super::converter_climb_accel_mps2(c, c.climb_rate_mps(sticks.throttle), m.v.z);
-            m.a = a_h.extend(a_z);
-            m.v += m.a * dt_s;
-            m.p += m.v * dt_s;
-            m.yaw = wrap_angle(m.yaw - sticks.yaw * c.max_yaw_rate_dps.to_radians() * dt_s);
-            return;
-        }
-        crate::control::shape_velocity_response(
-            c,
-            m.yaw,
-            sticks,
-            c.climb_rate_mps(sticks.throttle),
-            &mut m.v,
-            &mut m.a,
-            dt_s,
-        );
-        m.p += m.v * dt_s;
-        m.yaw = wrap_angle(m.yaw - sticks.yaw * c.max_yaw_rate_dps.to_radians() * dt_s);
     }
 
     /// Tells the bot which sticks fly from `t_s` on when something else turns its decisions
@@ -393,7 +296,7 @@ impl GazeBot {
                 let dt = (obs.t_s - t) as f32;
                 if dt > 0.0 {
                     let mut m = self.felt;
-                    self.shape(&mut m, &sticks, dt);
+                    m.answer(self.params.feel, &self.controller, &sticks, dt);
                     // Held still, the drone shows where its target is: the feel drifts there
                     // (after a take-off, or a target the controller drew back to the drone).
                     if m.v.length() < 0.05 && m.a.length() < 0.1 {

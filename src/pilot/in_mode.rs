@@ -10,6 +10,7 @@ use super::{Observation, Pilot};
 use crate::airframe::{Airframe, ControllerParams};
 use crate::control::{
     AcroRates, Command, FlightMode, FlightPhase, Sticks, attitude_from_thrust_dir,
+    stick_velocity_mps,
 };
 use crate::physics::GRAVITY_MPS2;
 use crate::sim::SimConfig;
@@ -84,11 +85,7 @@ impl ModeSticks {
         let yaw = s.yaw();
         let fwd = Vec2::new(yaw.cos(), yaw.sin());
         let left = Vec2::new(-fwd.y, fwd.x);
-        let mut stick = Vec2::new(st.pitch, st.roll);
-        if stick.length() > 1.0 {
-            stick = stick.normalize();
-        }
-        let v_want = (fwd * stick.x - left * stick.y) * self.p.max_speed_mps;
+        let v_want = stick_velocity_mps(&self.p, yaw, &st);
         let a_h = converter_accel_mps2(&self.p, self.mode, v_want, s.velocity.truncate());
         let max_tilt = max_tilt_rad(&self.p, self.mode);
         let sticks = match self.mode {

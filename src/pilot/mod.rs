@@ -3,6 +3,7 @@
 //! people's pilots (keyboard, gamepad, eyes) implement the same trait outside the core, where
 //! their devices are.
 
+mod feel;
 mod gaze_bot;
 mod guidance;
 mod in_mode;
@@ -10,7 +11,8 @@ mod kind;
 mod replay;
 mod stick_bot;
 
-pub use gaze_bot::{Feel, GazeBot, GazeBotParams};
+pub use feel::Feel;
+pub use gaze_bot::{GazeBot, GazeBotParams};
 pub use guidance::{Guidance, Progress, Route};
 pub use in_mode::{InMode, ModeSticks, converter_accel_mps2, converter_climb_accel_mps2};
 pub use kind::{BotParams, PilotKind, PilotRecipe, RecipeError, UnknownPilot};
