@@ -8,6 +8,7 @@ use super::face::{Expression, FaceRig, IRIS_RADIUS_CM, PUPIL_RADIUS_CM, PosedFac
 use crate::gaze::RgbFrame;
 use crate::rng::Rng;
 use glam::{Vec2, Vec3, Vec3A};
+use std::ops::BitAnd;
 
 /// A pinhole webcam: image size and horizontal field of view.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -95,8 +96,10 @@ pub struct Truth {
 /// Renders `e` of `rig` through `cam` under `look`; `noise` draws the sensor noise.
 ///
 /// Only the face's box (its projected vertices and eyeballs, with a margin for the blur) is
-/// shaded in floating point; the rest of the frame is the wall's gradient. Every value then
-/// gets the sensor noise and is rounded to 8 bits in one pass, row by row.
+/// shaded in floating point; the rest of the frame is the wall's gradient. The triangles are
+/// rasterised first into depth and triangle ids only; each pixel of the box is then shaded
+/// once, run by run of pixels that show the same triangle. Every value then gets the sensor
+/// noise and is rounded to 8 bits in one pass, row by row.
 pub fn render(
     rig: &FaceRig,
     e: &Expression,
@@ -125,65 +128,116 @@ pub fn render_with(
     let light = look.light_dir.normalize_or(Vec3::NEG_Z);
     let screen: Vec<Option<Vec2>> = posed.vertices_m.iter().map(|&p| cam.project(p)).collect();
     let region = face_region(&posed, &screen, cam);
-    let mut color = vec![Vec3A::ZERO; region.w * region.h];
-    for (y, row) in color.chunks_mut(region.w.max(1)).enumerate() {
-        row.fill(bg * shade(region.y0 + y));
-    }
-    // Inverse depth, 1/m (0: nothing drawn).
-    let mut depth = vec![0.0f32; region.w * region.h];
+    sensor.scale_noise(look.noise_sd);
+    // The sensor's buffers from the frame before, refilled: no allocation per frame.
+    let Scratch {
+        color,
+        depth,
+        ids,
+        skins,
+        region_w,
+        blur_rows,
+        row_base,
+    } = &mut sensor.scratch;
+    *region_w = region.w;
+    let n = region.w * region.h;
+    // Inverse depth, 1/m (0: nothing drawn), and which triangle is nearest at each pixel.
+    depth.clear();
+    depth.resize(n, 0.0);
+    ids.clear();
+    ids.resize(n, NO_TRIANGLE);
+    skins.clear();
+    // First where each triangle is nearest (depth and id only), ...
     for t in &rig.mesh.triangles {
         let [a, b, c] = t.map(|i| i as usize);
         let (Some(sa), Some(sb), Some(sc)) = (screen[a], screen[b], screen[c]) else {
             continue;
         };
         let p = [a, b, c].map(|i| posed.vertices_m[i]);
-        let mut n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
-        if n.dot(p[0]) > 0.0 {
-            n = -n; // light the side the camera sees
-        }
-        let lit = look.ambient + look.light * n.dot(light).max(0.0);
         let tex = [a, b, c].map(|i| rig.identity.vertex_px[i]);
-        // Every point of the triangle lies between its corners: no clamping needed there.
-        let inside = tex.iter().all(|&t| rig.texture.holds(t));
-        fill_triangle(
+        // Ids are u16 with one kept for none: a mesh holds fewer triangles (`FaceMesh`).
+        let Ok(id) = u16::try_from(skins.len()) else {
+            break;
+        };
+        if id == NO_TRIANGLE {
+            break;
+        }
+        let Some(map) = fill_triangle(
             [sa, sb, sc],
             [p[0].z, p[1].z, p[2].z],
             tex,
             &region,
-            &mut depth,
-            |px, uv| {
-                color[px] = if inside {
-                    rig.texture.sample_inside(uv)
-                } else {
-                    rig.texture.sample(uv)
-                } * lit;
-            },
-        );
+            depth,
+            ids,
+            id,
+        ) else {
+            continue;
+        };
+        let mut normal = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
+        if normal.dot(p[0]) > 0.0 {
+            normal = -normal; // light the side the camera sees
+        }
+        skins.push(Skin {
+            map,
+            lit: look.ambient + look.light * normal.dot(light).max(0.0),
+            // Every point of the triangle lies between its corners: no clamping needed there.
+            inside: tex.iter().all(|&t| rig.texture.holds(t)),
+        });
     }
+    // ... then each pixel shaded once, row by row: the photo where a triangle is, the wall
+    // elsewhere.
+    color.clear();
+    color.resize(n, Vec3A::ZERO);
+    let rows = ids
+        .chunks_exact(region.w.max(1))
+        .zip(color.chunks_exact_mut(region.w.max(1)));
+    for (y, (ids, out)) in (region.y0..).zip(rows) {
+        // Run by run of pixels that show the same triangle (or the wall).
+        let mut x = 0;
+        while let Some(&id) = ids.get(x) {
+            let run = ids[x..].iter().take_while(|&&i| i == id).count();
+            let out = &mut out[x..x + run];
+            let at = |k: usize| (region.x0 + x + k) as f32;
+            match skins.get(usize::from(id)) {
+                None => out.fill(bg * shade(y)),
+                Some(skin) if skin.inside => {
+                    let start = skin.map.at(at(0), y as f32);
+                    rig.texture
+                        .shade_run_inside(start, skin.map.per_x, skin.lit, out);
+                }
+                Some(skin) => {
+                    for (k, c) in out.iter_mut().enumerate() {
+                        *c = rig.texture.sample(skin.map.at(at(k), y as f32)) * skin.lit;
+                    }
+                }
+            }
+            x += run;
+        }
+    }
+    let (color, depth) = (&mut color[..], &mut depth[..]);
     for (k, eye) in posed.eyes.iter().enumerate() {
-        draw_eyeball(
-            rig, k, eye, cam, &region, look, light, &mut color, &mut depth,
-        );
+        draw_eyeball(rig, k, eye, cam, &region, look, light, color, depth);
     }
     if look.blur {
         // Only the face has edges to soften: the wall is a smooth gradient.
-        box_blur(&mut color, &region, w, h);
+        box_blur(color, blur_rows, &region, w, h);
     }
     let mut data = vec![0u8; w * h * 3];
     let frame_offset = noise.next_u64() as usize;
-    let plane = sensor.noise(look.noise_sd);
     // Values in fixed point, 1/64 of a level, so that adding a row's noise and rounding are
     // integer steps over 8 values at a time.
     // Clamped, then rounded by truncating from a positive offset (no libm call per value).
     let fixed = |v: f32| ((v * 255.0 * 64.0).clamp(-4096.0, 20000.0) + 4096.5) as i32 as i16 - 4096;
     // Rounded to the nearest level, clamped to 8 bits.
     let level = |b: i16, n: i16| (b.saturating_add(n).saturating_add(32) >> 6).clamp(0, 255) as u8;
-    let mut row_base = vec![0i16; w * 3];
+    row_base.clear();
+    row_base.resize(w * 3, 0);
+    let plane = NoisePlane(&sensor.plane);
     for (y, out) in data.chunks_exact_mut(w * 3).enumerate() {
         let wall = (bg * shade(y)).to_array().map(fixed);
         // The wall, 8 pixels at a time.
         let pattern: [i16; 24] = std::array::from_fn(|i| wall[i % 3]);
-        let offset = frame_offset.wrapping_add(y * w * 3);
+        let offset = row_offset(frame_offset, y);
         let noise = plane.row(offset, w * 3);
         let in_region = (region.y0..region.y0 + region.h).contains(&y);
         if let (Some(noise), false) = (noise, in_region) {
@@ -220,13 +274,13 @@ pub fn render_with(
             }
         }
         if let Some(noise) = noise {
-            for ((o, &b), &n) in out.iter_mut().zip(&row_base).zip(noise) {
+            for ((o, &b), &n) in out.iter_mut().zip(row_base.iter()).zip(noise) {
                 *o = level(b, n);
             }
         } else {
             // A row wider than the plane (never a webcam) reads it round.
             let noise = plane.0.iter().cycle().skip(offset % plane.0.len());
-            for ((o, &b), &n) in out.iter_mut().zip(&row_base).zip(noise) {
+            for ((o, &b), &n) in out.iter_mut().zip(row_base.iter()).zip(noise) {
                 *o = level(b, n);
             }
         }
@@ -309,12 +363,65 @@ fn face_region(posed: &PosedFace, screen: &[Option<Vec2>], cam: &Webcam) -> Regi
 /// scaled to the look's strength in 1/64 of a level. Each frame reads its rows from a window of
 /// the plane at an offset drawn from the frame's generator, so a frame costs one draw, not a
 /// million; two frames share a pixel's noise only where their offsets coincide.
+///
+/// It also keeps the rasteriser's working buffers from one frame to the next, so that a
+/// camera filming many frames allocates (and the kernel zeroes) none of them per frame.
 #[derive(Debug, Clone, Default)]
 pub struct Sensor {
     /// The strength the plane is scaled to, levels (sd).
     sd: f32,
     /// The scaled plane, [`NOISE_PLANE_LEN`] values (empty until first used).
     plane: Vec<i16>,
+    /// Working buffers, their contents meaningless between frames.
+    scratch: Scratch,
+}
+
+/// How one drawn triangle is shaded: where its pixels read the photo, and its light.
+#[derive(Debug, Clone, Copy)]
+struct Skin {
+    map: TexMap,
+    /// Ambient plus diffuse light on the triangle.
+    lit: f32,
+    /// True when the whole triangle reads the photo inside its edges (no clamping).
+    inside: bool,
+}
+
+/// The id of no triangle, in [`Scratch::ids`].
+const NO_TRIANGLE: u16 = u16::MAX;
+
+/// An affine map from image pixels to photo points: the photo point at pixel (x, y)'s centre
+/// is `at_origin + per_x·x + per_y·y` (the centre's +0.5 folded into `at_origin`).
+#[derive(Debug, Clone, Copy)]
+struct TexMap {
+    at_origin: Vec2,
+    per_x: Vec2,
+    per_y: Vec2,
+}
+
+impl TexMap {
+    /// The photo point at pixel (x, y) (its index, not its centre), px.
+    fn at(&self, x: f32, y: f32) -> Vec2 {
+        self.at_origin + self.per_x * x + self.per_y * y
+    }
+}
+
+/// The rasteriser's working buffers, refilled by every frame.
+#[derive(Debug, Clone, Default)]
+struct Scratch {
+    /// Linear colour over the face's region.
+    color: Vec<Vec3A>,
+    /// Inverse depth over the face's region, 1/m.
+    depth: Vec<f32>,
+    /// Which of `skins` is nearest at each pixel of the region ([`NO_TRIANGLE`]: none).
+    ids: Vec<u16>,
+    /// How to shade each triangle drawn this frame.
+    skins: Vec<Skin>,
+    /// The region's width, px, as last rendered (rows of `ids` and `depth`).
+    region_w: usize,
+    /// The blur's horizontal means.
+    blur_rows: Vec<Vec3A>,
+    /// One image row in fixed point, before the noise.
+    row_base: Vec<i16>,
 }
 
 /// A sensor's noise at one strength, to read rows from.
@@ -332,8 +439,8 @@ impl NoisePlane<'_> {
 }
 
 impl Sensor {
-    /// The plane scaled to `sd` levels (rescaled only when `sd` changed).
-    fn noise(&mut self, sd: f32) -> NoisePlane<'_> {
+    /// Scales the plane to `sd` levels (only when `sd` changed).
+    fn scale_noise(&mut self, sd: f32) {
         let sd = if sd.is_finite() {
             sd.clamp(0.0, 64.0)
         } else {
@@ -347,8 +454,16 @@ impl Sensor {
                 .collect();
             self.sd = sd;
         }
-        NoisePlane(&self.plane)
     }
+}
+
+/// Where row `y` of a frame reads its noise: a 64-bit mix (SplitMix64's finaliser) of the
+/// frame's draw and the row, so rows read unrelated windows of the plane.
+fn row_offset(frame: usize, y: usize) -> usize {
+    let mut z = (frame as u64) ^ (y as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    (z ^ (z >> 31)) as usize
 }
 
 /// Unit normal numbers in fixed point ([`NOISE_ONE`] = 1 sd), drawn once from a fixed seed.
@@ -363,7 +478,7 @@ fn unit_noise() -> &'static [i16] {
 }
 
 /// Values in the noise plane (2 MB).
-const NOISE_PLANE_LEN: usize = 1 << 20;
+const NOISE_PLANE_LEN: usize = 1 << 17;
 /// The unit plane's fixed point: one standard deviation.
 const NOISE_ONE: f32 = 1024.0;
 
@@ -380,41 +495,42 @@ fn truth(posed: &PosedFace, screen: &[Option<Vec2>], cam: &Webcam) -> Truth {
     }
 }
 
-/// Rasterises one screen triangle into `region`, depth-testing against and writing `depth`
-/// (inverse camera depth, 1/m: larger is nearer, 0 is empty); `shade(index, uv)` colours each
-/// pixel (its index into the region's buffers, the texture point there).
+/// Rasterises one screen triangle into `region`: where it is nearer than what `depth` holds
+/// (inverse camera depth, 1/m: larger is nearer, 0 is empty), writes its inverse depth there
+/// and `id` into `ids`. Returns where its pixels read the photo (`tex`, the corners' photo
+/// points), or `None` when it covers no pixel of the region's rows and columns.
 ///
-/// Barycentrics, inverse depth and texture point are affine in the image, so each is stepped
-/// by a constant per pixel. Inverse depth is exact that way; the texture point is not
-/// perspective-corrected: across one face-mesh triangle (≈ 1 cm, its depth varying by well
-/// under 1 % at 35–70 cm) that errs by a hundredth of a texel.
+/// Barycentrics, inverse depth and texture point are affine in the image. Inverse depth is
+/// exact that way; the texture point is not perspective-corrected: across one face-mesh
+/// triangle (≈ 1 cm, its depth varying by well under 1 % at 35–70 cm) that errs by a
+/// hundredth of a texel.
 fn fill_triangle(
     s: [Vec2; 3],
     z: [f32; 3],
     tex: [Vec2; 3],
     region: &Region,
     depth: &mut [f32],
-    mut shade: impl FnMut(usize, Vec2),
-) {
+    ids: &mut [u16],
+    id: u16,
+) -> Option<TexMap> {
     let area = (s[1] - s[0]).perp_dot(s[2] - s[0]);
     if area.abs() < 1e-6 || region.w == 0 {
-        return;
+        return None;
     }
-    // The box in whole pixels, a pixel wider each side (truncation instead of floor and
-    // ceil; the edge test decides each pixel).
-    let lo = s[0].min(s[1]).min(s[2]) - Vec2::ONE;
-    let hi = s[0].max(s[1]).max(s[2]) + Vec2::ONE;
+    // The box of pixels the triangle can reach, clipped to the region (truncation is floor
+    // for values ≥ 0; the spans below decide each row).
+    let (s_lo, s_hi) = (s[0].min(s[1]).min(s[2]), s[0].max(s[1]).max(s[2]));
     let (rx1, ry1) = (
         (region.x0 + region.w - 1) as i32,
         (region.y0 + region.h - 1) as i32,
     );
     let (x0, y0) = (
-        (lo.x as i32).max(region.x0 as i32),
-        (lo.y as i32).max(region.y0 as i32),
+        s_lo.x.max(region.x0 as f32) as i32,
+        s_lo.y.max(region.y0 as f32) as i32,
     );
-    let (x1, y1) = ((hi.x as i32).min(rx1), (hi.y as i32).min(ry1));
-    if x0 > x1 || y0 > y1 {
-        return;
+    let (x1, y1) = ((s_hi.x as i32).min(rx1), (s_hi.y as i32).min(ry1));
+    if x0 > x1 || y0 > y1 || s_hi.x < 0.0 || s_hi.y < 0.0 {
+        return None;
     }
     // Barycentric k at q is (s[k+1] − q) ⊥ (s[k+2] − q) / area.
     let edge = |k: usize, q: Vec2| (s[(k + 1) % 3] - q).perp_dot(s[(k + 2) % 3] - q) / area;
@@ -433,44 +549,73 @@ fn fill_triangle(
     let (dy0, dy1, dwy, duvy) = (by[0] - b_0[0], by[1] - b_0[1], wy - w_0, uvy - uv_0);
     let dx2 = -(dx0 + dx1);
     let last = (x1 - x0) as f32;
-    for (row, y) in (y0..=y1).enumerate() {
+    // Where along row r (from y0) edge k crosses zero, in pixels from x0, is affine in r:
+    // −(b_k + dy_k·r)/dx_k. An edge rising along the row (dx > 0) bounds the span on the left,
+    // a falling one on the right; the other bound of each is ±∞. An edge level along the row
+    // bounds neither: its sign holds for the whole row, checked once per row.
+    let (b_0k, dxk, dyk) = (
+        Vec3A::new(b_0[0], b_0[1], 1.0 - b_0[0] - b_0[1]),
+        Vec3A::new(dx0, dx1, dx2),
+        Vec3A::new(dy0, dy1, -(dy0 + dy1)),
+    );
+    let (cross_a, cross_b) = (-b_0k / dxk, -dyk / dxk);
+    let rising = dxk.cmpgt(Vec3A::ZERO);
+    let falling = dxk.cmplt(Vec3A::ZERO);
+    let level = !(rising | falling);
+    let (lo_a, lo_b) = (
+        Vec3A::select(rising, cross_a, Vec3A::NEG_INFINITY),
+        Vec3A::select(rising, cross_b, Vec3A::ZERO),
+    );
+    let (hi_a, hi_b) = (
+        Vec3A::select(falling, cross_a, Vec3A::INFINITY),
+        Vec3A::select(falling, cross_b, Vec3A::ZERO),
+    );
+    // Rows whose pixel centres lie within the triangle's height (and SPAN_SLACK_PX).
+    let first_row = (s_lo.y - 0.5 - SPAN_SLACK_PX - y0 as f32).max(0.0);
+    let first_row = first_row as i32 + i32::from((first_row as i32 as f32) < first_row);
+    let last_row = ((s_hi.y - 0.5 + SPAN_SLACK_PX).min(y1 as f32) - y0 as f32) as i32;
+    for row in first_row.max(0)..=last_row.min(y1 - y0) {
+        let y = y0 + row;
         let r = row as f32;
-        let (r0, r1) = (b_0[0] + dy0 * r, b_0[1] + dy1 * r);
-        // The span of this row inside all three edges (each b + d·t ≥ 0), one pixel wider
-        // each side for rounding; the exact test below decides each pixel.
-        let (mut t_lo, mut t_hi) = (0.0f32, last);
-        for (v, d) in [(r0, dx0), (r1, dx1), (1.0 - r0 - r1, dx2)] {
-            if d > 0.0 {
-                t_lo = t_lo.max(-v / d - 1.0);
-            } else if d < 0.0 {
-                t_hi = t_hi.min(-v / d + 1.0);
-            } else if v < 0.0 {
-                t_hi = -1.0;
-            }
-        }
-        if t_lo.is_nan() || t_hi.is_nan() || t_lo > t_hi {
+        if level.any() && (b_0k + dyk * r).cmplt(Vec3A::ZERO).bitand(level).any() {
             continue;
         }
-        // Both are ≥ 0 here, so truncation is floor (the span's slack covers the rest).
-        let (from, to) = (t_lo as usize, t_hi as usize);
-        let t = from as f32;
-        let (mut b0, mut b1) = (r0 + dx0 * t, r1 + dx1 * t);
-        let mut w = w_0 + dwy * r + dwx * t;
-        let mut uv = uv_0 + duvy * r + duvx * t;
+        // The span of this row inside all three edges (each b + d·t ≥ 0), SPAN_SLACK_PX wider
+        // each side, so that a pixel centre on an edge two triangles share is drawn by both
+        // (the depth test picks one) and never by neither.
+        let t_lo = ((lo_a + lo_b * r).max_element() - SPAN_SLACK_PX).max(0.0);
+        let t_hi = ((hi_a + hi_b * r).min_element() + SPAN_SLACK_PX).min(last);
+        if t_lo.partial_cmp(&t_hi).is_none_or(|o| o.is_gt()) {
+            continue; // empty, or NaN
+        }
+        // Both are in 0..=last here: the first whole pixel at or after t_lo, the last at or
+        // before t_hi, by truncation.
+        let (from, to) = (t_lo as i32, t_hi as i32);
+        let from = from + i32::from((from as f32) < t_lo);
+        if from > to {
+            continue;
+        }
+        let mut w = w_0 + dwy * r + dwx * from as f32;
         let base = region.index(x0 as usize, y as usize);
-        let first = base + from;
-        for (i, d) in (first..).zip(&mut depth[first..=base + to]) {
-            if b0 >= 0.0 && b1 >= 0.0 && 1.0 - b0 - b1 >= 0.0 && w > *d {
+        let span = base + from as usize..=base + to as usize;
+        for (d, i) in depth[span.clone()].iter_mut().zip(&mut ids[span]) {
+            if w > *d {
                 *d = w;
-                shade(i, uv);
+                *i = id;
             }
-            b0 += dx0;
-            b1 += dx1;
             w += dwx;
-            uv += duvx;
         }
     }
+    Some(TexMap {
+        at_origin: uv_0 - duvx * (x0 as f32) - duvy * (y0 as f32),
+        per_x: duvx,
+        per_y: duvy,
+    })
 }
+
+/// How far past an edge's computed crossing a row's span reaches, px: far more than the
+/// rounding of the crossing (≈ 10⁻⁴ px), far less than a pixel.
+const SPAN_SLACK_PX: f32 = 1e-3;
 
 /// Ray-traces eyeball `k` where it is in front of what was drawn.
 #[allow(clippy::too_many_arguments)]
@@ -578,27 +723,32 @@ impl Texture {
         w < 4e6 && h < 4e6 && uv.x >= lo && uv.y >= lo && uv.x <= hi.x && uv.y <= hi.y
     }
 
-    /// [`Texture::sample`] at a point that [`Texture::holds`], without its clamps: the
-    /// integer part is taken by adding 2²³ to a value ≥ 0, which leaves it rounded to the
-    /// nearest integer in the mantissa's low bits, then one less where that rounded up. A
-    /// point outside reads a wrong texel near the edge, never out of bounds.
-    fn sample_inside(&self, uv: Vec2) -> Vec3A {
-        let (x, y) = (uv.x - 0.5, uv.y - 0.5);
-        let cell = |v: f32| {
-            let r = ((v + 8_388_608.0).to_bits() & 0x7f_ffff) as usize;
-            r.saturating_sub(usize::from(r as f32 > v))
-        };
+    /// Shades a run of pixels whose photo points start at `start` and step by `step` (each
+    /// point one that [`Texture::holds`]): each the bilinear sample there times `lit`. The
+    /// points step in fixed point, 1/65536 texel, so each pixel's cell and weights are a shift
+    /// and a mask; over a run (a triangle's row, a few pixels) that drifts by under 10⁻³
+    /// texel.
+    fn shade_run_inside(&self, start: Vec2, step: Vec2, lit: f32, out: &mut [Vec3A]) {
+        const ONE: f32 = 65536.0;
         let (w, h) = (self.width, self.height);
         if w < 2 || h < 2 {
-            return self.sample(uv);
+            return out.fill(Vec3A::ZERO);
         }
-        let (x0, y0) = (cell(x).min(w - 2), cell(y).min(h - 2));
-        let (fx, fy) = (x - x0 as f32, y - y0 as f32);
-        let row0 = y0 * w + x0;
+        let fixed = |v: f32| (v * ONE) as i32;
+        let (mut u, mut v) = (fixed(start.x - 0.5), fixed(start.y - 0.5));
+        let (du, dv) = (fixed(step.x), fixed(step.y));
         let t = &self.texels;
-        let top = t[row0].lerp(t[row0 + 1], fx);
-        let bottom = t[row0 + w].lerp(t[row0 + w + 1], fx);
-        top.lerp(bottom, fy)
+        for c in out {
+            let x0 = ((u >> 16).max(0) as usize).min(w - 2);
+            let y0 = ((v >> 16).max(0) as usize).min(h - 2);
+            let fx = (u & 0xffff) as f32 * (1.0 / ONE);
+            let fy = (v & 0xffff) as f32 * (1.0 / ONE);
+            let (top, bottom) = (&t[y0 * w + x0..][..2], &t[(y0 + 1) * w + x0..][..2]);
+            let upper = top[0].lerp(top[1], fx);
+            *c = upper.lerp(bottom[0].lerp(bottom[1], fx), fy) * lit;
+            u = u.wrapping_add(du);
+            v = v.wrapping_add(dv);
+        }
     }
 
     /// Bilinear sample at pixel coordinates (pixel centres at +0.5, clamped at the edges),
@@ -625,7 +775,7 @@ impl Texture {
 
 /// 3×3 box blur in place over the region's blur box (at the image's edges, of the pixels
 /// there are): a horizontal pass, then a vertical one, each dividing by the taps it had.
-fn box_blur(c: &mut [Vec3A], region: &Region, w: usize, h: usize) {
+fn box_blur(c: &mut [Vec3A], rows: &mut Vec<Vec3A>, region: &Region, w: usize, h: usize) {
     let (bx0, bx1) = region.blur_x;
     let (by0, by1) = region.blur_y;
     if bx0 > bx1 || by0 > by1 {
@@ -644,7 +794,8 @@ fn box_blur(c: &mut [Vec3A], region: &Region, w: usize, h: usize) {
     // region holds them).
     let (ry0, ry1) = (by0.saturating_sub(1), (by1 + 1).min(h - 1));
     let cols = bx1 + 1 - bx0;
-    let mut rows = vec![Vec3A::ZERO; cols * (ry1 + 1 - ry0)];
+    rows.clear();
+    rows.resize(cols * (ry1 + 1 - ry0), Vec3A::ZERO);
     for (y, out) in (ry0..=ry1).zip(rows.chunks_exact_mut(cols)) {
         let src = &c[region.index(region.x0, y)..][..region.w];
         let at = |x: usize| src[x - region.x0];
@@ -742,24 +893,72 @@ mod tests {
     }
 
     #[test]
-    fn the_unclamped_sample_equals_the_clamped_one_inside() {
+    fn a_run_inside_shades_as_the_clamped_sample_does() {
         let tex = &rig().texture;
         let mut rng = Rng::new(7);
-        let mut inside = 0;
-        for _ in 0..5000 {
-            let uv = Vec2::new(rng.range(-2.0, 130.0), rng.range(-2.0, 140.0));
-            if tex.holds(uv) {
-                inside += 1;
-                let d = (tex.sample_inside(uv) - tex.sample(uv)).abs().max_element();
-                assert!(d < 1e-5, "at {uv}: {d}");
+        let mut runs = 0;
+        for _ in 0..3000 {
+            let start = Vec2::new(rng.range(-2.0, 130.0), rng.range(-2.0, 140.0));
+            let step = Vec2::new(rng.range(-0.9, 0.9), rng.range(-0.9, 0.9));
+            let len = 1 + (rng.next_u64() % 12) as usize;
+            if !(0..len).all(|k| tex.holds(start + step * k as f32)) {
+                continue;
+            }
+            runs += 1;
+            let mut out = vec![Vec3A::ZERO; len];
+            tex.shade_run_inside(start, step, 0.8, &mut out);
+            for (k, c) in out.iter().enumerate() {
+                let uv = start + step * k as f32;
+                let d = (*c - tex.sample(uv) * 0.8).abs().max_element();
+                assert!(d < 1e-3, "at {uv} ({k} steps): {d}");
             }
         }
-        assert!(inside > 3000);
-        // Cell edges, where the rounding trick takes the lower cell with weight 1.
+        assert!(runs > 1000, "{runs} runs inside");
+        // Texel centres, where the lower cell is taken with weight 1.
         for k in 1..100 {
             let uv = Vec2::new(k as f32 + 0.5, 60.5);
-            assert!((tex.sample_inside(uv) - tex.sample(uv)).abs().max_element() < 1e-6);
+            let mut out = [Vec3A::ZERO];
+            tex.shade_run_inside(uv, Vec2::ZERO, 1.0, &mut out);
+            assert!((out[0] - tex.sample(uv)).abs().max_element() < 1e-6);
         }
+    }
+
+    #[test]
+    fn the_skin_has_no_cracks_between_its_triangles() {
+        // A pixel no triangle claims, all four of whose neighbours one does, would be a crack
+        // along an edge two triangles share (the wall showing through the skin).
+        let (rig, cam, look) = (rig(), Webcam::default(), Look::default());
+        let mut holes = 0;
+        for (k, e) in [
+            Expression::default(),
+            Expression {
+                head_yaw_deg: 9.0,
+                head_pitch_deg: -6.0,
+                distance_m: 0.35,
+                ..Default::default()
+            },
+            Expression {
+                head_roll_deg: 7.0,
+                distance_m: 0.7,
+                ..Default::default()
+            },
+        ]
+        .iter()
+        .enumerate()
+        {
+            let mut sensor = Sensor::default();
+            let _ = render_with(&rig, e, &cam, &look, &mut Rng::new(k as u64), &mut sensor);
+            let (ids, w) = (&sensor.scratch.ids, sensor.scratch.region_w);
+            let none = |i: usize| ids[i] == NO_TRIANGLE;
+            let claimed = ids.iter().filter(|&&i| i != NO_TRIANGLE).count();
+            assert!(claimed > 5000, "{claimed} pixels drawn");
+            for i in w + 1..ids.len() - w - 1 {
+                if none(i) && !none(i - 1) && !none(i + 1) && !none(i - w) && !none(i + w) {
+                    holes += 1;
+                }
+            }
+        }
+        assert_eq!(holes, 0, "{holes} pixels of wall inside the skin");
     }
 
     #[test]
