@@ -360,9 +360,9 @@ fn face_region(posed: &PosedFace, screen: &[Option<Vec2>], cam: &Webcam) -> Regi
 }
 
 /// The webcam's sensor noise: a plane of normal numbers drawn once (from a fixed seed),
-/// scaled to the look's strength in 1/64 of a level. Each frame reads its rows from a window of
-/// the plane at an offset drawn from the frame's generator, so a frame costs one draw, not a
-/// million; two frames share a pixel's noise only where their offsets coincide.
+/// scaled to the look's strength in 1/64 of a level. Each row of a frame reads a window of the
+/// plane at an offset mixed from one draw of the frame's generator and the row, so a frame
+/// costs one draw, not a million; two rows share noise only where their windows overlap.
 ///
 /// It also keeps the rasteriser's working buffers from one frame to the next, so that a
 /// camera filming many frames allocates (and the kernel zeroes) none of them per frame.
@@ -477,7 +477,7 @@ fn unit_noise() -> &'static [i16] {
     })
 }
 
-/// Values in the noise plane (2 MB).
+/// Values in the noise plane (256 KB: it stays in a core's cache while a frame reads it).
 const NOISE_PLANE_LEN: usize = 1 << 17;
 /// The unit plane's fixed point: one standard deviation.
 const NOISE_ONE: f32 = 1024.0;
