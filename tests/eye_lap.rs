@@ -1,9 +1,10 @@
 //! Eye control flown closed loop: a virtual person calibrates in front of the virtual camera,
 //! then flies one whole lap of `tracks/gazerace.ron` with their eyes — the gaze bot's
 //! decisions performed by the rendered face, filmed at 30 frames/s in sim time, read by the
-//! real pipeline (ONNX Runtime when present, tract otherwise), and only the pipeline's
-//! filtered action flies the drone. 1–2 min with ONNX Runtime on two cores (the crate is
-//! built with `opt-level = 1` in debug for this).
+//! real pipeline (the fastest engine present: LiteRT, ONNX Runtime, then tract), and only the
+//! pipeline's filtered action flies the drone. 13 s with LiteRT in the full test run on two
+//! cores (December 15; it was 1–2 min with ONNX Runtime, before LiteRT; the crate is built
+//! with `opt-level = 1` in debug for this).
 
 use gazerace::airframe::Airframe;
 use gazerace::bench::{BenchPilot, run_batch};
