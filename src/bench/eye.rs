@@ -77,8 +77,10 @@ pub fn virtual_render_ms(frames: usize) -> Result<(f64, f64), crate::virtual_pil
     for k in 0..frames.max(1) {
         let intent = GazeAction::ALL[k / 15 % GazeAction::ALL.len()];
         let t0 = std::time::Instant::now();
-        let _ = camera.capture(k as f64 / 30.0, intent);
+        let frame = camera.capture(k as f64 / 30.0, intent);
         times.push(t0.elapsed().as_secs_f64() * 1e3);
+        // Handed back once read, as the eye bot and `gaze eval` do.
+        camera.recycle(frame.frame);
     }
     let q = |p| crate::summary::percentile(&times, p).unwrap_or(f64::NAN);
     Ok((q(0.5), q(0.95)))

@@ -86,6 +86,12 @@ impl VirtualCamera {
         self.actor.person.distance_m = distance_m;
     }
 
+    /// Hands a filmed frame back once it has been read: the next one is written into its
+    /// pixels (see [`Sensor::recycle`]).
+    pub fn recycle(&mut self, frame: RgbFrame) {
+        self.sensor.recycle(frame);
+    }
+
     /// Films the frame at `t_s` (not before the previous one's) while the person means
     /// `intent`.
     pub fn capture(&mut self, t_s: f64, intent: GazeAction) -> VirtualFrame {

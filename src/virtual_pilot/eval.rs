@@ -27,7 +27,10 @@ fn process(
 ) -> Result<(GazeSample, Expression), GazeError> {
     let frame = camera.capture(t_s, intent);
     let e = frame.expression;
-    Ok((pipe.process(&frame.timed())?, e))
+    let frame = frame.timed();
+    let sample = pipe.process(&frame);
+    camera.recycle(frame.frame);
+    Ok((sample?, e))
 }
 
 /// Counts unmeant `raise` onsets in a stream of filtered actions: each would toggle arming.

@@ -166,6 +166,7 @@ impl EyeBot {
                 (None, None)
             }
         };
+        self.camera.recycle(frame.frame);
         let log = &mut self.log;
         log.frames += 1;
         log.per_frame.push((t_s, self.intent, raw, filtered));

@@ -138,6 +138,7 @@ pub fn render_with(
         region_w,
         blur_rows,
         row_base,
+        spare_frame,
     } = &mut sensor.scratch;
     *region_w = region.w;
     let n = region.w * region.h;
@@ -222,7 +223,10 @@ pub fn render_with(
         // Only the face has edges to soften: the wall is a smooth gradient.
         box_blur(color, blur_rows, &region, w, h);
     }
-    let mut data = vec![0u8; w * h * 3];
+    // A frame handed back with `Sensor::recycle` is written over (every byte of it), not
+    // allocated and zeroed afresh.
+    let mut data = std::mem::take(spare_frame);
+    data.resize(w * h * 3, 0);
     let frame_offset = noise.next_u64() as usize;
     // Values in fixed point, 1/64 of a level, so that adding a row's noise and rounding are
     // integer steps over 8 values at a time.
@@ -422,6 +426,8 @@ struct Scratch {
     blur_rows: Vec<Vec3A>,
     /// One image row in fixed point, before the noise.
     row_base: Vec<i16>,
+    /// A frame's pixels handed back to be filmed over (empty: none).
+    spare_frame: Vec<u8>,
 }
 
 /// A sensor's noise at one strength, to read rows from.
@@ -439,6 +445,13 @@ impl NoisePlane<'_> {
 }
 
 impl Sensor {
+    /// Hands a frame this sensor filmed back once it has been read, so that the next frame
+    /// is written into its pixels instead of a fresh allocation. Optional: a frame kept costs
+    /// only the allocation.
+    pub fn recycle(&mut self, frame: RgbFrame) {
+        self.scratch.spare_frame = frame.data;
+    }
+
     /// Scales the plane to `sd` levels (only when `sd` changed).
     fn scale_noise(&mut self, sd: f32) {
         let sd = if sd.is_finite() {
@@ -846,7 +859,9 @@ mod tests {
             noise_sd: 0.5,
             ..look
         };
-        let _ = render_with(&rig, &e, &cam, &weak, &mut Rng::new(9), &mut sensor);
+        let (old, _) = render_with(&rig, &e, &cam, &weak, &mut Rng::new(9), &mut sensor);
+        // And the frame before is handed back: its pixels must all be written over.
+        sensor.recycle(old);
         let (kept, _) = render_with(&rig, &e, &cam, &look, &mut Rng::new(4), &mut sensor);
         let (fresh, _) = render(&rig, &e, &cam, &look, &mut Rng::new(4));
         assert_eq!(kept.data, fresh.data);
