@@ -187,7 +187,7 @@ pub fn render_with(
     }
     // ... then each pixel shaded once, row by row: the photo where a triangle is, the wall
     // elsewhere.
-    color.clear();
+    // (Every value is written below: the buffer is only sized, not cleared.)
     color.resize(n, Vec3A::ZERO);
     let rows = ids
         .chunks_exact(region.w.max(1))
@@ -234,7 +234,7 @@ pub fn render_with(
     let fixed = |v: f32| ((v * 255.0 * 64.0).clamp(-4096.0, 20000.0) + 4096.5) as i32 as i16 - 4096;
     // Rounded to the nearest level, clamped to 8 bits.
     let level = |b: i16, n: i16| (b.saturating_add(n).saturating_add(32) >> 6).clamp(0, 255) as u8;
-    row_base.clear();
+    // (Each row of the region writes every value: sized, not cleared.)
     row_base.resize(w * 3, 0);
     let plane = NoisePlane(&sensor.plane);
     for (y, out) in data.chunks_exact_mut(w * 3).enumerate() {
@@ -807,7 +807,7 @@ fn box_blur(c: &mut [Vec3A], rows: &mut Vec<Vec3A>, region: &Region, w: usize, h
     // region holds them).
     let (ry0, ry1) = (by0.saturating_sub(1), (by1 + 1).min(h - 1));
     let cols = bx1 + 1 - bx0;
-    rows.clear();
+    // (Every mean is written below: sized, not cleared.)
     rows.resize(cols * (ry1 + 1 - ry0), Vec3A::ZERO);
     for (y, out) in (ry0..=ry1).zip(rows.chunks_exact_mut(cols)) {
         let src = &c[region.index(region.x0, y)..][..region.w];
@@ -859,7 +859,13 @@ mod tests {
             noise_sd: 0.5,
             ..look
         };
-        let (old, _) = render_with(&rig, &e, &cam, &weak, &mut Rng::new(9), &mut sensor);
+        // A nearer, turned face first: its buffers are larger and laid out otherwise.
+        let near = Expression {
+            distance_m: 0.35,
+            head_yaw_deg: 8.0,
+            ..Default::default()
+        };
+        let (old, _) = render_with(&rig, &near, &cam, &weak, &mut Rng::new(9), &mut sensor);
         // And the frame before is handed back: its pixels must all be written over.
         sensor.recycle(old);
         let (kept, _) = render_with(&rig, &e, &cam, &look, &mut Rng::new(4), &mut sensor);
