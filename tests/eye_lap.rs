@@ -2,7 +2,7 @@
 //! then flies one whole lap of `tracks/gazerace.ron` with their eyes — the gaze bot's
 //! decisions performed by the rendered face, filmed at 30 frames/s in sim time, read by the
 //! real pipeline (the fastest engine present: LiteRT, ONNX Runtime, then tract), and only the
-//! pipeline's filtered action flies the drone. 13 s with LiteRT in the full test run on two
+//! pipeline's filtered action flies the drone. 13–20 s with LiteRT in the full test run on two
 //! cores (December 15; it was 1–2 min with ONNX Runtime, before LiteRT; the crate is built
 //! with `opt-level = 1` in debug for this).
 
