@@ -4,7 +4,8 @@
 
 use super::actor::{Actor, Person};
 use super::face::{Expression, FaceError, FaceRig};
-use super::raster::{Look, Sensor, Truth, Webcam, render_with};
+use super::raster::{Look, Truth, Webcam, render_with};
+use super::sensor::Sensor;
 use crate::control::GazeAction;
 use crate::gaze::RgbFrame;
 use crate::gaze::source::TimedFrame;

@@ -289,7 +289,7 @@ pub struct FaceRig {
     eye_centers_cm: [Vec3; 2],
     eye_width_cm: f32,
     /// The identity's photo as linear floats, for the rasteriser's bilinear fetches.
-    pub(crate) texture: super::raster::Texture,
+    pub(crate) texture: super::texture::Texture,
 }
 
 impl FaceRig {
@@ -307,7 +307,7 @@ impl FaceRig {
             c - Vec3::Z * EYEBALL_DEPTH_CM
         });
         let eye_width_cm = v[EYE_CORNERS[0][0]].distance(v[EYE_CORNERS[0][1]]);
-        let texture = super::raster::Texture::new(&identity.photo);
+        let texture = super::texture::Texture::new(&identity.photo);
         Self {
             mesh,
             identity,

@@ -26,12 +26,15 @@ pub mod face;
 pub mod live;
 pub mod raster;
 pub mod report;
+pub mod sensor;
 pub mod source;
+mod texture;
 
 pub use actor::{Actor, Person};
 pub use camera::{VIRTUAL_FPS, VirtualCamera, VirtualFrame};
 pub use face::{Expression, FaceError, FaceRig, Identity};
-pub use raster::{Look, Sensor, Truth, Webcam, render, render_with};
+pub use raster::{Look, Truth, Webcam, render, render_with};
+pub use sensor::Sensor;
 
 #[cfg(test)]
 mod tests {

@@ -5,6 +5,7 @@
 //! deterministic for a given noise generator.
 
 use super::face::{Expression, FaceRig, IRIS_RADIUS_CM, PUPIL_RADIUS_CM, PosedFace};
+use super::sensor::{NoisePlane, Sensor, row_offset};
 use crate::gaze::RgbFrame;
 use crate::rng::Rng;
 use glam::{Vec2, Vec3, Vec3A};
@@ -135,12 +136,10 @@ pub fn render_with(
         depth,
         ids,
         skins,
-        region_w,
         blur_rows,
         row_base,
         spare_frame,
     } = &mut sensor.scratch;
-    *region_w = region.w;
     let n = region.w * region.h;
     // Inverse depth, 1/m (0: nothing drawn), and which triangle is nearest at each pixel.
     depth.clear();
@@ -156,13 +155,11 @@ pub fn render_with(
         };
         let p = [a, b, c].map(|i| posed.vertices_m[i]);
         let tex = [a, b, c].map(|i| rig.identity.vertex_px[i]);
-        // Ids are u16 with one kept for none: a mesh holds fewer triangles (`FaceMesh`).
-        let Ok(id) = u16::try_from(skins.len()) else {
-            break;
-        };
-        if id == NO_TRIANGLE {
+        // Ids are u16 with one kept for none: `FaceMesh::from_obj` refuses larger meshes.
+        if skins.len() >= usize::from(NO_TRIANGLE) {
             break;
         }
+        let id = skins.len() as u16;
         let Some(map) = fill_triangle(
             [sa, sb, sc],
             [p[0].z, p[1].z, p[2].z],
@@ -363,23 +360,6 @@ fn face_region(posed: &PosedFace, screen: &[Option<Vec2>], cam: &Webcam) -> Regi
     }
 }
 
-/// The webcam's sensor noise: a plane of normal numbers drawn once (from a fixed seed),
-/// scaled to the look's strength in 1/64 of a level. Each row of a frame reads a window of the
-/// plane at an offset mixed from one draw of the frame's generator and the row, so a frame
-/// costs one draw, not a million; two rows share noise only where their windows overlap.
-///
-/// It also keeps the rasteriser's working buffers from one frame to the next, so that a
-/// camera filming many frames allocates (and the kernel zeroes) none of them per frame.
-#[derive(Debug, Clone, Default)]
-pub struct Sensor {
-    /// The strength the plane is scaled to, levels (sd).
-    sd: f32,
-    /// The scaled plane, [`NOISE_PLANE_LEN`] values (empty until first used).
-    plane: Vec<i16>,
-    /// Working buffers, their contents meaningless between frames.
-    scratch: Scratch,
-}
-
 /// How one drawn triangle is shaded: where its pixels read the photo, and its light.
 #[derive(Debug, Clone, Copy)]
 struct Skin {
@@ -411,7 +391,7 @@ impl TexMap {
 
 /// The rasteriser's working buffers, refilled by every frame.
 #[derive(Debug, Clone, Default)]
-struct Scratch {
+pub(super) struct Scratch {
     /// Linear colour over the face's region.
     color: Vec<Vec3A>,
     /// Inverse depth over the face's region, 1/m.
@@ -420,80 +400,13 @@ struct Scratch {
     ids: Vec<u16>,
     /// How to shade each triangle drawn this frame.
     skins: Vec<Skin>,
-    /// The region's width, px, as last rendered (rows of `ids` and `depth`).
-    region_w: usize,
     /// The blur's horizontal means.
     blur_rows: Vec<Vec3A>,
     /// One image row in fixed point, before the noise.
     row_base: Vec<i16>,
     /// A frame's pixels handed back to be filmed over (empty: none).
-    spare_frame: Vec<u8>,
+    pub(super) spare_frame: Vec<u8>,
 }
-
-/// A sensor's noise at one strength, to read rows from.
-struct NoisePlane<'a>(&'a [i16]);
-
-impl NoisePlane<'_> {
-    /// `len` noise values starting at `offset`; `None` for a row as wide as the plane.
-    fn row(&self, offset: usize, len: usize) -> Option<&[i16]> {
-        let n = self.0.len();
-        (len < n).then(|| {
-            let start = offset % (n - len);
-            &self.0[start..start + len]
-        })
-    }
-}
-
-impl Sensor {
-    /// Hands a frame this sensor filmed back once it has been read, so that the next frame
-    /// is written into its pixels instead of a fresh allocation. Optional: a frame kept costs
-    /// only the allocation.
-    pub fn recycle(&mut self, frame: RgbFrame) {
-        self.scratch.spare_frame = frame.data;
-    }
-
-    /// Scales the plane to `sd` levels (only when `sd` changed).
-    fn scale_noise(&mut self, sd: f32) {
-        let sd = if sd.is_finite() {
-            sd.clamp(0.0, 64.0)
-        } else {
-            0.0
-        };
-        if self.plane.is_empty() || self.sd.to_bits() != sd.to_bits() {
-            let k = sd * 64.0 / NOISE_ONE;
-            self.plane = unit_noise()
-                .iter()
-                .map(|&n| (f32::from(n) * k).round().clamp(-12000.0, 12000.0) as i16)
-                .collect();
-            self.sd = sd;
-        }
-    }
-}
-
-/// Where row `y` of a frame reads its noise: a 64-bit mix (SplitMix64's finaliser) of the
-/// frame's draw and the row, so rows read unrelated windows of the plane.
-fn row_offset(frame: usize, y: usize) -> usize {
-    let mut z = (frame as u64) ^ (y as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    (z ^ (z >> 31)) as usize
-}
-
-/// Unit normal numbers in fixed point ([`NOISE_ONE`] = 1 sd), drawn once from a fixed seed.
-fn unit_noise() -> &'static [i16] {
-    static PLANE: std::sync::OnceLock<Vec<i16>> = std::sync::OnceLock::new();
-    PLANE.get_or_init(|| {
-        let mut rng = Rng::fork(0x5e45_0a15, "virtual camera sensor noise");
-        (0..NOISE_PLANE_LEN)
-            .map(|_| (rng.normal() * NOISE_ONE).round().clamp(-32767.0, 32767.0) as i16)
-            .collect()
-    })
-}
-
-/// Values in the noise plane (256 KB: it stays in a core's cache while a frame reads it).
-const NOISE_PLANE_LEN: usize = 1 << 17;
-/// The unit plane's fixed point: one standard deviation.
-const NOISE_ONE: f32 = 1024.0;
 
 /// Where the irises and corners are; `screen` is the posed vertices already projected.
 fn truth(posed: &PosedFace, screen: &[Option<Vec2>], cam: &Webcam) -> Truth {
@@ -703,89 +616,6 @@ fn draw_eyeball(
     }
 }
 
-/// A photo as linear 0..1 floats, four lanes per texel: the rasteriser's bilinear fetches
-/// without a byte conversion each.
-#[derive(Debug, Clone)]
-pub(crate) struct Texture {
-    width: usize,
-    height: usize,
-    texels: Vec<Vec3A>,
-}
-
-impl Texture {
-    /// The texture of an RGB frame.
-    pub(crate) fn new(img: &RgbFrame) -> Self {
-        let texels = img
-            .data
-            .chunks_exact(3)
-            .map(|c| Vec3A::new(c[0] as f32, c[1] as f32, c[2] as f32) / 255.0)
-            .collect();
-        Self {
-            width: img.width as usize,
-            height: img.height as usize,
-            texels,
-        }
-    }
-
-    /// True when a bilinear sample at `uv` needs no clamping: its four texels are inside, with
-    /// 1/16 texel to spare (more than a rasterised point strays outside its triangle).
-    fn holds(&self, uv: Vec2) -> bool {
-        const SPARE: f32 = 1.0 / 16.0;
-        let (w, h) = (self.width as f32, self.height as f32);
-        let (lo, hi) = (0.5 + SPARE, Vec2::new(w, h) - (1.5 + SPARE));
-        w < 4e6 && h < 4e6 && uv.x >= lo && uv.y >= lo && uv.x <= hi.x && uv.y <= hi.y
-    }
-
-    /// Shades a run of pixels whose photo points start at `start` and step by `step` (each
-    /// point one that [`Texture::holds`]): each the bilinear sample there times `lit`. The
-    /// points step in fixed point, 1/65536 texel, so each pixel's cell and weights are a shift
-    /// and a mask; over a run (a triangle's row, a few pixels) that drifts by under 10⁻³
-    /// texel.
-    fn shade_run_inside(&self, start: Vec2, step: Vec2, lit: f32, out: &mut [Vec3A]) {
-        const ONE: f32 = 65536.0;
-        let (w, h) = (self.width, self.height);
-        if w < 2 || h < 2 {
-            return out.fill(Vec3A::ZERO);
-        }
-        let fixed = |v: f32| (v * ONE) as i32;
-        let (mut u, mut v) = (fixed(start.x - 0.5), fixed(start.y - 0.5));
-        let (du, dv) = (fixed(step.x), fixed(step.y));
-        let t = &self.texels;
-        for c in out {
-            let x0 = ((u >> 16).max(0) as usize).min(w - 2);
-            let y0 = ((v >> 16).max(0) as usize).min(h - 2);
-            let fx = (u & 0xffff) as f32 * (1.0 / ONE);
-            let fy = (v & 0xffff) as f32 * (1.0 / ONE);
-            let (top, bottom) = (&t[y0 * w + x0..][..2], &t[(y0 + 1) * w + x0..][..2]);
-            let upper = top[0].lerp(top[1], fx);
-            *c = upper.lerp(bottom[0].lerp(bottom[1], fx), fy) * lit;
-            u = u.wrapping_add(du);
-            v = v.wrapping_add(dv);
-        }
-    }
-
-    /// Bilinear sample at pixel coordinates (pixel centres at +0.5, clamped at the edges),
-    /// 0..1; black for an empty texture.
-    fn sample(&self, uv: Vec2) -> Vec3A {
-        let (w, h) = (self.width, self.height);
-        if w == 0 || h == 0 {
-            return Vec3A::ZERO;
-        }
-        // Clamped first, so the conversions to i32 are exact and in range.
-        let x = (uv.x - 0.5).clamp(0.0, (w - 1) as f32);
-        let y = (uv.y - 0.5).clamp(0.0, (h - 1) as f32);
-        let (x0, y0) = (x as i32 as usize, y as i32 as usize);
-        let (fx, fy) = (x - x0 as f32, y - y0 as f32);
-        let dx = usize::from(x0 + 1 < w);
-        let row0 = y0 * w + x0;
-        let row1 = if y0 + 1 < h { row0 + w } else { row0 };
-        let t = &self.texels;
-        let top = t[row0].lerp(t[row0 + dx], fx);
-        let bottom = t[row1].lerp(t[row1 + dx], fx);
-        top.lerp(bottom, fy)
-    }
-}
-
 /// 3×3 box blur in place over the region's blur box (at the image's edges, of the pixels
 /// there are): a horizontal pass, then a vertical one, each dividing by the taps it had.
 fn box_blur(c: &mut [Vec3A], rows: &mut Vec<Vec3A>, region: &Region, w: usize, h: usize) {
@@ -914,37 +744,6 @@ mod tests {
     }
 
     #[test]
-    fn a_run_inside_shades_as_the_clamped_sample_does() {
-        let tex = &rig().texture;
-        let mut rng = Rng::new(7);
-        let mut runs = 0;
-        for _ in 0..3000 {
-            let start = Vec2::new(rng.range(-2.0, 130.0), rng.range(-2.0, 140.0));
-            let step = Vec2::new(rng.range(-0.9, 0.9), rng.range(-0.9, 0.9));
-            let len = 1 + (rng.next_u64() % 12) as usize;
-            if !(0..len).all(|k| tex.holds(start + step * k as f32)) {
-                continue;
-            }
-            runs += 1;
-            let mut out = vec![Vec3A::ZERO; len];
-            tex.shade_run_inside(start, step, 0.8, &mut out);
-            for (k, c) in out.iter().enumerate() {
-                let uv = start + step * k as f32;
-                let d = (*c - tex.sample(uv) * 0.8).abs().max_element();
-                assert!(d < 1e-3, "at {uv} ({k} steps): {d}");
-            }
-        }
-        assert!(runs > 1000, "{runs} runs inside");
-        // Texel centres, where the lower cell is taken with weight 1.
-        for k in 1..100 {
-            let uv = Vec2::new(k as f32 + 0.5, 60.5);
-            let mut out = [Vec3A::ZERO];
-            tex.shade_run_inside(uv, Vec2::ZERO, 1.0, &mut out);
-            assert!((out[0] - tex.sample(uv)).abs().max_element() < 1e-6);
-        }
-    }
-
-    #[test]
     fn the_skin_has_no_cracks_between_its_triangles() {
         // A pixel no triangle claims, all four of whose neighbours one does, would be a crack
         // along an edge two triangles share (the wall showing through the skin).
@@ -969,7 +768,10 @@ mod tests {
         {
             let mut sensor = Sensor::default();
             let _ = render_with(&rig, e, &cam, &look, &mut Rng::new(k as u64), &mut sensor);
-            let (ids, w) = (&sensor.scratch.ids, sensor.scratch.region_w);
+            let posed = rig.pose(e);
+            let screen: Vec<Option<Vec2>> =
+                posed.vertices_m.iter().map(|&p| cam.project(p)).collect();
+            let (ids, w) = (&sensor.scratch.ids, face_region(&posed, &screen, &cam).w);
             let none = |i: usize| ids[i] == NO_TRIANGLE;
             let claimed = ids.iter().filter(|&&i| i != NO_TRIANGLE).count();
             assert!(claimed > 5000, "{claimed} pixels drawn");
