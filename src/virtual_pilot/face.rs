@@ -116,13 +116,6 @@ impl FaceMesh {
                 _ => {}
             }
         }
-        if triangles.len() >= usize::from(u16::MAX) {
-            return Err(bad(format!(
-                "{} triangles, at most {} drawn",
-                triangles.len(),
-                u16::MAX - 1
-            )));
-        }
         if vertices_cm.len() != 468 {
             return Err(bad(format!("{} vertices, 468 expected", vertices_cm.len())));
         }

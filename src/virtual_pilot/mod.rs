@@ -65,17 +65,6 @@ mod tests {
     }
 
     #[test]
-    fn a_mesh_with_more_triangles_than_the_renderer_numbers_is_refused() {
-        // The renderer numbers triangles in 16 bits, one value kept for none.
-        let mut obj: String = (0..468).map(|i| format!("v {i} 0 1\n")).collect();
-        obj.extend((0..u16::MAX as usize).map(|i| format!("f 1 2 {}\n", 3 + i % 400)));
-        let err = face::FaceMesh::from_obj(&obj).unwrap_err().to_string();
-        assert!(err.contains("65535 triangles"), "{err}");
-        obj.truncate(obj.rfind("f 1").unwrap());
-        assert!(face::FaceMesh::from_obj(&obj).is_ok());
-    }
-
-    #[test]
     fn the_iris_lands_where_the_eyeball_turns_it() {
         let centre = frame(&Expression::default()).1;
         let right = frame(&Expression {

@@ -5,7 +5,8 @@
 //! deterministic for a given noise generator.
 
 use super::face::{Expression, FaceRig, IRIS_RADIUS_CM, PUPIL_RADIUS_CM, PosedFace};
-use super::sensor::{NoisePlane, Sensor, row_offset};
+use super::sensor::{Levels, NoisePlane, Sensor, row_offset};
+use super::texture::Texture;
 use crate::gaze::RgbFrame;
 use crate::rng::Rng;
 use glam::{Vec2, Vec3, Vec3A};
@@ -97,10 +98,10 @@ pub struct Truth {
 /// Renders `e` of `rig` through `cam` under `look`; `noise` draws the sensor noise.
 ///
 /// Only the face's box (its projected vertices and eyeballs, with a margin for the blur) is
-/// shaded in floating point; the rest of the frame is the wall's gradient. The triangles are
-/// rasterised first into depth and triangle ids only; each pixel of the box is then shaded
-/// once, run by run of pixels that show the same triangle. Every value then gets the sensor
-/// noise and is rounded to 8 bits in one pass, row by row.
+/// drawn pixel by pixel, in 16-bit fixed point; the rest of the frame is the wall's gradient.
+/// Each triangle is shaded where it is nearest so far, then the eyeballs where they show.
+/// The frame is then written row by row: the box blurred, every value rounded to a level and
+/// the sensor noise added in 8 bits.
 pub fn render(
     rig: &FaceRig,
     e: &Expression,
@@ -134,157 +135,83 @@ pub fn render_with(
     let Scratch {
         color,
         depth,
-        ids,
-        skins,
-        blur_rows,
-        row_base,
+        inv_depth,
+        blur_ring,
+        blurred,
+        row_levels,
         spare_frame,
     } = &mut sensor.scratch;
     let n = region.w * region.h;
-    // Inverse depth, 1/m (0: nothing drawn), and which triangle is nearest at each pixel.
+    // Inverse depth, 1/m (0: nothing drawn), and the colour: the wall until a triangle
+    // covers it. (Every colour is written here: the buffer is only sized, not cleared.)
     depth.clear();
     depth.resize(n, 0.0);
-    ids.clear();
-    ids.resize(n, NO_TRIANGLE);
-    skins.clear();
-    // First where each triangle is nearest (depth and id only), ...
-    for t in &rig.mesh.triangles {
-        let [a, b, c] = t.map(|i| i as usize);
-        let (Some(sa), Some(sb), Some(sc)) = (screen[a], screen[b], screen[c]) else {
-            continue;
-        };
-        let p = [a, b, c].map(|i| posed.vertices_m[i]);
-        let tex = [a, b, c].map(|i| rig.identity.vertex_px[i]);
-        // Ids are u16 with one kept for none: `FaceMesh::from_obj` refuses larger meshes.
-        if skins.len() >= usize::from(NO_TRIANGLE) {
-            break;
+    color.resize(n * 3, 0);
+    for (y, row) in (region.y0..).zip(color.chunks_exact_mut(region.w.max(1) * 3)) {
+        let wall = to_fixed(bg * shade(y));
+        let pattern: [u16; 48] = std::array::from_fn(|i| wall[i % 3]);
+        let mut chunks = row.chunks_exact_mut(48);
+        for c in &mut chunks {
+            c.copy_from_slice(&pattern);
         }
-        let id = skins.len() as u16;
-        let Some(map) = fill_triangle(
-            [sa, sb, sc],
-            [p[0].z, p[1].z, p[2].z],
-            tex,
-            &region,
-            depth,
-            ids,
-            id,
-        ) else {
-            continue;
-        };
-        let mut normal = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
-        if normal.dot(p[0]) > 0.0 {
-            normal = -normal; // light the side the camera sees
-        }
-        skins.push(Skin {
-            map,
-            lit: look.ambient + look.light * normal.dot(light).max(0.0),
-            // Every point of the triangle lies between its corners: no clamping needed there.
-            inside: tex.iter().all(|&t| rig.texture.holds(t)),
-        });
+        let tail = chunks.into_remainder();
+        tail.copy_from_slice(&pattern[..tail.len()]);
     }
-    // ... then each pixel shaded once, row by row: the photo where a triangle is, the wall
-    // elsewhere.
-    // (Every value is written below: the buffer is only sized, not cleared.)
-    color.resize(n, Vec3A::ZERO);
-    let rows = ids
-        .chunks_exact(region.w.max(1))
-        .zip(color.chunks_exact_mut(region.w.max(1)));
-    for (y, (ids, out)) in (region.y0..).zip(rows) {
-        // Run by run of pixels that show the same triangle (or the wall).
-        let mut x = 0;
-        while let Some(&id) = ids.get(x) {
-            let run = ids[x..].iter().take_while(|&&i| i == id).count();
-            let out = &mut out[x..x + run];
-            let at = |k: usize| (region.x0 + x + k) as f32;
-            match skins.get(usize::from(id)) {
-                None => out.fill(bg * shade(y)),
-                Some(skin) if skin.inside => {
-                    let start = skin.map.at(at(0), y as f32);
-                    rig.texture
-                        .shade_run_inside(start, skin.map.per_x, skin.lit, out);
-                }
-                Some(skin) => {
-                    for (k, c) in out.iter_mut().enumerate() {
-                        *c = rig.texture.sample(skin.map.at(at(k), y as f32)) * skin.lit;
-                    }
-                }
-            }
-            x += run;
-        }
-    }
-    let (color, depth) = (&mut color[..], &mut depth[..]);
+    draw_skin(
+        rig, &posed, &screen, &region, look, light, depth, color, inv_depth,
+    );
+    let (color, depth) = (&mut color[..n * 3], &mut depth[..n]);
     for (k, eye) in posed.eyes.iter().enumerate() {
         draw_eyeball(rig, k, eye, cam, &region, look, light, color, depth);
-    }
-    if look.blur {
-        // Only the face has edges to soften: the wall is a smooth gradient.
-        box_blur(color, blur_rows, &region, w, h);
     }
     // A frame handed back with `Sensor::recycle` is written over (every byte of it), not
     // allocated and zeroed afresh.
     let mut data = std::mem::take(spare_frame);
     data.resize(w * h * 3, 0);
     let frame_offset = noise.next_u64() as usize;
-    // Values in fixed point, 1/64 of a level, so that adding a row's noise and rounding are
-    // integer steps over 8 values at a time.
-    // Clamped, then rounded by truncating from a positive offset (no libm call per value).
-    let fixed = |v: f32| ((v * 255.0 * 64.0).clamp(-4096.0, 20000.0) + 4096.5) as i32 as i16 - 4096;
-    // Rounded to the nearest level, clamped to 8 bits.
-    let level = |b: i16, n: i16| (b.saturating_add(n).saturating_add(32) >> 6).clamp(0, 255) as u8;
+    // The blur, row by row as the frame is written (only the face has edges to soften: the
+    // wall is a smooth gradient).
+    let mut blur = look
+        .blur
+        .then(|| Blur::new(&region, w, h, blur_ring, blurred));
     // (Each row of the region writes every value: sized, not cleared.)
-    row_base.resize(w * 3, 0);
-    let plane = NoisePlane(&sensor.plane);
+    row_levels.resize(w * 3, 0);
+    let plane = NoisePlane::new(&sensor.rises, &sensor.falls);
     for (y, out) in data.chunks_exact_mut(w * 3).enumerate() {
-        let wall = (bg * shade(y)).to_array().map(fixed);
-        // The wall, 8 pixels at a time.
-        let pattern: [i16; 24] = std::array::from_fn(|i| wall[i % 3]);
+        // (Rounded as the region's wall is: no seam at its edge.)
+        let wall = to_fixed(bg * shade(y)).map(fixed_to_level);
         let offset = row_offset(frame_offset, y);
-        let noise = plane.row(offset, w * 3);
-        let in_region = (region.y0..region.y0 + region.h).contains(&y);
-        if let (Some(noise), false) = (noise, in_region) {
-            // A row of wall only: its three values and the noise, no row to build.
-            let (mut o, mut n) = (out.chunks_exact_mut(24), noise.chunks_exact(24));
-            for (o, n) in (&mut o).zip(&mut n) {
-                for j in 0..24 {
-                    o[j] = level(pattern[j], n[j]);
-                }
-            }
-            let tail = o.into_remainder().iter_mut().zip(n.remainder());
-            for (j, (o, &n)) in tail.enumerate() {
-                *o = level(pattern[j], n);
-            }
+        if region.w == 0 || !(region.y0..region.y0 + region.h).contains(&y) {
+            plane.add(out, Levels::Wall(wall), offset);
             continue;
         }
-        let mut chunks = row_base.chunks_exact_mut(24);
+        // The wall's levels, 16 pixels at a time, and the face's region over them (its blur
+        // box softened).
+        let pattern: [u8; 48] = std::array::from_fn(|i| wall[i % 3]);
+        let mut chunks = row_levels.chunks_exact_mut(48);
         for c in &mut chunks {
             c.copy_from_slice(&pattern);
         }
-        for (i, v) in chunks.into_remainder().iter_mut().enumerate() {
-            *v = wall[i % 3];
-        }
-        if in_region {
-            // The face's region over the wall.
-            let src = &color[(y - region.y0) * region.w..][..region.w];
-            let span = &mut row_base[region.x0 * 3..][..region.w * 3];
-            // As `fixed`, four lanes at once: 1.5·2²³ added to a clamped value leaves it
-            // rounded to an integer in the low bits of the mantissa.
-            let (lo, hi) = (Vec3A::splat(-4096.0), Vec3A::splat(20000.0));
-            for (d, c) in span.chunks_exact_mut(3).zip(src) {
-                let q = (*c * (255.0 * 64.0)).clamp(lo, hi) + Vec3A::splat(12_582_912.0);
-                d.copy_from_slice(&q.to_array().map(|v| v.to_bits() as i16));
+        let tail = chunks.into_remainder();
+        tail.copy_from_slice(&pattern[..tail.len()]);
+        let src = &color[(y - region.y0) * region.w * 3..][..region.w * 3];
+        let face = &mut row_levels[region.x0 * 3..][..region.w * 3];
+        let put = |face: &mut [u8], from: usize, values: &[u16]| {
+            let to = &mut face[(from - region.x0) * 3..][..values.len()];
+            for (d, &v) in to.iter_mut().zip(values) {
+                *d = fixed_to_level(v);
             }
-        }
-        if let Some(noise) = noise {
-            for ((o, &b), &n) in out.iter_mut().zip(row_base.iter()).zip(noise) {
-                *o = level(b, n);
+        };
+        match blur.as_mut().and_then(|b| b.row(y, color)) {
+            Some((from, soft)) => {
+                let after = from + soft.len() / 3;
+                put(face, region.x0, &src[..(from - region.x0) * 3]);
+                put(face, from, soft);
+                put(face, after, &src[(after - region.x0) * 3..]);
             }
-        } else {
-            // A row wider than the plane (never a webcam) reads it round.
-            let noise = plane.0.iter().cycle().skip(offset % plane.0.len());
-            for ((o, &b), &n) in out.iter_mut().zip(row_base.iter()).zip(noise) {
-                *o = level(b, n);
-            }
+            None => put(face, region.x0, src),
         }
+        plane.add(out, Levels::Row(row_levels), offset);
     }
     let frame = RgbFrame {
         width: cam.width,
@@ -295,7 +222,7 @@ pub fn render_with(
 }
 
 /// The part of the image the face covers (with a margin for the blur), px: where the
-/// rasteriser shades in floating point. Colour and depth buffers are this size.
+/// rasteriser draws pixel by pixel. Colour and depth buffers are this size.
 #[derive(Debug, Clone, Copy)]
 struct Region {
     x0: usize,
@@ -360,50 +287,30 @@ fn face_region(posed: &PosedFace, screen: &[Option<Vec2>], cam: &Webcam) -> Regi
     }
 }
 
-/// How one drawn triangle is shaded: where its pixels read the photo, and its light.
-#[derive(Debug, Clone, Copy)]
-struct Skin {
-    map: TexMap,
+/// How one triangle's pixels are coloured: the photo under its light.
+struct Paint<'a> {
+    texture: &'a Texture,
     /// Ambient plus diffuse light on the triangle.
     lit: f32,
     /// True when the whole triangle reads the photo inside its edges (no clamping).
     inside: bool,
 }
 
-/// The id of no triangle, in [`Scratch::ids`].
-const NO_TRIANGLE: u16 = u16::MAX;
-
-/// An affine map from image pixels to photo points: the photo point at pixel (x, y)'s centre
-/// is `at_origin + per_x·x + per_y·y` (the centre's +0.5 folded into `at_origin`).
-#[derive(Debug, Clone, Copy)]
-struct TexMap {
-    at_origin: Vec2,
-    per_x: Vec2,
-    per_y: Vec2,
-}
-
-impl TexMap {
-    /// The photo point at pixel (x, y) (its index, not its centre), px.
-    fn at(&self, x: f32, y: f32) -> Vec2 {
-        self.at_origin + self.per_x * x + self.per_y * y
-    }
-}
-
 /// The rasteriser's working buffers, refilled by every frame.
 #[derive(Debug, Clone, Default)]
 pub(super) struct Scratch {
-    /// Linear colour over the face's region.
-    color: Vec<Vec3A>,
-    /// Inverse depth over the face's region, 1/m.
+    /// Linear colour over the face's region, three [`Fixed`] values a pixel.
+    color: Vec<Fixed>,
+    /// Inverse depth over the face's region, 1/m (0: nothing drawn).
     depth: Vec<f32>,
-    /// Which of `skins` is nearest at each pixel of the region ([`NO_TRIANGLE`]: none).
-    ids: Vec<u16>,
-    /// How to shade each triangle drawn this frame.
-    skins: Vec<Skin>,
-    /// The blur's horizontal means.
-    blur_rows: Vec<Vec3A>,
-    /// One image row in fixed point, before the noise.
-    row_base: Vec<i16>,
+    /// Each posed vertex's inverse depth, 1/m.
+    inv_depth: Vec<f32>,
+    /// The blur's horizontal means of three rows.
+    blur_ring: Vec<Fixed>,
+    /// One blurred row.
+    blurred: Vec<Fixed>,
+    /// One image row in whole levels, before the noise.
+    row_levels: Vec<u8>,
     /// A frame's pixels handed back to be filmed over (empty: none).
     pub(super) spare_frame: Vec<u8>,
 }
@@ -421,10 +328,50 @@ fn truth(posed: &PosedFace, screen: &[Option<Vec2>], cam: &Webcam) -> Truth {
     }
 }
 
+/// Draws the face mesh's triangles into `region`'s `depth` and `color` (which hold the wall
+/// and no depth), each shaded where it is nearest so far: few pixels are drawn twice, the face
+/// hides little of itself. `screen` is the posed vertices projected; `inv_depth` a buffer for
+/// their inverse depths.
+#[allow(clippy::too_many_arguments)]
+fn draw_skin(
+    rig: &FaceRig,
+    posed: &PosedFace,
+    screen: &[Option<Vec2>],
+    region: &Region,
+    look: &Look,
+    light: Vec3,
+    depth: &mut [f32],
+    color: &mut [Fixed],
+    inv_depth: &mut Vec<f32>,
+) {
+    inv_depth.clear();
+    inv_depth.extend(posed.vertices_m.iter().map(|p| 1.0 / p.z));
+    for t in &rig.mesh.triangles {
+        let [a, b, c] = t.map(|i| i as usize);
+        let (Some(sa), Some(sb), Some(sc)) = (screen[a], screen[b], screen[c]) else {
+            continue;
+        };
+        let p = [a, b, c].map(|i| posed.vertices_m[i]);
+        let tex = [a, b, c].map(|i| rig.identity.vertex_px[i]);
+        let mut normal = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
+        if normal.dot(p[0]) > 0.0 {
+            normal = -normal; // light the side the camera sees
+        }
+        let paint = Paint {
+            texture: &rig.texture,
+            lit: look.ambient + look.light * normal.dot(light).max(0.0),
+            // Every point of the triangle lies between its corners: no clamping needed there.
+            inside: tex.iter().all(|&t| rig.texture.holds(t)),
+        };
+        let iz = [a, b, c].map(|i| inv_depth[i]);
+        fill_triangle([sa, sb, sc], iz, tex, region, depth, color, &paint);
+    }
+}
+
 /// Rasterises one screen triangle into `region`: where it is nearer than what `depth` holds
 /// (inverse camera depth, 1/m: larger is nearer, 0 is empty), writes its inverse depth there
-/// and `id` into `ids`. Returns where its pixels read the photo (`tex`, the corners' photo
-/// points), or `None` when it covers no pixel of the region's rows and columns.
+/// and its colour into `color` (three values a pixel). `iz` is its corners' inverse depth, 1/m; `tex` their photo
+/// points, px.
 ///
 /// Barycentrics, inverse depth and texture point are affine in the image. Inverse depth is
 /// exact that way; the texture point is not perspective-corrected: across one face-mesh
@@ -432,16 +379,16 @@ fn truth(posed: &PosedFace, screen: &[Option<Vec2>], cam: &Webcam) -> Truth {
 /// hundredth of a texel.
 fn fill_triangle(
     s: [Vec2; 3],
-    z: [f32; 3],
+    iz: [f32; 3],
     tex: [Vec2; 3],
     region: &Region,
     depth: &mut [f32],
-    ids: &mut [u16],
-    id: u16,
-) -> Option<TexMap> {
+    color: &mut [Fixed],
+    paint: &Paint,
+) {
     let area = (s[1] - s[0]).perp_dot(s[2] - s[0]);
     if area.abs() < 1e-6 || region.w == 0 {
-        return None;
+        return;
     }
     // The box of pixels the triangle can reach, clipped to the region (truncation is floor
     // for values ≥ 0; the spans below decide each row).
@@ -456,34 +403,26 @@ fn fill_triangle(
     );
     let (x1, y1) = ((s_hi.x as i32).min(rx1), (s_hi.y as i32).min(ry1));
     if x0 > x1 || y0 > y1 || s_hi.x < 0.0 || s_hi.y < 0.0 {
-        return None;
+        return;
     }
-    // Barycentric k at q is (s[k+1] − q) ⊥ (s[k+2] − q) / area.
-    let edge = |k: usize, q: Vec2| (s[(k + 1) % 3] - q).perp_dot(s[(k + 2) % 3] - q) / area;
+    // Barycentric k at q is (s[k+1] − q) ⊥ (s[k+2] − q) / area: its steps along x and y are
+    // constant, (s[k+1].y − s[k+2].y) / area and (s[k+2].x − s[k+1].x) / area.
+    let inv_area = 1.0 / area;
     let q0 = Vec2::new(x0 as f32 + 0.5, y0 as f32 + 0.5);
-    let at = |q: Vec2| {
-        let b = [edge(0, q), edge(1, q)];
-        let b2 = 1.0 - b[0] - b[1];
-        let inv_z = b[0] / z[0] + b[1] / z[1] + b2 / z[2];
-        let uv = tex[0] * b[0] + tex[1] * b[1] + tex[2] * b2;
-        (b, inv_z, uv)
-    };
-    let (b_0, w_0, uv_0) = at(q0);
-    let (bx, wx, uvx) = at(q0 + Vec2::X);
-    let (by, wy, uvy) = at(q0 + Vec2::Y);
-    let (dx0, dx1, dwx, duvx) = (bx[0] - b_0[0], bx[1] - b_0[1], wx - w_0, uvx - uv_0);
-    let (dy0, dy1, dwy, duvy) = (by[0] - b_0[0], by[1] - b_0[1], wy - w_0, uvy - uv_0);
-    let dx2 = -(dx0 + dx1);
+    let edge = |k: usize| (s[(k + 1) % 3] - q0).perp_dot(s[(k + 2) % 3] - q0) * inv_area;
+    let (e0, e1) = (edge(0), edge(1));
+    let b_0k = Vec3A::new(e0, e1, 1.0 - e0 - e1);
+    let dxk = Vec3A::new(s[1].y - s[2].y, s[2].y - s[0].y, s[0].y - s[1].y) * inv_area;
+    let dyk = Vec3A::new(s[2].x - s[1].x, s[0].x - s[2].x, s[1].x - s[0].x) * inv_area;
+    let izk = Vec3A::from(iz);
+    let (w_0, dwx, dwy) = (b_0k.dot(izk), dxk.dot(izk), dyk.dot(izk));
+    let along = |b: Vec3A| tex[0] * b.x + tex[1] * b.y + tex[2] * b.z;
+    let (uv_0, duvx, duvy) = (along(b_0k), along(dxk), along(dyk));
     let last = (x1 - x0) as f32;
     // Where along row r (from y0) edge k crosses zero, in pixels from x0, is affine in r:
     // −(b_k + dy_k·r)/dx_k. An edge rising along the row (dx > 0) bounds the span on the left,
     // a falling one on the right; the other bound of each is ±∞. An edge level along the row
     // bounds neither: its sign holds for the whole row, checked once per row.
-    let (b_0k, dxk, dyk) = (
-        Vec3A::new(b_0[0], b_0[1], 1.0 - b_0[0] - b_0[1]),
-        Vec3A::new(dx0, dx1, dx2),
-        Vec3A::new(dy0, dy1, -(dy0 + dy1)),
-    );
     let (cross_a, cross_b) = (-b_0k / dxk, -dyk / dxk);
     let rising = dxk.cmpgt(Vec3A::ZERO);
     let falling = dxk.cmplt(Vec3A::ZERO);
@@ -521,22 +460,65 @@ fn fill_triangle(
         if from > to {
             continue;
         }
-        let mut w = w_0 + dwy * r + dwx * from as f32;
+        let (fx, ry) = (from as f32, r);
+        let w_from = w_0 + dwy * ry + dwx * fx;
+        let uv_from = uv_0 + duvy * ry + duvx * fx;
         let base = region.index(x0 as usize, y as usize);
         let span = base + from as usize..=base + to as usize;
-        for (d, i) in depth[span.clone()].iter_mut().zip(&mut ids[span]) {
-            if w > *d {
-                *d = w;
-                *i = id;
+        let depth = &mut depth[span.clone()];
+        let color = color[span.start() * 3..=span.end() * 3 + 2].chunks_exact_mut(3);
+        // Each pixel's inverse depth from the span's start (no chain of sums from pixel to
+        // pixel), its photo point stepped along.
+        if paint.inside {
+            let mut at = paint.texture.fixed_point(uv_from, duvx);
+            for (k, (d, c)) in depth.iter_mut().zip(color).enumerate() {
+                let w = w_from + dwx * k as f32;
+                if w > *d {
+                    *d = w;
+                    c.copy_from_slice(&to_fixed(paint.texture.fetch_inside(at, paint.lit)));
+                }
+                at.step();
             }
-            w += dwx;
+        } else {
+            for (k, (d, c)) in depth.iter_mut().zip(color).enumerate() {
+                let w = w_from + dwx * k as f32;
+                if w > *d {
+                    *d = w;
+                    let photo = paint.texture.sample(uv_from + duvx * k as f32) * paint.lit;
+                    c.copy_from_slice(&to_fixed(photo));
+                }
+            }
         }
     }
-    Some(TexMap {
-        at_origin: uv_0 - duvx * (x0 as f32) - duvy * (y0 as f32),
-        per_x: duvx,
-        per_y: duvy,
-    })
+}
+
+/// The region's colours: 1/[`FIXED_PER_LEVEL`] of an 8-bit level, up to twice white (a glint),
+/// so that a sum of three fits 16 bits.
+type Fixed = u16;
+/// [`Fixed`] units per 8-bit level.
+const FIXED_PER_LEVEL: f32 = 32.0;
+
+/// A linear colour (1 = white) in [`Fixed`] units, rounded, clamped to 0..=2 (four lanes at
+/// once: 1.5·2²³ added to a value below 2²² leaves it rounded to an integer in the low bits
+/// of the mantissa).
+#[inline]
+fn to_fixed(c: Vec3A) -> [Fixed; 3] {
+    let most = Vec3A::splat(2.0 * 255.0 * FIXED_PER_LEVEL);
+    let v = (c * (255.0 * FIXED_PER_LEVEL)).clamp(Vec3A::ZERO, most) + Vec3A::splat(12_582_912.0);
+    let [r, g, b] = v.to_array().map(|v| v.to_bits() as Fixed);
+    [r, g, b]
+}
+
+/// A [`Fixed`] value rounded to an 8-bit level.
+#[inline]
+fn fixed_to_level(v: Fixed) -> u8 {
+    ((v + 16) >> 5).min(255) as u8
+}
+
+/// A third of `sum` (of three values, each at most twice white), truncated.
+#[inline]
+fn third(sum: Fixed) -> Fixed {
+    ((u32::from(sum) * 21846) >> 16) as Fixed
 }
 
 /// How far past an edge's computed crossing a row's span reaches, px: far more than the
@@ -553,7 +535,7 @@ fn draw_eyeball(
     region: &Region,
     look: &Look,
     light: Vec3,
-    color: &mut [Vec3A],
+    color: &mut [Fixed],
     depth: &mut [f32],
 ) {
     let Some(c_px) = cam.project(eye.center_m) else {
@@ -571,6 +553,7 @@ fn draw_eyeball(
     );
     let iris_angle = (IRIS_RADIUS_CM / (eye.radius_m * 100.0)).asin();
     let pupil_angle = (PUPIL_RADIUS_CM / (eye.radius_m * 100.0)).asin();
+    let (cos_iris, cos_pupil) = (iris_angle.cos(), pupil_angle.cos());
     // The image's right on the iris (up × gaze): the photo's iris is drawn unmirrored.
     let right = eye.up.cross(eye.gaze);
     let id = &rig.identity;
@@ -592,11 +575,13 @@ fn draw_eyeball(
             }
             depth[i] = 1.0 / p.z;
             let n = (p - eye.center_m) / eye.radius_m;
-            let angle = n.dot(eye.gaze).clamp(-1.0, 1.0).acos();
-            let albedo = if angle < pupil_angle {
+            // Inside the iris, how far round from the gaze (the angle itself only there:
+            // most of the ball is sclera).
+            let cos_angle = n.dot(eye.gaze);
+            let albedo = if cos_angle > cos_pupil {
                 Vec3A::splat(0.03)
-            } else if angle < iris_angle {
-                let frac = angle / iris_angle;
+            } else if cos_angle > cos_iris {
+                let frac = cos_angle.clamp(-1.0, 1.0).acos() / iris_angle;
                 let az = n.dot(eye.up).atan2(n.dot(right));
                 let uv = id.iris_px[k] + Vec2::new(az.cos(), -az.sin()) * frac * iris_radius_px;
                 let limbus = if frac > 0.8 {
@@ -610,64 +595,121 @@ fn draw_eyeball(
             };
             let lit = look.ambient + look.light * n.dot(light).max(0.0);
             let reflected = d - 2.0 * d.dot(n) * n;
-            let glint = reflected.dot(light).max(0.0).powf(120.0) * 1.5 * look.light;
-            color[i] = albedo * lit + Vec3A::splat(glint);
+            // The glint: 0.85¹²⁰ is 3·10⁻⁹, far below a level, so a power only near it.
+            let towards = reflected.dot(light);
+            let glint = if towards > 0.85 {
+                towards.powf(120.0) * 1.5 * look.light
+            } else {
+                0.0
+            };
+            color[i * 3..][..3].copy_from_slice(&to_fixed(albedo * lit + Vec3A::splat(glint)));
         }
     }
 }
 
-/// 3×3 box blur in place over the region's blur box (at the image's edges, of the pixels
-/// there are): a horizontal pass, then a vertical one, each dividing by the taps it had.
-fn box_blur(c: &mut [Vec3A], rows: &mut Vec<Vec3A>, region: &Region, w: usize, h: usize) {
-    let (bx0, bx1) = region.blur_x;
-    let (by0, by1) = region.blur_y;
-    if bx0 > bx1 || by0 > by1 {
-        return;
-    }
-    // The mean of a pixel's neighbours along one axis: `at(k)` for k in a..=b, the pixel at i.
-    fn taps(at: impl Fn(usize) -> Vec3A, i: usize, last: usize) -> Vec3A {
-        if i > 0 && i < last {
-            (at(i - 1) + at(i) + at(i + 1)) * (1.0 / 3.0)
-        } else {
-            let (a, b) = (i.saturating_sub(1), (i + 1).min(last));
-            (a..=b).map(&at).sum::<Vec3A>() / (b + 1 - a) as f32
+/// The 3×3 box blur of the region's blur box, a row at a time as the frame is written (at
+/// the image's edges, of the pixels there are): each row's horizontal means are kept for the
+/// two rows after it, three rows in all, then the vertical mean of three of them is the
+/// blurred row. Every value is the mean of the taps it had (a third truncated: under 1/32 of
+/// a level low).
+struct Blur<'a> {
+    /// The blur box, image px (inclusive).
+    bx: (usize, usize),
+    by: (usize, usize),
+    /// The rows whose horizontal means it reads (the box's and one each side, in the image).
+    ry: (usize, usize),
+    /// The region, whose colour rows it reads.
+    region: Region,
+    /// Image size, px.
+    w: usize,
+    h: usize,
+    /// Horizontal means of three rows, row y in slot y % 3, three values a pixel.
+    ring: &'a mut Vec<Fixed>,
+    /// The last blurred row.
+    out: &'a mut Vec<Fixed>,
+    /// The next row whose horizontal means are due.
+    next: usize,
+}
+
+impl<'a> Blur<'a> {
+    /// The blur of `region`'s blur box in a `w`×`h` image, with its two row buffers.
+    fn new(
+        region: &Region,
+        w: usize,
+        h: usize,
+        ring: &'a mut Vec<Fixed>,
+        out: &'a mut Vec<Fixed>,
+    ) -> Self {
+        let (bx, by) = (region.blur_x, region.blur_y);
+        let values = (bx.1 + 1).saturating_sub(bx.0) * 3;
+        // (Every mean is written before it is read: sized, not cleared.)
+        ring.resize(3 * values, 0);
+        out.resize(values, 0);
+        let ry = (by.0.saturating_sub(1), (by.1 + 1).min(h.saturating_sub(1)));
+        Self {
+            bx,
+            by,
+            ry,
+            region: *region,
+            w,
+            h,
+            ring,
+            out,
+            next: ry.0,
         }
     }
-    // Horizontal means for the blur box's columns, over its rows and one row each side (the
-    // region holds them).
-    let (ry0, ry1) = (by0.saturating_sub(1), (by1 + 1).min(h - 1));
-    let cols = bx1 + 1 - bx0;
-    // (Every mean is written below: sized, not cleared.)
-    rows.resize(cols * (ry1 + 1 - ry0), Vec3A::ZERO);
-    for (y, out) in (ry0..=ry1).zip(rows.chunks_exact_mut(cols)) {
-        let src = &c[region.index(region.x0, y)..][..region.w];
-        let at = |x: usize| src[x - region.x0];
-        if bx0 > 0 && bx1 + 1 < w {
-            // Inside the image: three taps each, no edge to mind.
-            let from = bx0 - 1 - region.x0;
-            for (o, t) in out.iter_mut().zip(src[from..from + cols + 2].windows(3)) {
-                *o = (t[0] + t[1] + t[2]) * (1.0 / 3.0);
-            }
-        } else {
-            for (j, o) in out.iter_mut().enumerate() {
-                *o = taps(at, bx0 + j, w - 1);
+
+    /// Row `y` of the blur box softened, from `color` (the region's colours): the image
+    /// column of its first pixel, and its values; `None` outside the box. Rows are asked in
+    /// increasing order.
+    fn row(&mut self, y: usize, color: &[Fixed]) -> Option<(usize, &[Fixed])> {
+        let ((bx0, bx1), (by0, by1)) = (self.bx, self.by);
+        if bx0 > bx1 || y < by0 || y > by1 {
+            return None;
+        }
+        let (values, region, (w, h)) = ((bx1 + 1 - bx0) * 3, self.region, (self.w, self.h));
+        // The mean of value i's neighbours along one axis, `at(k)` for k in 0..=last.
+        fn taps(at: impl Fn(usize) -> Fixed, i: usize, last: usize) -> Fixed {
+            if i > 0 && i < last {
+                third(at(i - 1) + at(i) + at(i + 1))
+            } else {
+                let (a, b) = (i.saturating_sub(1), (i + 1).min(last));
+                (a..=b).map(&at).sum::<Fixed>() / (b + 1 - a) as Fixed
             }
         }
-    }
-    for y in by0..=by1 {
-        let dst = region.index(bx0, y);
-        let row = |yy: usize| &rows[(yy - ry0) * cols..][..cols];
-        let out = &mut c[dst..dst + cols];
+        // Horizontal means up to the row below (the region holds the rows around its box).
+        while self.next <= (y + 1).min(self.ry.1) {
+            let yy = self.next;
+            let src = &color[region.index(region.x0, yy) * 3..][..region.w * 3];
+            let out = &mut self.ring[(yy % 3) * values..][..values];
+            if bx0 > 0 && bx1 + 1 < w {
+                // Inside the image: three taps each, no edge to mind.
+                let from = (bx0 - 1 - region.x0) * 3;
+                let (a, b, c) = (&src[from..], &src[from + 3..], &src[from + 6..]);
+                for (((o, &a), &b), &c) in out.iter_mut().zip(a).zip(b).zip(c) {
+                    *o = third(a + b + c);
+                }
+            } else {
+                for (j, o) in out.iter_mut().enumerate() {
+                    let at = |x: usize| src[(x - region.x0) * 3 + j % 3];
+                    *o = taps(at, bx0 + j / 3, w - 1);
+                }
+            }
+            self.next += 1;
+        }
+        let ring = &self.ring;
+        let row = |yy: usize| &ring[(yy % 3) * values..][..values];
         if y > 0 && y + 1 < h {
             let (a, b, d) = (row(y - 1), row(y), row(y + 1));
-            for (((o, &a), &b), &d) in out.iter_mut().zip(a).zip(b).zip(d) {
-                *o = (a + b + d) * (1.0 / 3.0);
+            for (((o, &a), &b), &d) in self.out.iter_mut().zip(a).zip(b).zip(d) {
+                *o = third(a + b + d);
             }
         } else {
-            for (j, o) in out.iter_mut().enumerate() {
+            for (j, o) in self.out.iter_mut().enumerate() {
                 *o = taps(|yy| row(yy)[j], y, h - 1);
             }
         }
+        Some((bx0, &self.out[..]))
     }
 }
 
@@ -749,7 +791,7 @@ mod tests {
         // along an edge two triangles share (the wall showing through the skin).
         let (rig, cam, look) = (rig(), Webcam::default(), Look::default());
         let mut holes = 0;
-        for (k, e) in [
+        for e in [
             Expression::default(),
             Expression {
                 head_yaw_deg: 9.0,
@@ -762,20 +804,31 @@ mod tests {
                 distance_m: 0.7,
                 ..Default::default()
             },
-        ]
-        .iter()
-        .enumerate()
-        {
-            let mut sensor = Sensor::default();
-            let _ = render_with(&rig, e, &cam, &look, &mut Rng::new(k as u64), &mut sensor);
-            let posed = rig.pose(e);
+        ] {
+            // The skin alone (the eyeballs behind its eye openings left out).
+            let posed = rig.pose(&e);
             let screen: Vec<Option<Vec2>> =
                 posed.vertices_m.iter().map(|&p| cam.project(p)).collect();
-            let (ids, w) = (&sensor.scratch.ids, face_region(&posed, &screen, &cam).w);
-            let none = |i: usize| ids[i] == NO_TRIANGLE;
-            let claimed = ids.iter().filter(|&&i| i != NO_TRIANGLE).count();
+            let region = face_region(&posed, &screen, &cam);
+            let (w, n) = (region.w, region.w * region.h);
+            let (mut depth, mut color) = (vec![0.0; n], vec![0; n * 3]);
+            let light = look.light_dir.normalize();
+            draw_skin(
+                &rig,
+                &posed,
+                &screen,
+                &region,
+                &look,
+                light,
+                &mut depth,
+                &mut color,
+                &mut Vec::new(),
+            );
+            // (Depth 0: nothing drawn there.)
+            let none = |i: usize| depth[i] == 0.0;
+            let claimed = depth.iter().filter(|&&d| d != 0.0).count();
             assert!(claimed > 5000, "{claimed} pixels drawn");
-            for i in w + 1..ids.len() - w - 1 {
+            for i in w + 1..depth.len() - w - 1 {
                 if none(i) && !none(i - 1) && !none(i + 1) && !none(i - w) && !none(i + w) {
                     holes += 1;
                 }

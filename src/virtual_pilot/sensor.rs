@@ -6,9 +6,11 @@ use crate::gaze::RgbFrame;
 use crate::rng::Rng;
 
 /// The webcam's sensor noise: a plane of normal numbers drawn once (from a fixed seed),
-/// scaled to the look's strength in 1/64 of a level. Each row of a frame reads a window of the
-/// plane at an offset mixed from one draw of the frame's generator and the row, so a frame
-/// costs one draw, not a million; two rows share noise only where their windows overlap.
+/// scaled to the look's strength and rounded to whole levels. Each row of a frame reads a
+/// window of the plane at an offset mixed from one draw of the frame's generator and the row,
+/// so a frame costs one draw, not a million; two rows share noise only where their windows
+/// overlap. A frame's values are whole levels before the noise, so adding it is a saturating
+/// 8-bit add and subtract, 16 values an instruction.
 ///
 /// It also keeps the rasteriser's working buffers from one frame to the next, so that a
 /// camera filming many frames allocates (and the kernel zeroes) none of them per frame.
@@ -16,23 +18,81 @@ use crate::rng::Rng;
 pub struct Sensor {
     /// The strength the plane is scaled to, levels (sd).
     sd: f32,
-    /// The scaled plane, [`NOISE_PLANE_LEN`] values (empty until first used).
-    pub(super) plane: Vec<i16>,
+    /// The scaled plane's rises and falls ([`NOISE_PLANE_LEN`] values each, whole levels; one
+    /// of each pair is 0): the noise is `rises − falls`. Empty until first used.
+    pub(super) rises: Vec<u8>,
+    pub(super) falls: Vec<u8>,
     /// Working buffers, their contents meaningless between frames.
     pub(super) scratch: Scratch,
 }
 
-/// A sensor's noise at one strength, to read rows from.
-pub(super) struct NoisePlane<'a>(pub(super) &'a [i16]);
+/// A row's values before the noise, whole levels.
+pub(super) enum Levels<'a> {
+    /// The wall: one pixel's three values, repeated.
+    Wall([u8; 3]),
+    /// A whole row.
+    Row(&'a [u8]),
+}
 
-impl NoisePlane<'_> {
-    /// `len` noise values starting at `offset`; `None` for a row as wide as the plane.
-    pub(super) fn row(&self, offset: usize, len: usize) -> Option<&[i16]> {
-        let n = self.0.len();
-        (len < n).then(|| {
-            let start = offset % (n - len);
-            &self.0[start..start + len]
-        })
+/// A sensor's noise at one strength, to read rows from.
+pub(super) struct NoisePlane<'a> {
+    rises: &'a [u8],
+    falls: &'a [u8],
+}
+
+impl<'a> NoisePlane<'a> {
+    /// A sensor's planes, [`Sensor::rises`] and [`Sensor::falls`] (fields, so that the
+    /// sensor's working buffers can be borrowed beside them).
+    pub(super) fn new(rises: &'a [u8], falls: &'a [u8]) -> Self {
+        Self { rises, falls }
+    }
+
+    /// Writes `levels` plus the noise of the window drawn at `offset` into `out` (a row, its
+    /// first value a pixel's first channel), clamped to 8 bits. A row longer than half the
+    /// plane (never a webcam's) reads one window per half plane.
+    pub(super) fn add(&self, out: &mut [u8], levels: Levels, offset: usize) {
+        const RUN: usize = 48; // 16 pixels, a multiple of 3
+        let n = self.rises.len().min(self.falls.len());
+        if n < 2 * RUN {
+            // No plane (never once scaled): the values as they are.
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = match levels {
+                    Levels::Wall(wall) => wall[i % 3],
+                    Levels::Row(row) => row.get(i).copied().unwrap_or(0),
+                };
+            }
+            return;
+        }
+        let piece = (n / 2 / RUN) * RUN;
+        for (k, out) in out.chunks_mut(piece).enumerate() {
+            let start = row_offset(offset, k) % (n - out.len());
+            let rises = &self.rises[start..][..out.len()];
+            let falls = &self.falls[start..][..out.len()];
+            let noisy =
+                |o: &mut u8, base: u8, r: u8, f: u8| *o = base.saturating_add(r).saturating_sub(f);
+            let mut o = out.chunks_exact_mut(RUN);
+            let (mut r, mut f) = (rises.chunks_exact(RUN), falls.chunks_exact(RUN));
+            match levels {
+                Levels::Wall(wall) => {
+                    let pattern: [u8; RUN] = std::array::from_fn(|i| wall[i % 3]);
+                    for ((o, r), f) in (&mut o).zip(&mut r).zip(&mut f) {
+                        for j in 0..RUN {
+                            noisy(&mut o[j], pattern[j], r[j], f[j]);
+                        }
+                    }
+                    let tail = o.into_remainder().iter_mut().zip(r.remainder());
+                    for (j, ((o, &r), &f)) in tail.zip(f.remainder()).enumerate() {
+                        noisy(o, pattern[j], r, f);
+                    }
+                }
+                Levels::Row(row) => {
+                    let row = &row[k * piece..];
+                    for (((o, b), r), f) in out.iter_mut().zip(row).zip(rises).zip(falls) {
+                        noisy(o, *b, *r, *f);
+                    }
+                }
+            }
+        }
     }
 }
 
@@ -51,12 +111,13 @@ impl Sensor {
         } else {
             0.0
         };
-        if self.plane.is_empty() || self.sd.to_bits() != sd.to_bits() {
-            let k = sd * 64.0 / NOISE_ONE;
-            self.plane = unit_noise()
-                .iter()
-                .map(|&n| (f32::from(n) * k).round().clamp(-12000.0, 12000.0) as i16)
-                .collect();
+        if self.rises.is_empty() || self.sd.to_bits() != sd.to_bits() {
+            let k = sd / NOISE_ONE;
+            // Whole levels, rounded half away from zero: as often up as down.
+            let levels = unit_noise().iter().map(|&n| (f32::from(n) * k).round());
+            (self.rises, self.falls) = levels
+                .map(|l| (l.clamp(0.0, 255.0) as u8, (-l).clamp(0.0, 255.0) as u8))
+                .unzip();
             self.sd = sd;
         }
     }
@@ -82,7 +143,8 @@ fn unit_noise() -> &'static [i16] {
     })
 }
 
-/// Values in the noise plane (256 KB: it stays in a core's cache while a frame reads it).
+/// Values in the noise plane (128 KB each for its rises and falls: they stay in a core's
+/// cache while a frame reads them).
 const NOISE_PLANE_LEN: usize = 1 << 17;
 /// The unit plane's fixed point: one standard deviation.
 const NOISE_ONE: f32 = 1024.0;

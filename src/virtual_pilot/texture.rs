@@ -37,32 +37,41 @@ impl Texture {
         w < 4e6 && h < 4e6 && uv.x >= lo && uv.y >= lo && uv.x <= hi.x && uv.y <= hi.y
     }
 
-    /// Shades a run of pixels whose photo points start at `start` and step by `step` (each
-    /// point one that [`Texture::holds`]): each the bilinear sample there times `lit`. The
-    /// points step in fixed point, 1/65536 texel, so each pixel's cell and weights are a shift
-    /// and a mask; over a run (a triangle's row, a few pixels) that drifts by under 10⁻³
-    /// texel.
-    pub(super) fn shade_run_inside(&self, start: Vec2, step: Vec2, lit: f32, out: &mut [Vec3A]) {
-        const ONE: f32 = 65536.0;
+    /// A photo point `start` (one that [`Texture::holds`]) that moves by `step` each pixel,
+    /// in fixed point (1/65536 texel): each pixel's cell and weights are then a shift and a
+    /// mask. Over a triangle's row (a few pixels) it drifts by under 10⁻³ texel.
+    pub(super) fn fixed_point(&self, start: Vec2, step: Vec2) -> FixedPoint {
+        let fixed = |v: f32| (v * FIXED_ONE) as i32;
+        FixedPoint {
+            u: fixed(start.x - 0.5),
+            v: fixed(start.y - 0.5),
+            du: fixed(step.x),
+            dv: fixed(step.y),
+        }
+    }
+
+    /// The bilinear sample at `at`, a point that [`Texture::holds`] (one outside is clamped
+    /// to the edge cells, never read out of bounds), times `gain`; black for a texture under
+    /// 2×2.
+    #[inline]
+    pub(super) fn fetch_inside(&self, at: FixedPoint, gain: f32) -> Vec3A {
         let (w, h) = (self.width, self.height);
         if w < 2 || h < 2 {
-            return out.fill(Vec3A::ZERO);
+            return Vec3A::ZERO;
         }
-        let fixed = |v: f32| (v * ONE) as i32;
-        let (mut u, mut v) = (fixed(start.x - 0.5), fixed(start.y - 0.5));
-        let (du, dv) = (fixed(step.x), fixed(step.y));
+        let x0 = ((at.u >> 16).max(0) as usize).min(w - 2);
+        let y0 = ((at.v >> 16).max(0) as usize).min(h - 2);
+        let fx = (at.u & 0xffff) as f32 * (1.0 / FIXED_ONE);
+        let fy = (at.v & 0xffff) as f32 * (1.0 / FIXED_ONE);
+        // The four texels' weights, the gain folded in: four scalar products, then four
+        // vector ones.
+        let (gx, gy) = (fx * gain, fy * gain);
+        let w11 = gx * fy;
+        let (w10, w01) = (gx - w11, gy - w11);
+        let w00 = gain - gx - w01;
         let t = &self.texels;
-        for c in out {
-            let x0 = ((u >> 16).max(0) as usize).min(w - 2);
-            let y0 = ((v >> 16).max(0) as usize).min(h - 2);
-            let fx = (u & 0xffff) as f32 * (1.0 / ONE);
-            let fy = (v & 0xffff) as f32 * (1.0 / ONE);
-            let (top, bottom) = (&t[y0 * w + x0..][..2], &t[(y0 + 1) * w + x0..][..2]);
-            let upper = top[0].lerp(top[1], fx);
-            *c = upper.lerp(bottom[0].lerp(bottom[1], fx), fy) * lit;
-            u = u.wrapping_add(du);
-            v = v.wrapping_add(dv);
-        }
+        let (top, bottom) = (&t[y0 * w + x0..][..2], &t[(y0 + 1) * w + x0..][..2]);
+        top[0] * w00 + top[1] * w10 + bottom[0] * w01 + bottom[1] * w11
     }
 
     /// Bilinear sample at pixel coordinates (pixel centres at +0.5, clamped at the edges),
@@ -87,6 +96,28 @@ impl Texture {
     }
 }
 
+/// One texel in fixed point.
+const FIXED_ONE: f32 = 65536.0;
+
+/// A photo point in fixed point (1/65536 texel, from the first texel's centre) and its step
+/// per pixel: see [`Texture::fixed_point`].
+#[derive(Debug, Clone, Copy)]
+pub(super) struct FixedPoint {
+    u: i32,
+    v: i32,
+    du: i32,
+    dv: i32,
+}
+
+impl FixedPoint {
+    /// Moves to the next pixel's point.
+    #[inline]
+    pub(super) fn step(&mut self) {
+        self.u = self.u.wrapping_add(self.du);
+        self.v = self.v.wrapping_add(self.dv);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -94,7 +125,7 @@ mod tests {
     use crate::virtual_pilot::FaceRig;
 
     #[test]
-    fn a_run_inside_shades_as_the_clamped_sample_does() {
+    fn a_fixed_point_run_inside_samples_as_the_clamped_sample_does() {
         let tex = &FaceRig::astronaut().unwrap().texture;
         let mut rng = Rng::new(7);
         let mut runs = 0;
@@ -106,21 +137,27 @@ mod tests {
                 continue;
             }
             runs += 1;
-            let mut out = vec![Vec3A::ZERO; len];
-            tex.shade_run_inside(start, step, 0.8, &mut out);
-            for (k, c) in out.iter().enumerate() {
+            let mut at = tex.fixed_point(start, step);
+            for k in 0..len {
                 let uv = start + step * k as f32;
-                let d = (*c - tex.sample(uv) * 0.8).abs().max_element();
+                let d = (tex.fetch_inside(at, 0.8) - tex.sample(uv) * 0.8)
+                    .abs()
+                    .max_element();
                 assert!(d < 1e-3, "at {uv} ({k} steps): {d}");
+                at.step();
             }
         }
         assert!(runs > 1000, "{runs} runs inside");
         // Texel centres, where the lower cell is taken with weight 1.
         for k in 1..100 {
             let uv = Vec2::new(k as f32 + 0.5, 60.5);
-            let mut out = [Vec3A::ZERO];
-            tex.shade_run_inside(uv, Vec2::ZERO, 1.0, &mut out);
-            assert!((out[0] - tex.sample(uv)).abs().max_element() < 1e-6);
+            let at = tex.fixed_point(uv, Vec2::ZERO);
+            assert!(
+                (tex.fetch_inside(at, 1.0) - tex.sample(uv))
+                    .abs()
+                    .max_element()
+                    < 1e-6
+            );
         }
     }
 }
