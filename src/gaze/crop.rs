@@ -139,6 +139,18 @@ impl Roi {
             // Integer steps: at most ~0.002 px from the exact map across a 192 px row.
             let mut x = o_x + dv_x * v as i64 + du_x * first;
             let mut y = o_y + dv_y * v as i64 + du_y * first;
+            let inside = |x: i64, y: i64| x >= 0 && y >= 0 && x < max_x && y < max_y;
+            let last = (n as i64 - 1).max(0);
+            if inside(x, y)
+                && inside(x + step_x * last, y + step_y * last)
+                && max_x.max(max_y) < 1 << 30
+            {
+                // Both ends of the row are inside the frame, so all of it is (a box is
+                // convex): no test per pixel, and every position fits 32 bits.
+                let at = [x, y, step_x, step_y].map(|v| v as i32);
+                sample_row_inside(data, row_len, at, lo, to_out, row_out);
+                continue;
+            }
             for px in row_out.chunks_exact_mut(3) {
                 if x >= 0 && y >= 0 && x < max_x && y < max_y {
                     let (xi, yi) = ((x >> 16) as usize, (y >> 16) as usize);
@@ -166,6 +178,43 @@ impl Roi {
                 y += step_y;
             }
         }
+    }
+}
+
+/// One row of a crop that lies inside the frame: `at` is its first position and step (x, y,
+/// step x, step y; 1/65536 px, from pixel centres), each value `lo + sum · to_out` of the
+/// bilinear sum with weights in 1/1024. The same values as [`Roi::sample`]'s test per pixel
+/// gives inside.
+fn sample_row_inside(
+    data: &[u8],
+    row_len: usize,
+    at: [i32; 4],
+    lo: f32,
+    to_out: f32,
+    out: &mut [f32],
+) {
+    const W: i32 = 1024;
+    let [mut x, mut y, step_x, step_y] = at;
+    for px in out.chunks_exact_mut(3) {
+        let (xi, yi) = ((x >> 16) as usize, (y >> 16) as usize);
+        let (fx, fy) = ((x >> 6) & 1023, (y >> 6) & 1023);
+        let (w00, w10) = ((W - fx) * (W - fy), fx * (W - fy));
+        let (w01, w11) = ((W - fx) * fy, fx * fy);
+        let i = yi * row_len + xi * 3;
+        let (Some(top), Some(bottom)) =
+            (data.get(i..i + 6), data.get(i + row_len..i + row_len + 6))
+        else {
+            return; // never: the row is inside the frame
+        };
+        for k in 0..3 {
+            let sum = i32::from(top[k]) * w00
+                + i32::from(top[k + 3]) * w10
+                + i32::from(bottom[k]) * w01
+                + i32::from(bottom[k + 3]) * w11;
+            px[k] = lo + sum as f32 * to_out;
+        }
+        x = x.wrapping_add(step_x);
+        y = y.wrapping_add(step_y);
     }
 }
 
