@@ -469,13 +469,13 @@ fn fill_triangle(
         let color = color[span.start() * 3..=span.end() * 3 + 2].chunks_exact_mut(3);
         // Each pixel's inverse depth from the span's start (no chain of sums from pixel to
         // pixel), its photo point stepped along.
-        if paint.inside {
+        if let Some(texels) = paint.texture.inside().filter(|_| paint.inside) {
             let mut at = paint.texture.fixed_point(uv_from, duvx);
             for (k, (d, c)) in depth.iter_mut().zip(color).enumerate() {
                 let w = w_from + dwx * k as f32;
                 if w > *d {
                     *d = w;
-                    c.copy_from_slice(&to_fixed(paint.texture.fetch_inside(at, paint.lit)));
+                    c.copy_from_slice(&to_fixed(texels.fetch(at, paint.lit)));
                 }
                 at.step();
             }
@@ -498,15 +498,36 @@ type Fixed = u16;
 /// [`Fixed`] units per 8-bit level.
 const FIXED_PER_LEVEL: f32 = 32.0;
 
-/// A linear colour (1 = white) in [`Fixed`] units, rounded, clamped to 0..=2 (four lanes at
-/// once: 1.5·2²³ added to a value below 2²² leaves it rounded to an integer in the low bits
-/// of the mantissa).
+/// A linear colour (1 = white) in [`Fixed`] units, rounded half to even, clamped to 0..=2
+/// (NaN to 0).
 #[inline]
 fn to_fixed(c: Vec3A) -> [Fixed; 3] {
     let most = Vec3A::splat(2.0 * 255.0 * FIXED_PER_LEVEL);
-    let v = (c * (255.0 * FIXED_PER_LEVEL)).clamp(Vec3A::ZERO, most) + Vec3A::splat(12_582_912.0);
-    let [r, g, b] = v.to_array().map(|v| v.to_bits() as Fixed);
-    [r, g, b]
+    let v = (c * (255.0 * FIXED_PER_LEVEL)).clamp(Vec3A::ZERO, most);
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{__m128, _mm_cvtps_epi32, _mm_cvtsi128_si64, _mm_packs_epi32};
+        // SAFETY: SSE2, all these need, is part of every x86-64 CPU (the target's baseline);
+        // they only convert values in registers. All four lanes round (in the default
+        // rounding mode, half to even) and pack into 16 bits at once; they are in 0..=16320.
+        let packed = unsafe {
+            let levels = _mm_cvtps_epi32(__m128::from(v));
+            _mm_cvtsi128_si64(_mm_packs_epi32(levels, levels))
+        } as u64;
+        [
+            packed as Fixed,
+            (packed >> 16) as Fixed,
+            (packed >> 32) as Fixed,
+        ]
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        // 1.5·2²³ added to a value below 2²² leaves it rounded (half to even) to an integer
+        // in the low bits of the mantissa.
+        let v = v + Vec3A::splat(12_582_912.0);
+        let [r, g, b] = v.to_array().map(|v| v.to_bits() as Fixed);
+        [r, g, b]
+    }
 }
 
 /// A [`Fixed`] value rounded to an 8-bit level.

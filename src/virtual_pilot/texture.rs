@@ -41,37 +41,20 @@ impl Texture {
     /// in fixed point (1/65536 texel): each pixel's cell and weights are then a shift and a
     /// mask. Over a triangle's row (a few pixels) it drifts by under 10⁻³ texel.
     pub(super) fn fixed_point(&self, start: Vec2, step: Vec2) -> FixedPoint {
-        let fixed = |v: f32| (v * FIXED_ONE) as i32;
-        FixedPoint {
-            u: fixed(start.x - 0.5),
-            v: fixed(start.y - 0.5),
-            du: fixed(step.x),
-            dv: fixed(step.y),
-        }
+        let [u, v, du, dv] =
+            truncate([start.x - 0.5, start.y - 0.5, step.x, step.y].map(|v| v * FIXED_ONE));
+        FixedPoint { u, v, du, dv }
     }
 
-    /// The bilinear sample at `at`, a point that [`Texture::holds`] (one outside is clamped
-    /// to the edge cells, never read out of bounds), times `gain`; black for a texture under
-    /// 2×2.
-    #[inline]
-    pub(super) fn fetch_inside(&self, at: FixedPoint, gain: f32) -> Vec3A {
-        let (w, h) = (self.width, self.height);
-        if w < 2 || h < 2 {
-            return Vec3A::ZERO;
-        }
-        let x0 = ((at.u >> 16).max(0) as usize).min(w - 2);
-        let y0 = ((at.v >> 16).max(0) as usize).min(h - 2);
-        let fx = (at.u & 0xffff) as f32 * (1.0 / FIXED_ONE);
-        let fy = (at.v & 0xffff) as f32 * (1.0 / FIXED_ONE);
-        // The four texels' weights, the gain folded in: four scalar products, then four
-        // vector ones.
-        let (gx, gy) = (fx * gain, fy * gain);
-        let w11 = gx * fy;
-        let (w10, w01) = (gx - w11, gy - w11);
-        let w00 = gain - gx - w01;
-        let t = &self.texels;
-        let (top, bottom) = (&t[y0 * w + x0..][..2], &t[(y0 + 1) * w + x0..][..2]);
-        top[0] * w00 + top[1] * w10 + bottom[0] * w01 + bottom[1] * w11
+    /// The texels and their bounds, read once for a run of [`Inside::fetch`]es; `None` for a
+    /// texture under 2×2 (which [`Texture::holds`] no point of).
+    pub(super) fn inside(&self) -> Option<Inside<'_>> {
+        (self.width >= 2 && self.height >= 2).then(|| Inside {
+            texels: &self.texels,
+            width: self.width,
+            x_max: self.width - 2,
+            y_max: self.height - 2,
+        })
     }
 
     /// Bilinear sample at pixel coordinates (pixel centres at +0.5, clamped at the edges),
@@ -98,6 +81,67 @@ impl Texture {
 
 /// One texel in fixed point.
 const FIXED_ONE: f32 = 65536.0;
+
+/// Four values truncated toward zero, each of which must lie within ±2³¹ (a photo point
+/// inside the photo, a step across it): on x86-64 one conversion for all four, instead of
+/// four that each test for overflow and NaN. (Out of range, x86-64 gives `i32::MIN` where
+/// `as` saturates.)
+#[inline]
+fn truncate(v: [f32; 4]) -> [i32; 4] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{
+            _mm_cvtsi128_si32, _mm_cvttps_epi32, _mm_setr_ps, _mm_shuffle_epi32,
+        };
+        // SAFETY: SSE2, all these need, is part of every x86-64 CPU (the target's baseline);
+        // they only move and convert values in registers.
+        unsafe {
+            let t = _mm_cvttps_epi32(_mm_setr_ps(v[0], v[1], v[2], v[3]));
+            [
+                _mm_cvtsi128_si32(t),
+                _mm_cvtsi128_si32(_mm_shuffle_epi32::<1>(t)),
+                _mm_cvtsi128_si32(_mm_shuffle_epi32::<2>(t)),
+                _mm_cvtsi128_si32(_mm_shuffle_epi32::<3>(t)),
+            ]
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        v.map(|v| v as i32)
+    }
+}
+
+/// A texture's texels for fetches at points it [`Texture::holds`]: see [`Texture::inside`].
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Inside<'a> {
+    texels: &'a [Vec3A],
+    width: usize,
+    /// The last cells whose 2×2 texels are all there: width − 2, height − 2.
+    x_max: usize,
+    y_max: usize,
+}
+
+impl Inside<'_> {
+    /// The bilinear sample at `at`, a point that [`Texture::holds`] (one outside is clamped
+    /// to the edge cells, never read out of bounds), times `gain`.
+    #[inline]
+    pub(super) fn fetch(&self, at: FixedPoint, gain: f32) -> Vec3A {
+        let x0 = ((at.u >> 16).max(0) as usize).min(self.x_max);
+        let y0 = ((at.v >> 16).max(0) as usize).min(self.y_max);
+        let fx = (at.u & 0xffff) as f32 * (1.0 / FIXED_ONE);
+        let fy = (at.v & 0xffff) as f32 * (1.0 / FIXED_ONE);
+        // The four texels' weights, the gain folded in: four scalar products, then four
+        // vector ones.
+        let (gx, gy) = (fx * gain, fy * gain);
+        let w11 = gx * fy;
+        let (w10, w01) = (gx - w11, gy - w11);
+        let w00 = gain - gx - w01;
+        let w = self.width;
+        // The cell's four texels, one bounds check for all of them.
+        let cell = &self.texels[y0 * w + x0..][..w + 2];
+        cell[0] * w00 + cell[1] * w10 + cell[w] * w01 + cell[w + 1] * w11
+    }
+}
 
 /// A photo point in fixed point (1/65536 texel, from the first texel's centre) and its step
 /// per pixel: see [`Texture::fixed_point`].
@@ -138,9 +182,10 @@ mod tests {
             }
             runs += 1;
             let mut at = tex.fixed_point(start, step);
+            let inside = tex.inside().unwrap();
             for k in 0..len {
                 let uv = start + step * k as f32;
-                let d = (tex.fetch_inside(at, 0.8) - tex.sample(uv) * 0.8)
+                let d = (inside.fetch(at, 0.8) - tex.sample(uv) * 0.8)
                     .abs()
                     .max_element();
                 assert!(d < 1e-3, "at {uv} ({k} steps): {d}");
@@ -153,7 +198,7 @@ mod tests {
             let uv = Vec2::new(k as f32 + 0.5, 60.5);
             let at = tex.fixed_point(uv, Vec2::ZERO);
             assert!(
-                (tex.fetch_inside(at, 1.0) - tex.sample(uv))
+                (tex.inside().unwrap().fetch(at, 1.0) - tex.sample(uv))
                     .abs()
                     .max_element()
                     < 1e-6
