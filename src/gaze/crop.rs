@@ -123,12 +123,11 @@ impl Roi {
         // (which MediaPipe crops with) does it, only finer: positions in 1/65536 px, bilinear
         // weights in 1/1024 (error ≤ 0.25 of a grey level); one float conversion per channel.
         const POS: f32 = 65536.0;
-        const W: i32 = 1024;
         let fixed = |x: f32| (x * POS).round() as i64;
         let (du_x, du_y, dv_x, dv_y) = (fixed(du.x), fixed(du.y), fixed(dv.x), fixed(dv.y));
         let (o_x, o_y) = (fixed(origin.x), fixed(origin.y));
         let (max_x, max_y) = (i64::from(w - 1) << 16, i64::from(h - 1) << 16);
-        let to_out = scale / (W * W) as f32;
+        let to_out = scale / (WEIGHT_ONE * WEIGHT_ONE) as f32;
         out.resize(n * n * 3, 0.0);
         let (step_x, step_y, first) = if mirror {
             (-du_x, -du_y, (n - 1) as i64)
@@ -152,21 +151,8 @@ impl Roi {
                 continue;
             }
             for px in row_out.chunks_exact_mut(3) {
-                if x >= 0 && y >= 0 && x < max_x && y < max_y {
-                    let (xi, yi) = ((x >> 16) as usize, (y >> 16) as usize);
-                    let fx = ((x >> 6) & 1023) as i32;
-                    let fy = ((y >> 6) & 1023) as i32;
-                    let (w00, w10) = ((W - fx) * (W - fy), fx * (W - fy));
-                    let (w01, w11) = ((W - fx) * fy, fx * fy);
-                    let i = yi * row_len + xi * 3;
-                    let (top, bottom) = (&data[i..i + 6], &data[i + row_len..i + row_len + 6]);
-                    for k in 0..3 {
-                        let sum = i32::from(top[k]) * w00
-                            + i32::from(top[k + 3]) * w10
-                            + i32::from(bottom[k]) * w01
-                            + i32::from(bottom[k + 3]) * w11;
-                        px[k] = lo + sum as f32 * to_out;
-                    }
+                if inside(x, y) {
+                    sample_at(data, row_len, x, y, lo, to_out, px);
                 } else {
                     let p = Vec2::new(x as f32, y as f32) / POS + Vec2::splat(0.5);
                     let rgb = frame.sample(p);
@@ -193,30 +179,40 @@ fn sample_row_inside(
     to_out: f32,
     out: &mut [f32],
 ) {
-    const W: i32 = 1024;
     let [mut x, mut y, step_x, step_y] = at;
     for px in out.chunks_exact_mut(3) {
-        let (xi, yi) = ((x >> 16) as usize, (y >> 16) as usize);
-        let (fx, fy) = ((x >> 6) & 1023, (y >> 6) & 1023);
-        let (w00, w10) = ((W - fx) * (W - fy), fx * (W - fy));
-        let (w01, w11) = ((W - fx) * fy, fx * fy);
-        let i = yi * row_len + xi * 3;
-        let (Some(top), Some(bottom)) =
-            (data.get(i..i + 6), data.get(i + row_len..i + row_len + 6))
-        else {
-            return; // never: the row is inside the frame
-        };
-        for k in 0..3 {
-            let sum = i32::from(top[k]) * w00
-                + i32::from(top[k + 3]) * w10
-                + i32::from(bottom[k]) * w01
-                + i32::from(bottom[k + 3]) * w11;
-            px[k] = lo + sum as f32 * to_out;
-        }
+        sample_at(data, row_len, x.into(), y.into(), lo, to_out, px);
         x = x.wrapping_add(step_x);
         y = y.wrapping_add(step_y);
     }
 }
+
+/// One crop pixel `px` at frame position (`x`, `y`) (1/65536 px, from pixel centres; inside
+/// the frame, its right and lower neighbours too): `lo + sum · to_out` of the bilinear sum of
+/// its four pixels with weights in 1/1024, as OpenCV's `warpAffine` rounds them.
+#[inline]
+fn sample_at(data: &[u8], row_len: usize, x: i64, y: i64, lo: f32, to_out: f32, px: &mut [f32]) {
+    const W: i32 = WEIGHT_ONE;
+    let (xi, yi) = ((x >> 16) as usize, (y >> 16) as usize);
+    let (fx, fy) = (((x >> 6) & 1023) as i32, ((y >> 6) & 1023) as i32);
+    let (w00, w10) = ((W - fx) * (W - fy), fx * (W - fy));
+    let (w01, w11) = ((W - fx) * fy, fx * fy);
+    let i = yi * row_len + xi * 3;
+    let (Some(top), Some(bottom)) = (data.get(i..i + 6), data.get(i + row_len..i + row_len + 6))
+    else {
+        return; // never: the position is inside the frame
+    };
+    for k in 0..3 {
+        let sum = i32::from(top[k]) * w00
+            + i32::from(top[k + 3]) * w10
+            + i32::from(bottom[k]) * w01
+            + i32::from(bottom[k + 3]) * w11;
+        px[k] = lo + sum as f32 * to_out;
+    }
+}
+
+/// A bilinear weight of 1 in the fixed-point crop: weights in 1/1024.
+const WEIGHT_ONE: i32 = 1024;
 
 /// A rectangle's angle so that the line from `a` to `b` becomes horizontal (MediaPipe's rule
 /// for rotated crops: target angle 0), rad.

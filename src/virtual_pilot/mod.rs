@@ -14,11 +14,13 @@
 //! - [`live`] — the virtual person flying in the game, in real time, through the gaze link.
 //! - [`report`] — the evaluation's tables and confusion-matrix picture.
 //! - [`raster`] — the CPU rasteriser: a frame of the posed face through a [`Webcam`], and the
-//!   [`Truth`] of where its irises and eye corners are.
+//!   [`Truth`] of where its irises and eye corners are; its photo texture (`texture`), the
+//!   lens's blur (`blur`) and the sensor's noise and kept buffers ([`sensor`]) beside it.
 //!
 //! Outside the core: nothing in `track`, `sim`, `control`, `race`, `pilot` or `run` uses it.
 
 pub mod actor;
+mod blur;
 pub mod camera;
 pub mod eval;
 pub mod eye_bot;

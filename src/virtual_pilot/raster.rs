@@ -4,9 +4,10 @@
 //! then a webcam's blur and sensor noise. No GPU: it runs wherever the tests run, and is
 //! deterministic for a given noise generator.
 
+use super::blur::Blur;
 use super::face::{Expression, FaceRig, IRIS_RADIUS_CM, PUPIL_RADIUS_CM, PosedFace};
 use super::sensor::{Levels, NoisePlane, Sensor, row_offset};
-use super::texture::Texture;
+use super::texture::{Inside, Texture};
 use crate::gaze::RgbFrame;
 use crate::rng::Rng;
 use glam::{Vec2, Vec3, Vec3A};
@@ -148,14 +149,7 @@ pub fn render_with(
     depth.resize(n, 0.0);
     color.resize(n * 3, 0);
     for (y, row) in (region.y0..).zip(color.chunks_exact_mut(region.w.max(1) * 3)) {
-        let wall = to_fixed(bg * shade(y));
-        let pattern: [u16; 48] = std::array::from_fn(|i| wall[i % 3]);
-        let mut chunks = row.chunks_exact_mut(48);
-        for c in &mut chunks {
-            c.copy_from_slice(&pattern);
-        }
-        let tail = chunks.into_remainder();
-        tail.copy_from_slice(&pattern[..tail.len()]);
+        fill_pixels(row, to_fixed(bg * shade(y)));
     }
     draw_skin(
         rig, &posed, &screen, &region, look, light, depth, color, inv_depth,
@@ -185,15 +179,8 @@ pub fn render_with(
             plane.add(out, Levels::Wall(wall), offset);
             continue;
         }
-        // The wall's levels, 16 pixels at a time, and the face's region over them (its blur
-        // box softened).
-        let pattern: [u8; 48] = std::array::from_fn(|i| wall[i % 3]);
-        let mut chunks = row_levels.chunks_exact_mut(48);
-        for c in &mut chunks {
-            c.copy_from_slice(&pattern);
-        }
-        let tail = chunks.into_remainder();
-        tail.copy_from_slice(&pattern[..tail.len()]);
+        // The wall's levels, and the face's region over them (its blur box softened).
+        fill_pixels(row_levels, wall);
         let src = &color[(y - region.y0) * region.w * 3..][..region.w * 3];
         let face = &mut row_levels[region.x0 * 3..][..region.w * 3];
         let put = |face: &mut [u8], from: usize, values: &[u16]| {
@@ -221,22 +208,33 @@ pub fn render_with(
     (frame, truth(&posed, &screen, cam))
 }
 
+/// Fills `row` (three values a pixel, from a pixel's first) with `pixel`, 16 pixels a copy.
+fn fill_pixels<T: Copy>(row: &mut [T], pixel: [T; 3]) {
+    let pattern: [T; 48] = std::array::from_fn(|i| pixel[i % 3]);
+    let mut chunks = row.chunks_exact_mut(48);
+    for c in &mut chunks {
+        c.copy_from_slice(&pattern);
+    }
+    let tail = chunks.into_remainder();
+    tail.copy_from_slice(&pattern[..tail.len()]);
+}
+
 /// The part of the image the face covers (with a margin for the blur), px: where the
 /// rasteriser draws pixel by pixel. Colour and depth buffers are this size.
 #[derive(Debug, Clone, Copy)]
-struct Region {
-    x0: usize,
-    y0: usize,
-    w: usize,
-    h: usize,
+pub(super) struct Region {
+    pub(super) x0: usize,
+    pub(super) y0: usize,
+    pub(super) w: usize,
+    pub(super) h: usize,
     /// The box the blur softens (the face's own box and 2 px), inside the region, image px.
-    blur_x: (usize, usize),
-    blur_y: (usize, usize),
+    pub(super) blur_x: (usize, usize),
+    pub(super) blur_y: (usize, usize),
 }
 
 impl Region {
     /// The buffer index of image pixel (x, y), which must be inside the region.
-    fn index(&self, x: usize, y: usize) -> usize {
+    pub(super) fn index(&self, x: usize, y: usize) -> usize {
         (y - self.y0) * self.w + (x - self.x0)
     }
 }
@@ -292,8 +290,8 @@ struct Paint<'a> {
     texture: &'a Texture,
     /// Ambient plus diffuse light on the triangle.
     lit: f32,
-    /// True when the whole triangle reads the photo inside its edges (no clamping).
-    inside: bool,
+    /// The photo's texels when the whole triangle reads it inside its edges (no clamping).
+    inside: Option<Inside<'a>>,
 }
 
 /// The rasteriser's working buffers, refilled by every frame.
@@ -361,7 +359,10 @@ fn draw_skin(
             texture: &rig.texture,
             lit: look.ambient + look.light * normal.dot(light).max(0.0),
             // Every point of the triangle lies between its corners: no clamping needed there.
-            inside: tex.iter().all(|&t| rig.texture.holds(t)),
+            inside: rig
+                .texture
+                .inside()
+                .filter(|_| tex.iter().all(|&t| rig.texture.holds(t))),
         };
         let iz = [a, b, c].map(|i| inv_depth[i]);
         fill_triangle([sa, sb, sc], iz, tex, region, depth, color, &paint);
@@ -469,7 +470,7 @@ fn fill_triangle(
         let color = color[span.start() * 3..=span.end() * 3 + 2].chunks_exact_mut(3);
         // Each pixel's inverse depth from the span's start (no chain of sums from pixel to
         // pixel), its photo point stepped along.
-        if let Some(texels) = paint.texture.inside().filter(|_| paint.inside) {
+        if let Some(texels) = paint.inside {
             let mut at = paint.texture.fixed_point(uv_from, duvx);
             for (k, (d, c)) in depth.iter_mut().zip(color).enumerate() {
                 let w = w_from + dwx * k as f32;
@@ -494,7 +495,7 @@ fn fill_triangle(
 
 /// The region's colours: 1/[`FIXED_PER_LEVEL`] of an 8-bit level, up to twice white (a glint),
 /// so that a sum of three fits 16 bits.
-type Fixed = u16;
+pub(super) type Fixed = u16;
 /// [`Fixed`] units per 8-bit level.
 const FIXED_PER_LEVEL: f32 = 32.0;
 
@@ -534,12 +535,6 @@ fn to_fixed(c: Vec3A) -> [Fixed; 3] {
 #[inline]
 fn fixed_to_level(v: Fixed) -> u8 {
     ((v + 16) >> 5).min(255) as u8
-}
-
-/// A third of `sum` (of three values, each at most twice white), truncated.
-#[inline]
-fn third(sum: Fixed) -> Fixed {
-    ((u32::from(sum) * 21846) >> 16) as Fixed
 }
 
 /// How far past an edge's computed crossing a row's span reaches, px: far more than the
@@ -625,112 +620,6 @@ fn draw_eyeball(
             };
             color[i * 3..][..3].copy_from_slice(&to_fixed(albedo * lit + Vec3A::splat(glint)));
         }
-    }
-}
-
-/// The 3×3 box blur of the region's blur box, a row at a time as the frame is written (at
-/// the image's edges, of the pixels there are): each row's horizontal means are kept for the
-/// two rows after it, three rows in all, then the vertical mean of three of them is the
-/// blurred row. Every value is the mean of the taps it had (a third truncated: under 1/32 of
-/// a level low).
-struct Blur<'a> {
-    /// The blur box, image px (inclusive).
-    bx: (usize, usize),
-    by: (usize, usize),
-    /// The rows whose horizontal means it reads (the box's and one each side, in the image).
-    ry: (usize, usize),
-    /// The region, whose colour rows it reads.
-    region: Region,
-    /// Image size, px.
-    w: usize,
-    h: usize,
-    /// Horizontal means of three rows, row y in slot y % 3, three values a pixel.
-    ring: &'a mut Vec<Fixed>,
-    /// The last blurred row.
-    out: &'a mut Vec<Fixed>,
-    /// The next row whose horizontal means are due.
-    next: usize,
-}
-
-impl<'a> Blur<'a> {
-    /// The blur of `region`'s blur box in a `w`×`h` image, with its two row buffers.
-    fn new(
-        region: &Region,
-        w: usize,
-        h: usize,
-        ring: &'a mut Vec<Fixed>,
-        out: &'a mut Vec<Fixed>,
-    ) -> Self {
-        let (bx, by) = (region.blur_x, region.blur_y);
-        let values = (bx.1 + 1).saturating_sub(bx.0) * 3;
-        // (Every mean is written before it is read: sized, not cleared.)
-        ring.resize(3 * values, 0);
-        out.resize(values, 0);
-        let ry = (by.0.saturating_sub(1), (by.1 + 1).min(h.saturating_sub(1)));
-        Self {
-            bx,
-            by,
-            ry,
-            region: *region,
-            w,
-            h,
-            ring,
-            out,
-            next: ry.0,
-        }
-    }
-
-    /// Row `y` of the blur box softened, from `color` (the region's colours): the image
-    /// column of its first pixel, and its values; `None` outside the box. Rows are asked in
-    /// increasing order.
-    fn row(&mut self, y: usize, color: &[Fixed]) -> Option<(usize, &[Fixed])> {
-        let ((bx0, bx1), (by0, by1)) = (self.bx, self.by);
-        if bx0 > bx1 || y < by0 || y > by1 {
-            return None;
-        }
-        let (values, region, (w, h)) = ((bx1 + 1 - bx0) * 3, self.region, (self.w, self.h));
-        // The mean of value i's neighbours along one axis, `at(k)` for k in 0..=last.
-        fn taps(at: impl Fn(usize) -> Fixed, i: usize, last: usize) -> Fixed {
-            if i > 0 && i < last {
-                third(at(i - 1) + at(i) + at(i + 1))
-            } else {
-                let (a, b) = (i.saturating_sub(1), (i + 1).min(last));
-                (a..=b).map(&at).sum::<Fixed>() / (b + 1 - a) as Fixed
-            }
-        }
-        // Horizontal means up to the row below (the region holds the rows around its box).
-        while self.next <= (y + 1).min(self.ry.1) {
-            let yy = self.next;
-            let src = &color[region.index(region.x0, yy) * 3..][..region.w * 3];
-            let out = &mut self.ring[(yy % 3) * values..][..values];
-            if bx0 > 0 && bx1 + 1 < w {
-                // Inside the image: three taps each, no edge to mind.
-                let from = (bx0 - 1 - region.x0) * 3;
-                let (a, b, c) = (&src[from..], &src[from + 3..], &src[from + 6..]);
-                for (((o, &a), &b), &c) in out.iter_mut().zip(a).zip(b).zip(c) {
-                    *o = third(a + b + c);
-                }
-            } else {
-                for (j, o) in out.iter_mut().enumerate() {
-                    let at = |x: usize| src[(x - region.x0) * 3 + j % 3];
-                    *o = taps(at, bx0 + j / 3, w - 1);
-                }
-            }
-            self.next += 1;
-        }
-        let ring = &self.ring;
-        let row = |yy: usize| &ring[(yy % 3) * values..][..values];
-        if y > 0 && y + 1 < h {
-            let (a, b, d) = (row(y - 1), row(y), row(y + 1));
-            for (((o, &a), &b), &d) in self.out.iter_mut().zip(a).zip(b).zip(d) {
-                *o = third(a + b + d);
-            }
-        } else {
-            for (j, o) in self.out.iter_mut().enumerate() {
-                *o = taps(|yy| row(yy)[j], y, h - 1);
-            }
-        }
-        Some((bx0, &self.out[..]))
     }
 }
 
