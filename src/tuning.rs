@@ -47,6 +47,13 @@ pub struct ClassifierTuning {
     /// used before, rejected most frames; a margin of half a standard deviation turned 3 % of
     /// posed frames that were read right into `center`.)
     pub ambiguity_margin_sd: f32,
+    /// The margin a `raise` must win by instead, in the same standard deviations: a raise
+    /// lands and disarms the drone, so a frame between `raise` and another action (a `wide`
+    /// with the head turned, a `center` of a person whose brows lift little) reads `center`
+    /// rather than `raise`. Chosen on the virtual persons the pose compensation was fitted
+    /// on (101–116): 0.5 keeps 93 % of their raise frames read as raise and drops 65 % of the
+    /// frames wrongly read as raise.
+    pub raise_margin_sd: f32,
     /// Head yaw or pitch further than this from the calibrated pose → no gaze reading
     /// (`center`, "head moved"), degrees.
     pub max_head_turn_deg: f32,
@@ -151,6 +158,7 @@ impl Default for ClassifierTuning {
         Self {
             reject_distance_sd: 8.0,
             ambiguity_margin_sd: 0.05,
+            raise_margin_sd: 0.5,
             max_head_turn_deg: 20.0,
             pose: PoseCompensation::default(),
             nuisance_sd: [0.02, 0.02, 0.01, 0.003],

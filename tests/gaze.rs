@@ -422,6 +422,55 @@ fn the_filter_needs_a_majority_ignores_blinks_and_head_turns_and_wants_a_held_ra
 }
 
 #[test]
+fn a_raise_must_win_clearly_where_other_actions_need_only_win() {
+    let profile = synthetic_profile();
+    let tuning = ClassifierTuning::default();
+    let c = Classifier::new(profile.clone(), tuning);
+    let mean = |a| profile.stats(a).expect("calibrated").mean;
+    // A frame on the line from action `a`'s mean to `b`'s, nearer `a` by `margin_sd`.
+    let between = |a: GazeAction, b: GazeAction, margin_sd: f32| {
+        let (ma, mb) = (mean(a), mean(b));
+        let apart_sd = c.distance(profile.stats(a).unwrap(), mb);
+        let t = (1.0 - margin_sd / apart_sd) / 2.0;
+        let x: [f32; 4] = std::array::from_fn(|k| ma[k] + t * (mb[k] - ma[k]));
+        feature(x[0], x[1], x[2], x[3])
+    };
+    let (small, large) = (
+        (tuning.ambiguity_margin_sd + tuning.raise_margin_sd) / 2.0,
+        tuning.raise_margin_sd * 2.0,
+    );
+    for other in [GazeAction::Wide, GazeAction::Up] {
+        // Nearer raise, but not by the raise's margin: `center`, ambiguous.
+        let r = c.read(&between(GazeAction::Raise, other, small));
+        assert_eq!(
+            (r.action, r.rejected),
+            (GazeAction::Center, Some(Rejection::Ambiguous)),
+            "raise by {small} sd over {other:?}"
+        );
+        // By more: raise.
+        let r = c.read(&between(GazeAction::Raise, other, large));
+        assert_eq!(
+            r.action,
+            GazeAction::Raise,
+            "raise by {large} sd over {other:?}"
+        );
+    }
+    // Any other action wins by the plain margin.
+    for (a, b) in [
+        (GazeAction::Left, GazeAction::FarLeft),
+        (GazeAction::Wide, GazeAction::Raise),
+        (GazeAction::Squint, GazeAction::Down),
+    ] {
+        let r = c.read(&between(a, b, small));
+        assert_eq!(
+            (r.action, r.rejected),
+            (a, None),
+            "{a:?} by {small} sd over {b:?}"
+        );
+    }
+}
+
+#[test]
 fn profiles_round_trip_and_a_corrupt_one_says_where() {
     let dir = std::env::temp_dir().join(format!("gazerace-profile-{}", std::process::id()));
     let p = synthetic_profile();

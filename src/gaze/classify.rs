@@ -158,7 +158,15 @@ impl Classifier {
         if dist > self.tuning.reject_distance_sd {
             return center(Rejection::TooFar, dist);
         }
-        if best != GazeAction::Center && second - dist < self.tuning.ambiguity_margin_sd {
+        let margin_sd = match best {
+            GazeAction::Center => 0.0,
+            GazeAction::Raise => self
+                .tuning
+                .raise_margin_sd
+                .max(self.tuning.ambiguity_margin_sd),
+            _ => self.tuning.ambiguity_margin_sd,
+        };
+        if second - dist < margin_sd {
             return center(Rejection::Ambiguous, dist);
         }
         let closeness = (1.0 - dist / self.tuning.reject_distance_sd).clamp(0.0, 1.0);
