@@ -1,10 +1,11 @@
 //! From one frame's features to an action, then from a stream of those to the action the
 //! drone gets. The frame classifier picks the nearest calibrated action and falls back to
-//! `center` when nothing is close or two actions are about as close. The filter adds the
-//! temporal rules: the action flown is the one read on most of the last few tenths of a second
-//! (a majority vote, so a new action takes over after about half that window and a few misread
-//! frames change nothing), `raise` must be held deliberately, a blink is not a squint, and a
-//! turned head or a lost face reads as no action.
+//! `center` when nothing is close or two actions are about as close (a `raise`, which lands
+//! the drone, must be clearly the closest: `ClassifierTuning::raise_margin_sd`). The filter
+//! adds the temporal rules: the action flown is the one read on most of the last few tenths
+//! of a second (a majority vote, so a new action takes over after about half that window and
+//! a few misread frames change nothing), `raise` must be held deliberately, a blink is not a
+//! squint, and a turned head or a lost face reads as no action.
 
 use super::calibrate::{ActionStats, Profile};
 use super::features::Features;
