@@ -52,7 +52,7 @@ pub struct ClassifierTuning {
     /// with the head turned, a `center` of a person whose brows lift little) reads `center`
     /// rather than `raise`. Chosen on the virtual persons the pose compensation was fitted
     /// on (101–116): 0.5 keeps 93 % of their raise frames read as raise and drops 65 % of the
-    /// frames wrongly read as raise.
+    /// frames wrongly read as raise (`scripts/gaze/classifier_trials.py`).
     pub raise_margin_sd: f32,
     /// Head yaw or pitch further than this from the calibrated pose → no gaze reading
     /// (`center`, "head moved"), degrees.

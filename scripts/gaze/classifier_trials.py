@@ -1,0 +1,179 @@
+#!/usr/bin/env python3
+"""Offline trials of the gaze classifier on virtual pilots' frames: what the README's "Where the
+posed accuracy is stuck" and `ClassifierTuning::raise_margin_sd` were measured with.
+
+    gazerace gaze eval --persons 16 --first-seed 101 --frontal-blocks 1 --nuisance \
+        --posed-blocks 6 --frames train.csv
+    gazerace gaze eval --persons 5 --nuisance --first-seed 1 --frames test1.csv   # and 6, 11, …
+    python3 scripts/gaze/classifier_trials.py train.csv test1.csv [test6.csv …]
+
+It reads the frames as `scripts/gaze/fit_pose.py` does (each person's profile rebuilt from the
+calibration frames; the held frames, 0.35 s after the intent changed, eyes open) and prints,
+per test file, the per-frame nearest-mean accuracy (frontal %, posed %) of:
+
+- the classifier as shipped (the weights and nuisance spread in `src/tuning.rs`);
+- two more pose terms, the brow's products with yaw and pitch (refitted on the training file);
+- each action's own spread, with its log-determinant, instead of the pooled spread;
+- each action's features predicted under the head's pose from its calibrated mean, instead
+  of compensating the observed features (refitted);
+- the features averaged over the last three frames.
+
+Then, for the raise margin, on the training file: of the frames nearest `raise`, the share
+whose margin over the runner-up is at least m standard deviations, for frames meant as raise
+and frames meant as something else. Needs numpy and pandas.
+"""
+import os
+import re
+import sys
+
+import numpy as np
+import pandas as pd
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import fit_pose as fp  # noqa: E402
+
+ACTIONS, FEATURES = fp.ACTIONS, fp.FEATURES
+ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
+
+
+def shipped():
+    """The pose weights and nuisance spread in src/tuning.rs."""
+    src = open(os.path.join(ROOT, "src", "tuning.rs")).read()
+    rows = []
+    for name in ["HORIZONTAL", "VERTICAL", "OPENNESS", "BROW"]:
+        m = re.search(r"COEF_%s: \[f32; POSE_TERMS\] = \[(.*?)\];" % name, src, re.S)
+        rows.append([float(v) for v in m.group(1).split(",") if v.strip()])
+    nuisance = re.search(r"nuisance_sd: \[(.*?)\]", src.split("impl Default for ClassifierTuning")[1])
+    return np.array(rows), [float(v) for v in nuisance.group(1).split(",")]
+
+
+def terms_with_brow(x, dy, dp):
+    """PoseCompensation::terms and the brow's products with yaw and pitch."""
+    return np.concatenate([fp.terms(x, dy, dp), np.stack([dy * x[:, 3], dp * x[:, 3]], 1)], 1)
+
+
+def profile(cal, w, terms):
+    """fit_pose.profile with the pose terms given."""
+    c = cal[cal.intent == "center"]
+    head0 = c[["head_yaw_rad", "head_pitch_rad"]].mean().values
+    center = c[FEATURES].mean().values
+    stats = {}
+    for a in ACTIONS:
+        g = cal[cal.intent == a]
+        X = g[FEATURES].values
+        if w is not None:
+            dy = g.head_yaw_rad.values - head0[0]
+            dp = g.head_pitch_rad.values - head0[1]
+            X = X - terms(X - center, dy, dp) @ w.T
+        stats[a] = (X.mean(0), X.std(0))
+    return head0, stats
+
+
+def distances(g, cal_p, w, nuisance, terms, own_spread=False, predict=False):
+    """Squared distances of frames `g` to each action (rows: frames, columns: ACTIONS)."""
+    head0, stats = profile(cal_p, w, terms)
+    M = np.array([stats[a][0] for a in ACTIONS])
+    c = stats["center"][0]
+    nu = np.asarray(nuisance)
+    X = g[FEATURES].values
+    dy = g.head_yaw_rad.values - head0[0]
+    dp = g.head_pitch_rad.values - head0[1]
+    if own_spread:
+        S = np.array([np.hypot(np.maximum(stats[a][1], fp.NOISE_FLOOR), nu) for a in ACTIONS])
+        Xc = X - terms(X - c, dy, dp) @ w.T
+        return (((Xc[:, None] - M[None]) / S[None]) ** 2).sum(-1) + 2 * np.log(S).sum(-1)[None]
+    pooled = np.maximum(np.sqrt(np.mean([s[1] ** 2 for s in stats.values()], axis=0)), fp.NOISE_FLOOR)
+    scale = np.hypot(pooled, nu)
+    if predict:
+        D = np.zeros((len(g), len(ACTIONS)))
+        for i in range(len(ACTIONS)):
+            pred = M[i] + terms(np.repeat((M[i] - c)[None], len(g), 0), dy, dp) @ w.T
+            D[:, i] = (((X - pred) / scale) ** 2).sum(-1)
+        return D
+    Xc = X - terms(X - c, dy, dp) @ w.T
+    return (((Xc[:, None] - M[None]) / scale) ** 2).sum(-1)
+
+
+def accuracy(cal, held, w, nuisance, terms=fp.terms, **kw):
+    ok = []
+    for p, g in held.groupby("person"):
+        D = distances(g, cal[cal.person == p], w, nuisance, terms, **kw)
+        ok.append(pd.Series(np.array(ACTIONS)[D.argmin(1)] == g.intent.values, index=g.index))
+    ok = pd.concat(ok)
+    return "%.1f %.1f" % (100 * ok[~held.posed].mean(), 100 * ok[held.posed].mean())
+
+
+def fit(cal, held, terms, predict=False, iterations=3):
+    """Least-squares pose weights as fit_pose.fit, with other terms or the actions' means."""
+    w = None
+    for _ in range(iterations):
+        rows, shifts = [], []
+        for p, g in held[held.posed].groupby("person"):
+            head0, stats = profile(cal[cal.person == p], w, terms)
+            c = stats["center"][0]
+            mean = np.array([stats[a][0] for a in g.intent])
+            x = mean - c if predict else g[FEATURES].values - c
+            rows.append(terms(x, g.head_yaw_rad.values - head0[0], g.head_pitch_rad.values - head0[1]))
+            shifts.append(g[FEATURES].values - mean)
+        T, S = np.vstack(rows), np.vstack(shifts)
+        w = np.stack([np.linalg.lstsq(T, S[:, k], rcond=None)[0] for k in range(4)])
+    return w
+
+
+def smoothed(path, frames=3):
+    """fit_pose.load with each frame's features the mean of its last `frames` (eyes open)."""
+    cal, _ = fp.load(path)
+    d = pd.read_csv(path)
+    d = d[d.horizontal.notna() & ~d.eyes_closed.astype(bool)].copy()
+    by = d.groupby(["person", "block", "phase"])
+    for f in FEATURES + ["head_yaw_rad", "head_pitch_rad"]:
+        d[f] = by[f].transform(lambda s: s.rolling(frames, min_periods=1).mean())
+    run = ((d.intent != d.intent.shift()) | (d.person != d.person.shift())
+           | (d.block != d.block.shift()) | (d.phase != d.phase.shift())).cumsum()
+    d["start"] = d.t_s.groupby(run).transform("min")
+    held = d[(d.phase != "calibration") & (d.t_s - d.start >= fp.SETTLE_S)].copy()
+    held["posed"] = held.phase == "posed"
+    return cal, held
+
+
+def raise_margins(path, w, nuisance):
+    cal, _ = fp.load(path)
+    d = pd.read_csv(path)
+    d = d[(d.phase != "calibration") & d.horizontal.notna() & ~d.eyes_closed.astype(bool)]
+    meant, other = [], []
+    for p, g in d.groupby("person"):
+        D = np.sqrt(distances(g, cal[cal.person == p], w, nuisance, fp.terms))
+        o = np.sort(D, 1)
+        nearest_raise = D.argmin(1) == ACTIONS.index("raise")
+        margin = o[:, 1] - o[:, 0]
+        meant.append(margin[nearest_raise & (g.intent.values == "raise")])
+        other.append(margin[nearest_raise & (g.intent.values != "raise")])
+    meant, other = np.concatenate(meant), np.concatenate(other)
+    print(f"raise margin on {path} ({len(meant)} raise frames and {len(other)} others nearest raise):")
+    for m in [0.25, 0.5, 0.75, 1.0]:
+        print(f"  ≥ {m:.2f} sd: keeps {100 * (meant >= m).mean():.0f} % of the raise frames, "
+              f"{100 * (other >= m).mean():.0f} % of the others")
+
+
+def main():
+    if len(sys.argv) < 3:
+        raise SystemExit(__doc__)
+    train, tests = sys.argv[1], sys.argv[2:]
+    w0, nu = shipped()
+    tcal, theld = fp.load(train)
+    w_brow = fit(tcal, theld, terms_with_brow)
+    w_pred = fit(tcal, theld, fp.terms, predict=True)
+    print("per-frame accuracy, frontal % posed %:")
+    for t in tests:
+        cal, held = fp.load(t)
+        print(t)
+        print("  as shipped:                        ", accuracy(cal, held, w0, nu))
+        print("  + brow x yaw, brow x pitch terms:  ", accuracy(cal, held, w_brow, nu, terms_with_brow))
+        print("  each action's own spread:          ", accuracy(cal, held, w0, nu, own_spread=True))
+        print("  actions' features predicted (refit):", accuracy(cal, held, w_pred, nu, predict=True))
+        print("  features averaged over 3 frames:   ", accuracy(*smoothed(t), w0, nu))
+    raise_margins(train, w0, nu)
+
+
+if __name__ == "__main__":
+    main()
