@@ -52,26 +52,9 @@ def terms_with_brow(x, dy, dp):
     return np.concatenate([fp.terms(x, dy, dp), np.stack([dy * x[:, 3], dp * x[:, 3]], 1)], 1)
 
 
-def profile(cal, w, terms):
-    """fit_pose.profile with the pose terms given."""
-    c = cal[cal.intent == "center"]
-    head0 = c[["head_yaw_rad", "head_pitch_rad"]].mean().values
-    center = c[FEATURES].mean().values
-    stats = {}
-    for a in ACTIONS:
-        g = cal[cal.intent == a]
-        X = g[FEATURES].values
-        if w is not None:
-            dy = g.head_yaw_rad.values - head0[0]
-            dp = g.head_pitch_rad.values - head0[1]
-            X = X - terms(X - center, dy, dp) @ w.T
-        stats[a] = (X.mean(0), X.std(0))
-    return head0, stats
-
-
 def distances(g, cal_p, w, nuisance, terms, own_spread=False, predict=False):
     """Squared distances of frames `g` to each action (rows: frames, columns: ACTIONS)."""
-    head0, stats = profile(cal_p, w, terms)
+    head0, stats = fp.profile(cal_p, w, terms)
     M = np.array([stats[a][0] for a in ACTIONS])
     c = stats["center"][0]
     nu = np.asarray(nuisance)
@@ -103,36 +86,15 @@ def accuracy(cal, held, w, nuisance, terms=fp.terms, **kw):
     return "%.1f %.1f" % (100 * ok[~held.posed].mean(), 100 * ok[held.posed].mean())
 
 
-def fit(cal, held, terms, predict=False, iterations=3):
-    """Least-squares pose weights as fit_pose.fit, with other terms or the actions' means."""
-    w = None
-    for _ in range(iterations):
-        rows, shifts = [], []
-        for p, g in held[held.posed].groupby("person"):
-            head0, stats = profile(cal[cal.person == p], w, terms)
-            c = stats["center"][0]
-            mean = np.array([stats[a][0] for a in g.intent])
-            x = mean - c if predict else g[FEATURES].values - c
-            rows.append(terms(x, g.head_yaw_rad.values - head0[0], g.head_pitch_rad.values - head0[1]))
-            shifts.append(g[FEATURES].values - mean)
-        T, S = np.vstack(rows), np.vstack(shifts)
-        w = np.stack([np.linalg.lstsq(T, S[:, k], rcond=None)[0] for k in range(4)])
-    return w
-
-
 def smoothed(path, frames=3):
-    """fit_pose.load with each frame's features the mean of its last `frames` (eyes open)."""
-    cal, _ = fp.load(path)
+    """fit_pose.load with each held frame's features the mean of its last `frames` (eyes open)."""
     d = pd.read_csv(path)
-    d = d[d.horizontal.notna() & ~d.eyes_closed.astype(bool)].copy()
-    by = d.groupby(["person", "block", "phase"])
+    cal, _ = fp.split(d.copy())
+    open_ = d.horizontal.notna() & ~d.eyes_closed.astype(bool)
+    by = d[open_].groupby(["person", "block", "phase"])
     for f in FEATURES + ["head_yaw_rad", "head_pitch_rad"]:
-        d[f] = by[f].transform(lambda s: s.rolling(frames, min_periods=1).mean())
-    run = ((d.intent != d.intent.shift()) | (d.person != d.person.shift())
-           | (d.block != d.block.shift()) | (d.phase != d.phase.shift())).cumsum()
-    d["start"] = d.t_s.groupby(run).transform("min")
-    held = d[(d.phase != "calibration") & (d.t_s - d.start >= fp.SETTLE_S)].copy()
-    held["posed"] = held.phase == "posed"
+        d.loc[open_, f] = by[f].transform(lambda s: s.rolling(frames, min_periods=1).mean())
+    _, held = fp.split(d)
     return cal, held
 
 
@@ -161,8 +123,8 @@ def main():
     train, tests = sys.argv[1], sys.argv[2:]
     w0, nu = shipped()
     tcal, theld = fp.load(train)
-    w_brow = fit(tcal, theld, terms_with_brow)
-    w_pred = fit(tcal, theld, fp.terms, predict=True)
+    w_brow, _ = fp.fit(tcal, theld, terms=terms_with_brow)
+    w_pred, _ = fp.fit(tcal, theld, from_means=True)
     print("per-frame accuracy, frontal % posed %:")
     for t in tests:
         cal, held = fp.load(t)

@@ -31,7 +31,11 @@ SETTLE_S = 0.35  # eval.rs: held frames
 
 
 def load(path):
-    d = pd.read_csv(path)
+    return split(pd.read_csv(path))
+
+
+def split(d):
+    """A frames table's calibration frames and held test frames (see `load`)."""
     run = ((d.intent != d.intent.shift()) | (d.person != d.person.shift())
            | (d.block != d.block.shift()) | (d.phase != d.phase.shift())).cumsum()
     d["start"] = d.t_s.groupby(run).transform("min")
@@ -49,7 +53,7 @@ def terms(x, dy, dp):
                      dy * dy, dp * dp, dy * dp, dy * x[:, 2], dp * x[:, 2]], axis=1)
 
 
-def compensate(g, head0, center, w):
+def compensate(g, head0, center, w, terms=terms):
     X = g[FEATURES].values
     if w is None:
         return X
@@ -58,7 +62,7 @@ def compensate(g, head0, center, w):
     return X - terms(X - center, dy, dp) @ w.T
 
 
-def profile(cal, w):
+def profile(cal, w, terms=terms):
     """Calibration::profile: reference pose and centre from the centre frames, then every
     action's compensated mean and spread."""
     c = cal[cal.intent == "center"]
@@ -66,21 +70,25 @@ def profile(cal, w):
     center = c[FEATURES].mean().values
     stats = {}
     for a in ACTIONS:
-        X = compensate(cal[cal.intent == a], head0, center, w)
+        X = compensate(cal[cal.intent == a], head0, center, w, terms)
         stats[a] = (X.mean(0), X.std(0))
     return head0, stats
 
 
-def fit(cal, held, iterations=3):
+def fit(cal, held, iterations=3, terms=terms, from_means=False):
+    """The pose weights by least squares (with `from_means`, the terms are taken at each frame's
+    intended action's calibrated mean instead of at its observed features)."""
     w = None
     for _ in range(iterations):
         rows, shifts = [], []
         for p, g in held[held.posed].groupby("person"):
-            head0, stats = profile(cal[cal.person == p], w)
+            head0, stats = profile(cal[cal.person == p], w, terms)
             X = g[FEATURES].values
             center = stats["center"][0]
-            rows.append(terms(X - center, g.head_yaw_rad.values - head0[0], g.head_pitch_rad.values - head0[1]))
-            shifts.append(X - np.array([stats[a][0] for a in g.intent]))
+            means = np.array([stats[a][0] for a in g.intent])
+            x = (means if from_means else X) - center
+            rows.append(terms(x, g.head_yaw_rad.values - head0[0], g.head_pitch_rad.values - head0[1]))
+            shifts.append(X - means)
         T, S = np.vstack(rows), np.vstack(shifts)
         w = np.stack([np.linalg.lstsq(T, S[:, k], rcond=None)[0] for k in range(4)])
     residual = S - T @ w.T
