@@ -170,10 +170,17 @@ impl Default for ClassifierTuning {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FilterTuning {
-    /// The output is the action read on more than half of the frames of the last `window_s`
-    /// seconds (`center` when none is): a new action takes over after about half the window
-    /// (the latency it adds), and a few misread frames change nothing.
+    /// The output is the action that wins the vote over the frames of the last `window_s`
+    /// seconds (`center` when none does): a new action takes over after about `vote_share` of
+    /// the window (the latency it adds), and a few misread frames change nothing.
     pub window_s: f64,
+    /// The vote: the action read on the most of the window's clear readings wins when that is
+    /// more than this share of them (0.5 = a majority). Frames read as ambiguous between two
+    /// actions do not vote; when they are half the window or more, nobody wins. Below 0.5 two
+    /// actions can both pass it: the one flown already, then `center`, then the first in
+    /// `GazeAction::ALL` wins the tie. 0.4 was chosen on the fitting persons 101-116 (filtered
+    /// posed accuracy 93.9 -> 94.7 %, no false raise; `scripts/gaze/filter_trials.py`).
+    pub vote_share: f64,
     /// `raise` must be read this long before it is output, s: the drone never lands by
     /// accident.
     pub raise_hold_s: f64,
@@ -186,6 +193,7 @@ impl Default for FilterTuning {
     fn default() -> Self {
         Self {
             window_s: 0.3,
+            vote_share: 0.4,
             raise_hold_s: 0.7,
             blink_max_s: 0.4,
         }
@@ -269,10 +277,11 @@ mod tests {
         assert_eq!(
             (
                 t.filter.window_s,
+                t.filter.vote_share,
                 t.filter.raise_hold_s,
                 t.filter.blink_max_s
             ),
-            (0.3, 0.7, 0.4)
+            (0.3, 0.4, 0.7, 0.4)
         );
         assert_eq!(
             (

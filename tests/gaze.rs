@@ -471,6 +471,70 @@ fn a_raise_must_win_clearly_where_other_actions_need_only_win() {
 }
 
 #[test]
+fn the_vote_counts_the_clear_readings_and_an_action_needs_more_than_its_share_of_them() {
+    let profile = synthetic_profile();
+    let c = Classifier::new(profile.clone(), ClassifierTuning::default());
+    let at = |a| {
+        let m = profile.stats(a).expect("calibrated").mean;
+        feature(m[0], m[1], m[2], m[3])
+    };
+    // Between raise and wide, nearer raise but not by the raise's margin: ambiguous.
+    let ambiguous = {
+        let (ma, mb) = (
+            at(GazeAction::Raise).vector(),
+            at(GazeAction::Wide).vector(),
+        );
+        let apart_sd = c.distance(profile.stats(GazeAction::Raise).unwrap(), mb);
+        let margin_sd = ClassifierTuning::default().raise_margin_sd / 2.0;
+        let t = (1.0 - margin_sd / apart_sd) / 2.0;
+        let x: [f32; 4] = std::array::from_fn(|k| ma[k] + t * (mb[k] - ma[k]));
+        feature(x[0], x[1], x[2], x[3])
+    };
+    assert_eq!(c.read(&ambiguous).rejected, Some(Rejection::Ambiguous));
+    let (up, down, left, center) = (
+        at(GazeAction::Up),
+        at(GazeAction::Down),
+        at(GazeAction::Left),
+        at(GazeAction::Center),
+    );
+    // The window (0.3 s at 30 frames/s) holds nine frames: a pattern of nine, repeated, gives
+    // every window the same counts. What flies once the first window has passed:
+    let flown = |pattern: &[Features]| {
+        assert_eq!(pattern.len(), 9);
+        let mut f = ActionFilter::new(FilterTuning::default());
+        let dt = 1.0 / 30.0;
+        let mut out = std::collections::BTreeSet::new();
+        for k in 0..60 {
+            let a = f.update(k as f64 * dt, Some(&pattern[k % 9]), &c).action;
+            if k >= 9 {
+                out.insert(format!("{a:?}"));
+            }
+        }
+        out.into_iter().collect::<Vec<_>>().join(",")
+    };
+    // Up on four frames of nine, center three, down two: up wins with 44 % (> 40 %), though it
+    // is no majority.
+    assert_eq!(
+        flown(&[up, up, up, up, center, center, center, down, down]),
+        "Some(Up)"
+    );
+    // Three actions of three frames each: none passes 40 %, center flies.
+    assert_eq!(
+        flown(&[up, up, up, down, down, down, left, left, left]),
+        "Some(Center)"
+    );
+    // Four ambiguous frames do not vote: left is four of the five clear readings.
+    let mut p = [left; 9];
+    p[4..8].fill(ambiguous);
+    p[8] = center;
+    assert_eq!(flown(&p), "Some(Left)");
+    // Five ambiguous frames are more than half the window: nothing wins, center flies.
+    let mut p = [left; 9];
+    p[4..].fill(ambiguous);
+    assert_eq!(flown(&p), "Some(Center)");
+}
+
+#[test]
 fn profiles_round_trip_and_a_corrupt_one_says_where() {
     let dir = std::env::temp_dir().join(format!("gazerace-profile-{}", std::process::id()));
     let p = synthetic_profile();

@@ -3,9 +3,10 @@
 //! `center` when nothing is close or two actions are about as close (a `raise`, which lands
 //! the drone, must be clearly the closest: `ClassifierTuning::raise_margin_sd`). The filter
 //! adds the temporal rules: the action flown is the one read on most of the last few tenths
-//! of a second (a majority vote, so a new action takes over after about half that window and
-//! a few misread frames change nothing), `raise` must be held deliberately, a blink is not a
-//! squint, and a turned head or a lost face reads as no action.
+//! of a second (a vote among the frames that are clearly one action, so a new action takes
+//! over after about 0.4 of that window and a few misread frames change nothing), `raise` must
+//! be held deliberately, a blink is not a squint, and a turned head or a lost face reads as no
+//! action.
 
 use super::calibrate::{ActionStats, Profile};
 use super::features::Features;
@@ -204,15 +205,16 @@ pub struct FilteredAction {
     pub eyes_closed: bool,
 }
 
-/// Temporal filter over frame readings: a majority vote over a sliding window of capture
-/// time. Its times are the frames' capture stamps, on one source's clock: they must not go
-/// back.
+/// Temporal filter over frame readings: a vote over a sliding window of capture time
+/// ([`FilterTuning::vote_share`]). Its times are the frames' capture stamps, on one source's
+/// clock: they must not go back.
 #[derive(Debug, Clone)]
 pub struct ActionFilter {
     cfg: FilterTuning,
     output: GazeAction,
-    /// The readings of the last `window_s`, oldest first: (capture time, s; action).
-    window: VecDeque<(f64, GazeAction)>,
+    /// The readings of the last `window_s`, oldest first: (capture time, s; action, `None`
+    /// for a frame ambiguous between two actions, which does not vote).
+    window: VecDeque<(f64, Option<GazeAction>)>,
     /// When the readings in `window` began (the last reset), s.
     since_s: Option<f64>,
     /// Since when `raise` has won the vote, s.
@@ -233,7 +235,7 @@ impl ActionFilter {
         }
     }
 
-    /// Forgets the readings: the output is `center` until a new majority builds up.
+    /// Forgets the readings: the output is `center` until a new vote is won.
     fn reset(&mut self) {
         self.output = GazeAction::Center;
         self.window.clear();
@@ -241,18 +243,27 @@ impl ActionFilter {
         self.raise_since_s = None;
     }
 
-    /// The action read on more than half of the window's frames, if one is.
-    fn majority(&self) -> Option<GazeAction> {
+    /// The action that wins the window's vote, if one does: the one read on the most clear
+    /// readings, when that is more than `vote_share` of them and the clear readings are at
+    /// least half the window (ties: the current output, then `center`, then `ALL` order).
+    fn vote(&self) -> Option<GazeAction> {
         let mut counts = [0usize; GazeAction::ALL.len()];
-        for (_, a) in &self.window {
-            counts[crate::control::action_index(*a)] += 1;
+        let mut clear = 0usize;
+        for a in self.window.iter().filter_map(|(_, a)| *a) {
+            counts[crate::control::action_index(a)] += 1;
+            clear += 1;
         }
-        let (best, n) = counts
-            .iter()
-            .enumerate()
-            .max_by_key(|&(_, n)| *n)
-            .expect("ten actions");
-        (2 * n > self.window.len()).then_some(GazeAction::ALL[best])
+        if clear == 0 || 2 * clear < self.window.len() {
+            return None;
+        }
+        let top = *counts.iter().max().expect("ten actions");
+        let tied = |a: GazeAction| counts[crate::control::action_index(a)] == top;
+        let best = [self.output, GazeAction::Center]
+            .into_iter()
+            .chain(GazeAction::ALL)
+            .find(|&a| tied(a))
+            .expect("some action has the top count");
+        (top as f64 > self.cfg.vote_share * clear as f64).then_some(best)
     }
 
     /// Feeds the frame captured at `t_s`: its features (`None` = no face) read by `classifier`.
@@ -285,7 +296,8 @@ impl ActionFilter {
         }
         self.closed_since = None;
         let reading = classifier.read(f);
-        self.window.push_back((t_s, reading.action));
+        let vote = (reading.rejected != Some(Rejection::Ambiguous)).then_some(reading.action);
+        self.window.push_back((t_s, vote));
         while self
             .window
             .front()
@@ -295,9 +307,9 @@ impl ActionFilter {
         }
         let since = *self.since_s.get_or_insert(t_s);
         // Half a window of readings before the first vote counts (after a start, a lost face
-        // or closed eyes): one frame is no majority.
+        // or closed eyes): one frame is no vote.
         if t_s - since >= self.cfg.window_s / 2.0 - 1e-9 {
-            let vote = self.majority().unwrap_or(GazeAction::Center);
+            let vote = self.vote().unwrap_or(GazeAction::Center);
             if vote == GazeAction::Raise {
                 let raise_since = *self.raise_since_s.get_or_insert(t_s);
                 if t_s - raise_since >= self.cfg.raise_hold_s - 1e-9 {

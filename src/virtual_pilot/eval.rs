@@ -233,7 +233,7 @@ pub fn test_set(seed: u64, distance_m: f32, frontal: usize, posed: usize) -> Vec
 }
 
 /// Time after an intent changes during which the filtered action is not scored, s: the
-/// saccade, the filter taking over (half its window) and a margin (`raise` must be held longer before it counts).
+/// saccade, the filter taking over (0.4 of its window) and a margin (`raise` must be held longer before it counts).
 const SETTLE_S: f64 = 0.35;
 const RAISE_SETTLE_S: f64 = 0.9;
 
