@@ -66,7 +66,7 @@ pub const DEFAULT_PROCESSING_S: f64 = 0.008;
 /// The lag a person flying with their eyes learns to allow for, s: from performing an action
 /// to the drone feeling it — the filter's vote (taken as half its window), a frame's wait
 /// for the camera, and the pipeline's processing time. About 0.19 s by default, the
-/// intent → flown action latency the bench measures (0.18–0.19 s p50; with
+/// intent → flown action latency the bench measures (0.18–0.20 s p50; with
 /// `window_s * vote_share` instead, 0.16 s, the eye bot's laps were 2 % slower).
 pub fn anticipated_latency_s(tuning: &Tuning, fps: f64, processing_s: f64) -> f32 {
     (tuning.filter.window_s / 2.0 + 1.0 / fps.max(1.0) + processing_s.max(0.0)) as f32
