@@ -16,7 +16,11 @@ per test file, the per-frame nearest-mean accuracy (frontal %, posed %) of:
 - each action's own spread, with its log-determinant, instead of the pooled spread;
 - each action's features predicted under the head's pose from its calibrated mean, instead
   of compensating the observed features (refitted);
-- the features averaged over the last three frames.
+- the features averaged over the last three frames;
+- a first-order pose correction of each person's own (yaw and pitch terms per feature, on
+  top of the shipped ones) fitted on that person's posed `center` frames: what a calibration
+  step "look at the centre and turn your head" could give at best (fitted on the test frames
+  themselves, so an upper bound).
 
 Then, for the raise margin, on the training file: of the frames nearest `raise`, the share
 whose margin over the runner-up is at least m standard deviations, for frames meant as raise
@@ -52,7 +56,7 @@ def terms_with_brow(x, dy, dp):
     return np.concatenate([fp.terms(x, dy, dp), np.stack([dy * x[:, 3], dp * x[:, 3]], 1)], 1)
 
 
-def distances(g, cal_p, w, nuisance, terms, own_spread=False, predict=False):
+def distances(g, cal_p, w, nuisance, terms, own_spread=False, predict=False, own_pose=False):
     """Squared distances of frames `g` to each action (rows: frames, columns: ACTIONS)."""
     head0, stats = fp.profile(cal_p, w, terms)
     M = np.array([stats[a][0] for a in ACTIONS])
@@ -74,6 +78,10 @@ def distances(g, cal_p, w, nuisance, terms, own_spread=False, predict=False):
             D[:, i] = (((X - pred) / scale) ** 2).sum(-1)
         return D
     Xc = X - terms(X - c, dy, dp) @ w.T
+    if own_pose:
+        turned = ((g.intent == "center") & g.posed).values
+        k = np.linalg.lstsq(np.stack([dy, dp], 1)[turned], Xc[turned] - c, rcond=None)[0]
+        Xc = Xc - np.stack([dy, dp], 1) @ k
     return (((Xc[:, None] - M[None]) / scale) ** 2).sum(-1)
 
 
@@ -134,6 +142,7 @@ def main():
         print("  each action's own spread:          ", accuracy(cal, held, w0, nu, own_spread=True))
         print("  actions' features predicted (refit):", accuracy(cal, held, w_pred, nu, predict=True))
         print("  features averaged over 3 frames:   ", accuracy(*smoothed(t), w0, nu))
+        print("  + each person's own pose terms:    ", accuracy(cal, held, w0, nu, own_pose=True))
     raise_margins(train, w0, nu)
 
 
