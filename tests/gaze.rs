@@ -421,20 +421,22 @@ fn the_filter_needs_a_majority_ignores_blinks_and_head_turns_and_wants_a_held_ra
     );
 }
 
+/// A frame on the line from action `a`'s calibrated mean to `b`'s, nearer `a` by `margin_sd`
+/// (in `c`'s distance).
+fn between(c: &Classifier, a: GazeAction, b: GazeAction, margin_sd: f32) -> Features {
+    let mean = |x| c.profile().stats(x).expect("calibrated").mean;
+    let (ma, mb) = (mean(a), mean(b));
+    let apart_sd = c.distance(c.profile().stats(a).unwrap(), mb);
+    let t = (1.0 - margin_sd / apart_sd) / 2.0;
+    let x: [f32; 4] = std::array::from_fn(|k| ma[k] + t * (mb[k] - ma[k]));
+    feature(x[0], x[1], x[2], x[3])
+}
+
 #[test]
 fn a_raise_must_win_clearly_where_other_actions_need_only_win() {
-    let profile = synthetic_profile();
     let tuning = ClassifierTuning::default();
-    let c = Classifier::new(profile.clone(), tuning);
-    let mean = |a| profile.stats(a).expect("calibrated").mean;
-    // A frame on the line from action `a`'s mean to `b`'s, nearer `a` by `margin_sd`.
-    let between = |a: GazeAction, b: GazeAction, margin_sd: f32| {
-        let (ma, mb) = (mean(a), mean(b));
-        let apart_sd = c.distance(profile.stats(a).unwrap(), mb);
-        let t = (1.0 - margin_sd / apart_sd) / 2.0;
-        let x: [f32; 4] = std::array::from_fn(|k| ma[k] + t * (mb[k] - ma[k]));
-        feature(x[0], x[1], x[2], x[3])
-    };
+    let c = Classifier::new(synthetic_profile(), tuning);
+    let between = |a, b, margin_sd| between(&c, a, b, margin_sd);
     let (small, large) = (
         (tuning.ambiguity_margin_sd + tuning.raise_margin_sd) / 2.0,
         tuning.raise_margin_sd * 2.0,
@@ -479,17 +481,12 @@ fn the_vote_counts_the_clear_readings_and_an_action_needs_more_than_its_share_of
         feature(m[0], m[1], m[2], m[3])
     };
     // Between raise and wide, nearer raise but not by the raise's margin: ambiguous.
-    let ambiguous = {
-        let (ma, mb) = (
-            at(GazeAction::Raise).vector(),
-            at(GazeAction::Wide).vector(),
-        );
-        let apart_sd = c.distance(profile.stats(GazeAction::Raise).unwrap(), mb);
-        let margin_sd = ClassifierTuning::default().raise_margin_sd / 2.0;
-        let t = (1.0 - margin_sd / apart_sd) / 2.0;
-        let x: [f32; 4] = std::array::from_fn(|k| ma[k] + t * (mb[k] - ma[k]));
-        feature(x[0], x[1], x[2], x[3])
-    };
+    let ambiguous = between(
+        &c,
+        GazeAction::Raise,
+        GazeAction::Wide,
+        ClassifierTuning::default().raise_margin_sd / 2.0,
+    );
     assert_eq!(c.read(&ambiguous).rejected, Some(Rejection::Ambiguous));
     let (up, down, left, center) = (
         at(GazeAction::Up),

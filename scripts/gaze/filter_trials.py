@@ -22,13 +22,18 @@ changed, 0.9 s for a raise; a raise onset within 0.3 s after a meant raise is me
   nobody winning when they are half the window or more);
 - the same with a shorter and a longer window.
 
-The training file chose the rule; the test files are persons it never saw. Needs pandas.
+The training file chose the rule; the test files are persons it never saw. Needs numpy and
+pandas.
 """
+import os
 import sys
 from collections import deque
 
 import numpy as np
 import pandas as pd
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import fit_pose as fp  # noqa: E402
 
 ACTIONS = ["up", "down", "left", "right", "far-left", "far-right", "wide", "squint", "center", "raise"]
 SETTLE_S, RAISE_SETTLE_S, RAISE_GRACE_S = 0.35, 0.9, 0.3  # src/virtual_pilot/eval.rs
@@ -91,10 +96,8 @@ def replay(g, window_s, vote_share, ambiguous_votes, raise_hold_s, blink_max_s):
 def test_frames(path):
     """A `--frames` file's frames after calibration, each with its time since its intent began."""
     d = pd.read_csv(path)
-    d = d[d.phase != "calibration"].copy()
-    run = ((d.intent != d.intent.shift()) | (d.person != d.person.shift()) | (d.block != d.block.shift())).cumsum()
-    d["age_s"] = d.t_s - d.t_s.groupby(run).transform("min")
-    return d
+    d["age_s"] = d.t_s - fp.holds(d)[1]
+    return d[d.phase != "calibration"].copy()
 
 
 def filtered(d, rule):

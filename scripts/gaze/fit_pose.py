@@ -34,12 +34,17 @@ def load(path):
     return split(pd.read_csv(path))
 
 
-def split(d):
-    """A frames table's calibration frames and held test frames (see `load`)."""
+def holds(d):
+    """Each frame's hold, a run of frames of one person, block, phase and intent: its number,
+    and the time it began, s."""
     run = ((d.intent != d.intent.shift()) | (d.person != d.person.shift())
            | (d.block != d.block.shift()) | (d.phase != d.phase.shift())).cumsum()
-    d["start"] = d.t_s.groupby(run).transform("min")
-    d["run"] = run
+    return run, d.t_s.groupby(run).transform("min")
+
+
+def split(d):
+    """A frames table's calibration frames and held test frames (see `load`)."""
+    d["run"], d["start"] = holds(d)
     d = d[d.horizontal.notna()]
     cal = d[d.phase == "calibration"].groupby("run").tail(FRAMES_PER_ACTION)
     held = d[(d.phase != "calibration") & (d.t_s - d.start >= SETTLE_S) & ~d.eyes_closed.astype(bool)].copy()

@@ -248,11 +248,10 @@ impl ActionFilter {
     /// least half the window (ties: the current output, then `center`, then `ALL` order).
     fn vote(&self) -> Option<GazeAction> {
         let mut counts = [0usize; GazeAction::ALL.len()];
-        let mut clear = 0usize;
         for a in self.window.iter().filter_map(|(_, a)| *a) {
             counts[crate::control::action_index(a)] += 1;
-            clear += 1;
         }
+        let clear: usize = counts.iter().sum();
         if clear == 0 || 2 * clear < self.window.len() {
             return None;
         }
