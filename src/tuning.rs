@@ -125,9 +125,9 @@ impl PoseCompensation {
 }
 
 impl Default for PoseCompensation {
-    /// Fitted on virtual persons 101–108 (4 blocks each with the head within ±10°, 35–70 cm,
-    /// light and noise varied; calibrated frontally), and measured on persons 1–5, who were
-    /// not in the fit (README, "Virtual pilot").
+    /// Fitted on virtual persons 101–116 (6 blocks each with the head within ±10°, 35–70 cm,
+    /// light and noise varied; calibrated frontally) as December 15's renderer drew them, and
+    /// measured on persons 1–25, who were not in the fit (README, "Virtual pilot").
     fn default() -> Self {
         Self {
             horizontal: COEF_HORIZONTAL,
