@@ -59,8 +59,12 @@ pub struct ClassifierTuning {
     pub max_head_turn_deg: f32,
     /// Gaze relative to the screen is head pose + eye-in-head: how the features move when the
     /// head turns away from the calibrated pose while the eyes stay on the same point (they
-    /// counter-rotate), so that it can be taken out. All zero turns it off.
+    /// counter-rotate), so that it can be taken out. All zero turns it off. For the face-mesh
+    /// view (`Features::vector`).
     pub pose: PoseCompensation,
+    /// The same for the eye view (`Features::eye_vector`: the iris against the iris model's
+    /// own eye corners), whose features move differently with the head.
+    pub eye_pose: PoseCompensation,
     /// The features' spread under head pose, distance, light and noise beyond what a frontal
     /// calibration sees (horizontal, vertical, openness in eye widths; brow in eye-corner
     /// distances): added in quadrature to the calibrated spread, so that distances weigh each
@@ -138,6 +142,20 @@ impl Default for PoseCompensation {
     }
 }
 
+impl PoseCompensation {
+    /// The eye view's ([`ClassifierTuning::eye_pose`]): fitted as [`PoseCompensation::default`]
+    /// was, on the same persons as December 23's renderer draws them
+    /// (`scripts/gaze/fit_pose.py --eye`).
+    pub fn eye() -> Self {
+        Self {
+            horizontal: COEF_EYE_HORIZONTAL,
+            vertical: COEF_EYE_VERTICAL,
+            openness: COEF_EYE_OPENNESS,
+            brow: COEF_EYE_BROW,
+        }
+    }
+}
+
 // Written by `scripts/gaze/fit_pose.py` (its docstring says how the frames were made).
 const COEF_HORIZONTAL: [f32; POSE_TERMS] = [
     -0.2905, 0.04301, -0.3514, -0.1776, 0.6387, 0.5058, 0.1628, 0.1086, -0.2691, -0.498, 0.1248,
@@ -153,6 +171,21 @@ const COEF_BROW: [f32; POSE_TERMS] = [
     0.1161, -0.1129, -0.04515, -0.02872, -0.2277, -0.4121, 0.2325, 0.0319, 0.3755, 0.1087, -0.04518,
 ];
 
+// Written by `scripts/gaze/fit_pose.py --eye`.
+const COEF_EYE_HORIZONTAL: [f32; POSE_TERMS] = [
+    -0.2636, -0.005785, -0.5084, -0.5242, 1.27, 0.3894, -0.1479, 0.02097, -0.3968, 0.3668, -0.4076,
+];
+const COEF_EYE_VERTICAL: [f32; POSE_TERMS] = [
+    0.04971, 0.04548, -0.05756, 0.2011, -0.4416, 0.05149, 0.4168, 0.1953, 0.1293, 0.137, 0.4102,
+];
+const COEF_EYE_OPENNESS: [f32; POSE_TERMS] = [
+    -0.06565, 0.01457, 0.2512, 0.1959, -0.1021, -0.8297, 0.02989, -0.06932, 0.05251, -0.4802,
+    -0.3078,
+];
+const COEF_EYE_BROW: [f32; POSE_TERMS] = [
+    0.113, -0.1148, -0.04799, -0.008857, -0.164, -0.3993, 0.2361, 0.009582, 0.3589, 0.1397, -0.0116,
+];
+
 impl Default for ClassifierTuning {
     fn default() -> Self {
         Self {
@@ -161,6 +194,7 @@ impl Default for ClassifierTuning {
             raise_margin_sd: 0.5,
             max_head_turn_deg: 20.0,
             pose: PoseCompensation::default(),
+            eye_pose: PoseCompensation::eye(),
             nuisance_sd: [0.02, 0.02, 0.01, 0.003],
         }
     }

@@ -472,6 +472,103 @@ fn a_raise_must_win_clearly_where_other_actions_need_only_win() {
     }
 }
 
+/// The synthetic profile with an eye view in which the horizontal axis is mirrored (each
+/// action's eye-view `horizontal` is 1 − its face-mesh one) and `vertical` is doubled, so
+/// that a frame can say one action in one view and another in the other.
+fn with_eye_view(mut p: Profile) -> Profile {
+    use gazerace::gaze::calibrate::ViewStats;
+    for s in &mut p.actions {
+        let [h, v, o, b] = s.mean;
+        s.eye = Some(ViewStats {
+            mean: [1.0 - h, 2.0 * v, o, b],
+            sd: s.sd,
+        });
+    }
+    p
+}
+
+/// Features whose face-mesh view is `mesh` and whose eye view places the iris at `eye`.
+fn two_views(mesh: [f32; 4], eye: Option<[f32; 2]>) -> Features {
+    Features {
+        eye_gaze: eye,
+        ..feature(mesh[0], mesh[1], mesh[2], mesh[3])
+    }
+}
+
+#[test]
+fn raise_is_read_in_the_face_mesh_view_and_the_other_actions_in_the_eye_view() {
+    let tuning = ClassifierTuning::default();
+    let c = Classifier::new(with_eye_view(synthetic_profile()), tuning);
+    assert!(c.has_eye_view());
+    let mesh = |a| c.profile().stats(a).expect("calibrated").mean;
+    let eye = |a: GazeAction| {
+        let m = c
+            .profile()
+            .stats(a)
+            .and_then(|s| s.eye)
+            .expect("eye view")
+            .mean;
+        Some([m[0], m[1]])
+    };
+    // Both views agree: that action.
+    for a in [
+        GazeAction::Left,
+        GazeAction::FarRight,
+        GazeAction::Up,
+        GazeAction::Squint,
+    ] {
+        assert_eq!(c.read(&two_views(mesh(a), eye(a))).action, a, "{a:?}");
+    }
+    // They disagree: the eye view decides, for every action but raise.
+    let r = c.read(&two_views(mesh(GazeAction::Left), eye(GazeAction::Right)));
+    assert_eq!((r.action, r.rejected), (GazeAction::Right, None));
+    // A frame that is clearly a raise in the face-mesh view is a raise, whatever the eye view.
+    let r = c.read(&two_views(mesh(GazeAction::Raise), eye(GazeAction::Wide)));
+    assert_eq!((r.action, r.rejected), (GazeAction::Raise, None));
+    // The eye view never reads raise: a frame at raise's mean there and at wide's in the
+    // face-mesh view is not a raise.
+    let r = c.read(&two_views(mesh(GazeAction::Wide), eye(GazeAction::Raise)));
+    assert_ne!(r.action, GazeAction::Raise);
+    // A raise that the face-mesh view finds ambiguous is not taken from the eye view either.
+    let near_raise = between(&c, GazeAction::Raise, GazeAction::Wide, 0.2).vector();
+    let r = c.read(&two_views(near_raise, eye(GazeAction::Raise)));
+    assert_ne!(r.action, GazeAction::Raise);
+    // A frame without the eye view, or a profile without it: the face-mesh view alone.
+    let r = c.read(&two_views(mesh(GazeAction::Left), None));
+    assert_eq!(r.action, GazeAction::Left);
+    let old = Classifier::new(synthetic_profile(), tuning);
+    assert!(!old.has_eye_view());
+    let r = old.read(&two_views(mesh(GazeAction::Left), eye(GazeAction::Right)));
+    assert_eq!(r.action, GazeAction::Left);
+}
+
+#[test]
+fn a_calibration_keeps_the_eye_view_only_when_every_frame_has_it() {
+    let run = |eye_everywhere: bool| {
+        let mut cal = Calibration::new(&[GazeAction::Center, GazeAction::Left], 0.0, 3);
+        for k in 0..6 {
+            let h = if k < 3 { 0.5 } else { 0.62 } + 0.001 * k as f32;
+            let eye = (eye_everywhere || k != 4).then_some([1.0 - h, 0.01]);
+            cal.feed(k as f64 * 0.1, Some(&two_views([h, 0.0, 0.3, 0.5], eye)));
+        }
+        cal.profile("u").expect("done")
+    };
+    let p = run(true);
+    assert!(p.has_eye_view());
+    let left = p.stats(GazeAction::Left).unwrap();
+    let eye = left.eye.expect("eye view");
+    assert!(
+        (eye.mean[0] - (1.0 - left.mean[0])).abs() < 1e-5,
+        "{eye:?} {left:?}"
+    );
+    assert!((eye.mean[1] - 0.01).abs() < 1e-6);
+    assert_eq!(eye.mean[2..], left.mean[2..]);
+    // One frame without it: no eye view, and the profile still flies in the face-mesh view.
+    let p = run(false);
+    assert!(!p.has_eye_view());
+    assert!(p.stats(GazeAction::Left).unwrap().eye.is_none());
+}
+
 #[test]
 fn the_vote_counts_the_clear_readings_and_an_action_needs_more_than_its_share_of_them() {
     let profile = synthetic_profile();
@@ -561,6 +658,7 @@ fn profiles_round_trip_and_a_corrupt_one_says_where() {
         mean: [0.51, 0.0, 0.30, 0.50],
         sd: [0.02, 0.01, 0.02, 0.01],
         frames: 30,
+        eye: None,
     });
     assert_eq!(close.actions.len(), 10);
     let worst = &close.confusable()[0];

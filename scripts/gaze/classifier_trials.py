@@ -11,7 +11,9 @@ It reads the frames as `scripts/gaze/fit_pose.py` does (each person's profile re
 calibration frames; the held frames, 0.35 s after the intent changed, eyes open) and prints,
 per test file, the per-frame nearest-mean accuracy (frontal %, posed %) of:
 
-- the classifier as shipped (the weights and nuisance spread in `src/tuning.rs`);
+- the classifier as shipped before December 23, every action read in the face-mesh view (the
+  weights `ClassifierTuning::pose` and the nuisance spread in `src/tuning.rs`; the eye view
+  since, `Features::eye_gaze`, is not modelled here);
 - two more pose terms, the brow's products with yaw and pitch (refitted on the training file);
 - each action's own spread, with its log-determinant, instead of the pooled spread;
 - each action's features predicted under the head's pose from its calibrated mean, instead

@@ -4,7 +4,7 @@ nuisance spread (`ClassifierTuning::nuisance_sd`) from virtual pilots' frames.
 
     gazerace gaze eval --persons 16 --first-seed 101 --frontal-blocks 1 --nuisance \
         --posed-blocks 6 --frames train.csv
-    python3 scripts/gaze/fit_pose.py train.csv [test.csv]
+    python3 scripts/gaze/fit_pose.py [--eye] train.csv [test.csv]
 
 Each person's profile is rebuilt from their calibration frames (the last `frames_per_action`
 frames with a face of each calibrated action) the way `Calibration::profile` builds it:
@@ -15,7 +15,10 @@ nuisance: the shift of each feature from its action's calibrated mean, against t
 the weights as Rust arrays for `src/tuning.rs`, the residual spread per feature, and the
 nuisance spread (a small grid, the one that reads the fitting persons best); with a
 second file (persons not in the fit), it also prints the per-frame accuracy a nearest-mean
-reading gets there, frontal and posed, before and after. Needs numpy and pandas.
+reading gets there, frontal and posed, before and after. With `--eye`, the same for the
+classifier's eye view (`ClassifierTuning::eye_pose`, `COEF_EYE_*`): `horizontal` and
+`vertical` taken from the file's `eye_horizontal` and `eye_vertical`, the iris against the
+iris model's own eye corners. Needs numpy and pandas.
 """
 import itertools
 import sys
@@ -30,8 +33,13 @@ FRAMES_PER_ACTION = 30  # CalibrationTuning::default().frames_per_action
 SETTLE_S = 0.35  # eval.rs: held frames
 
 
-def load(path):
-    return split(pd.read_csv(path))
+def load(path, eye=False):
+    """A frames table's calibration frames and held test frames (see `split`); with `eye`, in
+    the eye view."""
+    d = pd.read_csv(path)
+    if eye:
+        d["horizontal"], d["vertical"] = d.eye_horizontal, d.eye_vertical
+    return split(d)
 
 
 def holds(d):
@@ -115,18 +123,21 @@ def accuracy(cal, held, w, nuisance):
 
 
 def main():
-    cal, held = load(sys.argv[1])
+    eye = "--eye" in sys.argv[1:]
+    args = [a for a in sys.argv[1:] if a != "--eye"]
+    cal, held = load(args[0], eye)
     w, spread = fit(cal, held)
+    prefix = "EYE_" if eye else ""
     for name, row in zip(["HORIZONTAL", "VERTICAL", "OPENNESS", "BROW"], w):
-        print(f"const COEF_{name}: [f32; POSE_TERMS] = [{', '.join(f'{v:.4}' for v in row)}];")
+        print(f"const COEF_{prefix}{name}: [f32; POSE_TERMS] = [{', '.join(f'{v:.4}' for v in row)}];")
     print("residual sd (horizontal, vertical, openness, brow):", np.round(spread, 4))
     # The residuals are heavy-tailed (a far-turned eye at the lids' edge): the spread that
     # reads best is picked on the fitting persons, not taken from the sd.
     grid = itertools.product([0.01, 0.02, 0.03], [0.005, 0.01, 0.015, 0.02], [0.005, 0.01, 0.02], [0.003, 0.006, 0.01])
     nuisance = max(grid, key=lambda n: sum(accuracy(cal, held, w, n)))
     print("nuisance_sd:", list(nuisance), "(fitting persons: %.1f %.1f)" % accuracy(cal, held, w, nuisance))
-    if len(sys.argv) > 2:
-        tcal, theld = load(sys.argv[2])
+    if len(args) > 1:
+        tcal, theld = load(args[1], eye)
         print("held-out persons, per-frame nearest mean (frontal %, posed %):")
         print("  no compensation, calibrated spread only: %.1f %.1f" % accuracy(tcal, theld, None, [0] * 4))
         print("  compensated, with nuisance spread:       %.1f %.1f" % accuracy(tcal, theld, w, nuisance))

@@ -62,8 +62,7 @@ pub fn run(a: CalibrateArgs) -> Result<ExitCode, CliError> {
     eprintln!("source: {}", source.describe());
     // No profile: the pipeline measures features, and the calibration takes them.
     let mut pipe = GazePipeline::new(open_tracker(a.source.engine, false)?, None, &tuning);
-    let mut cal =
-        Calibration::of(redo, cal_tuning).against(tuning.classifier.pose, existing.as_ref());
+    let mut cal = Calibration::of(redo, cal_tuning).against(&tuning.classifier, existing.as_ref());
     if let Some(action) = cal.step(0.0).action() {
         source.prompt(action);
     }
@@ -126,6 +125,14 @@ pub fn run(a: CalibrateArgs) -> Result<ExitCode, CliError> {
     );
     for s in &profile.actions {
         println!("  {:9} {:?} ± {:?}", s.action.name(), s.mean, s.sd);
+    }
+    if profile.has_eye_view() {
+        println!("eye view (the iris against the iris model's own corners): calibrated");
+    } else {
+        println!(
+            "eye view: not calibrated (the iris model gave no eye contour on some frame, or a \
+             redo of a profile without it): every action is read in the face-mesh view"
+        );
     }
     let conf = profile.confusable();
     if conf.is_empty() {

@@ -173,6 +173,7 @@ fn profile(actions: &[GazeAction]) -> Profile {
                 mean: [i as f32 * 0.1, 0.0, 0.3, 0.5],
                 sd: [0.02; 4],
                 frames: 30,
+                eye: None,
             })
             .collect(),
         neutral_head_rad: [0.0; 3],

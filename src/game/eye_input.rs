@@ -229,7 +229,7 @@ impl EyeInput {
         }
         self.prompted = None; // a pilot may have prompted the source since
         let redoing = redo.and(self.profile.as_ref());
-        Ok(Calibration::of(redo, tuning.calibration).against(tuning.classifier.pose, redoing))
+        Ok(Calibration::of(redo, tuning.calibration).against(&tuning.classifier, redoing))
     }
 
     /// Makes a finished calibration the pilot's profile (a redone action goes into the

@@ -382,6 +382,7 @@ mod tests {
             r_vertical: 0.5,
             horizontal: 0.5,
             vertical: 0.0,
+            eye_gaze: None,
             openness: 0.3,
             brow: 0.5,
             head_yaw: 0.0,

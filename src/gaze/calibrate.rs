@@ -5,10 +5,10 @@
 //! action, and (from [`super::setup`]) the set-up hints.
 
 use super::GazeError;
-use super::classify::{PoseReference, compensate};
-use super::features::Features;
+use super::classify::{PoseReference, compensate_in, pose_in};
+use super::features::{Features, View};
 use crate::control::GazeAction;
-use crate::tuning::{CalibrationTuning, PoseCompensation};
+use crate::tuning::{CalibrationTuning, ClassifierTuning};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -16,6 +16,8 @@ pub use super::setup::{SetupHint, mean_brightness, setup_hints};
 
 /// Version of the profile file format. 2: openness is measured on the iris model's eyelid
 /// contour (version 1 profiles hold the face mesh's, on another scale: calibrate again).
+/// Each action's eye view ([`ActionStats::eye`], December 23) is optional within version 2:
+/// a profile without it still flies, read in the face-mesh view alone.
 pub const PROFILE_VERSION: u32 = 2;
 
 /// Statistics of one action's features.
@@ -29,11 +31,24 @@ pub struct ActionStats {
     pub sd: [f32; 4],
     /// Frames it was computed from.
     pub frames: usize,
+    /// The same frames in the eye view ([`Features::eye_vector`]); absent in profiles written
+    /// before December 23 (the classifier then reads every action in the face-mesh view).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eye: Option<ViewStats>,
 }
 
-impl ActionStats {
-    /// Statistics of a set of classifier feature vectors (at least one).
-    pub fn of(action: GazeAction, frames: &[[f32; 4]]) -> Self {
+/// Mean and standard deviation of an action's features in one view.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ViewStats {
+    /// Mean of each feature ([`Features::CLASSIFIER_NAMES`], measured in the view).
+    pub mean: [f32; 4],
+    /// Standard deviation of each.
+    pub sd: [f32; 4],
+}
+
+impl ViewStats {
+    /// Statistics of a set of feature vectors (at least one).
+    pub fn of(frames: &[[f32; 4]]) -> Self {
         let n = frames.len().max(1) as f32;
         let mut mean = [0.0f32; 4];
         for f in frames {
@@ -48,10 +63,33 @@ impl ActionStats {
             }
         }
         Self {
-            action,
             mean,
             sd: sd.map(f32::sqrt),
+        }
+    }
+}
+
+impl ActionStats {
+    /// Statistics of a set of face-mesh view feature vectors (at least one), with no eye view.
+    pub fn of(action: GazeAction, frames: &[[f32; 4]]) -> Self {
+        let ViewStats { mean, sd } = ViewStats::of(frames);
+        Self {
+            action,
+            mean,
+            sd,
             frames: frames.len(),
+            eye: None,
+        }
+    }
+
+    /// The statistics in `view` (`None`: the eye view was not calibrated).
+    pub fn in_view(&self, view: View) -> Option<ViewStats> {
+        match view {
+            View::Mesh => Some(ViewStats {
+                mean: self.mean,
+                sd: self.sd,
+            }),
+            View::Eye => self.eye,
         }
     }
 }
@@ -114,12 +152,29 @@ impl Profile {
     /// [`NOISE_FLOOR`]. One scale for all actions, so distances to different actions
     /// compare fairly.
     pub fn pooled_sd(&self) -> [f32; 4] {
+        self.pooled_sd_in(View::Mesh)
+            .expect("the face-mesh view is always there")
+    }
+
+    /// [`Profile::pooled_sd`] in `view`; `None` when some action lacks that view.
+    pub fn pooled_sd_in(&self, view: View) -> Option<[f32; 4]> {
         let floor = NOISE_FLOOR;
         let n = self.actions.len().max(1) as f32;
-        std::array::from_fn(|k| {
-            let ms = self.actions.iter().map(|s| s.sd[k] * s.sd[k]).sum::<f32>() / n;
+        let sds = self
+            .actions
+            .iter()
+            .map(|s| s.in_view(view).map(|v| v.sd))
+            .collect::<Option<Vec<_>>>()?;
+        Some(std::array::from_fn(|k| {
+            let ms = sds.iter().map(|sd| sd[k] * sd[k]).sum::<f32>() / n;
             ms.sqrt().max(floor[k])
-        })
+        }))
+    }
+
+    /// Whether every action was calibrated in the eye view too (profiles written before
+    /// December 23, and calibrations whose iris model gave no eye contour, were not).
+    pub fn has_eye_view(&self) -> bool {
+        self.actions.iter().all(|s| s.eye.is_some())
     }
 
     /// The pairs of actions closer than [`MIN_SEPARATION`], worst first.
@@ -235,6 +290,7 @@ impl Profile {
             if let Some(v) = s
                 .mean
                 .iter()
+                .chain(s.eye.iter().flat_map(|e| &e.mean))
                 .find(|v| !(v.is_finite() && v.abs() <= MAX_FEATURE))
             {
                 return Err(format!(
@@ -249,6 +305,7 @@ impl Profile {
             }
             if let Some(v) =
                 s.sd.iter()
+                    .chain(s.eye.iter().flat_map(|e| &e.sd))
                     .find(|v| !(v.is_finite() && **v > 0.0 && **v <= MAX_FEATURE))
             {
                 return Err(format!("`{name}`: sd {v} (above 0, at most {MAX_FEATURE})"));
@@ -332,7 +389,7 @@ impl CalibrationStep {
 }
 
 /// The calibration procedure, fed one frame's features (or none, when no face) at a time.
-/// The profile's statistics are of features taken back to one head pose ([`compensate`]):
+/// The profile's statistics are of features taken back to one head pose ([`compensate_in`]):
 /// the pose while `center` was captured, or, when redoing actions, the profile's own
 /// ([`Calibration::against`]), so a head that drifts while calibrating does not shift them.
 #[derive(Debug, Clone)]
@@ -345,8 +402,9 @@ pub struct Calibration {
     captured: Vec<Features>,
     /// Each finished action's frames, as measured.
     done: Vec<(GazeAction, Vec<Features>)>,
-    pose: PoseCompensation,
-    reference: Option<PoseReference>,
+    tuning: ClassifierTuning,
+    /// The profile being redone's reference poses: face-mesh view, eye view (if it has one).
+    reference: Option<(PoseReference, Option<PoseReference>)>,
 }
 
 impl Calibration {
@@ -360,17 +418,24 @@ impl Calibration {
             phase_start_s: None,
             captured: Vec::new(),
             done: Vec::new(),
-            pose: PoseCompensation::default(),
+            tuning: ClassifierTuning::default(),
             reference: None,
         }
     }
 
-    /// Compensates head pose with `pose` (the classifier's, [`PoseCompensation::default`]
-    /// unless set) and, when `profile` is given, against that profile's reference pose (for
-    /// redoing actions of an existing profile); otherwise against the `center` captured here.
-    pub fn against(mut self, pose: PoseCompensation, profile: Option<&Profile>) -> Self {
-        self.pose = pose;
-        self.reference = profile.map(PoseReference::of);
+    /// Compensates head pose with the classifier's compensation of each view (`tuning`'s
+    /// [`ClassifierTuning::pose`] and [`ClassifierTuning::eye_pose`], the defaults unless
+    /// set) and, when `profile` is given, against that profile's reference pose (for redoing
+    /// actions of an existing profile; one with no eye view gets none); otherwise against the
+    /// `center` captured here.
+    pub fn against(mut self, tuning: &ClassifierTuning, profile: Option<&Profile>) -> Self {
+        self.tuning = *tuning;
+        self.reference = profile.map(|p| {
+            (
+                PoseReference::of(p, View::Mesh).expect("the face-mesh view is always there"),
+                PoseReference::of(p, View::Eye),
+            )
+        });
         self
     }
 
@@ -452,19 +517,42 @@ impl Calibration {
         // else (a redo with no profile) the first action's.
         let frames = center_frames.or(self.done.first().map(|(_, f)| f.as_slice()))?;
         let mean = |f: &dyn Fn(&Features) -> f32| mean_of(frames, f);
-        let reference = self.reference.unwrap_or_else(|| PoseReference {
-            head_rad: [mean(&|f| f.head_yaw), mean(&|f| f.head_pitch)],
-            center: std::array::from_fn(|k| mean(&|f| f.vector()[k])),
+        let head_rad = [mean(&|f| f.head_yaw), mean(&|f| f.head_pitch)];
+        // The eye view only when every frame has it.
+        let eye_everywhere = self
+            .done
+            .iter()
+            .all(|(_, frames)| frames.iter().all(|f| f.eye_gaze.is_some()));
+        let (reference, eye_reference) = self.reference.unwrap_or_else(|| {
+            let center_in = |view: View| PoseReference {
+                head_rad,
+                center: std::array::from_fn(|k| {
+                    mean(&|f| f.in_view(view).map_or(f32::NAN, |v| v[k]))
+                }),
+            };
+            (center_in(View::Mesh), Some(center_in(View::Eye)))
         });
+        let eye_reference = eye_reference.filter(|_| eye_everywhere);
+        let stats_in = |view: View, reference: &PoseReference, frames: &[Features]| {
+            let pose = pose_in(&self.tuning, view);
+            let v: Vec<[f32; 4]> = frames
+                .iter()
+                .filter_map(|f| compensate_in(view, f, reference, pose))
+                .collect();
+            ViewStats::of(&v)
+        };
         let actions = self
             .done
             .iter()
             .map(|(action, frames)| {
-                let v: Vec<[f32; 4]> = frames
-                    .iter()
-                    .map(|f| compensate(f, &reference, &self.pose))
-                    .collect();
-                ActionStats::of(*action, &v)
+                let ViewStats { mean, sd } = stats_in(View::Mesh, &reference, frames);
+                ActionStats {
+                    action: *action,
+                    mean,
+                    sd,
+                    frames: frames.len(),
+                    eye: eye_reference.map(|r| stats_in(View::Eye, &r, frames)),
+                }
             })
             .collect();
         let [yaw, pitch] = reference.head_rad;
@@ -510,6 +598,7 @@ mod tests {
             mean: [h, 0.0, 0.3, 0.5],
             sd: [0.02; 4],
             frames: 30,
+            eye: None,
         };
         let profile = |actions: Vec<ActionStats>, yaw| Profile {
             version: PROFILE_VERSION,

@@ -1,15 +1,16 @@
 //! From one frame's features to an action, then from a stream of those to the action the
 //! drone gets. The frame classifier picks the nearest calibrated action and falls back to
 //! `center` when nothing is close or two actions are about as close (a `raise`, which lands
-//! the drone, must be clearly the closest: `ClassifierTuning::raise_margin_sd`). The filter
-//! adds the temporal rules: the action flown is the one read on most of the last few tenths
-//! of a second (a vote among the frames that are clearly one action, so a new action takes
-//! over after about 0.4 of that window and a few misread frames change nothing), `raise` must
-//! be held deliberately, a blink is not a squint, and a turned head or a lost face reads as no
-//! action.
+//! the drone, must be clearly the closest: `ClassifierTuning::raise_margin_sd`). It reads
+//! `raise` in the face-mesh view and, when the profile has the eye view, the other nine
+//! actions there ([`View`]). The filter adds the temporal rules: the action flown is the one
+//! read on most of the last few tenths of a second (a vote among the frames that are clearly
+//! one action, so a new action takes over after about 0.4 of that window and a few misread
+//! frames change nothing), `raise` must be held deliberately, a blink is not a squint, and a
+//! turned head or a lost face reads as no action.
 
 use super::calibrate::{ActionStats, Profile};
-use super::features::Features;
+use super::features::{Features, View};
 use crate::control::GazeAction;
 use crate::tuning::{ClassifierTuning, FilterTuning, PoseCompensation};
 use serde::Serialize;
@@ -51,7 +52,7 @@ impl Rejection {
 }
 
 /// The pose gaze is read in: the head's yaw and pitch while calibrating `center` (rad), and
-/// `center`'s features then. [`compensate`] takes features back to it.
+/// `center`'s features then, in one [`View`]. [`compensate_in`] takes features back to it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PoseReference {
     /// Head yaw, pitch, rad.
@@ -61,23 +62,44 @@ pub struct PoseReference {
 }
 
 impl PoseReference {
-    /// The profile's reference: its neutral head pose and its calibrated `center` (all zero
-    /// features if it has none).
-    pub fn of(profile: &Profile) -> Self {
+    /// The profile's reference in `view`: its neutral head pose and its calibrated `center`
+    /// (all zero features if it has none); `None` when the profile lacks that view.
+    pub fn of(profile: &Profile, view: View) -> Option<Self> {
         let [yaw, pitch, _] = profile.neutral_head_rad;
-        Self {
+        let center = match profile.stats(GazeAction::Center) {
+            Some(s) => s.in_view(view)?.mean,
+            None => [0.0; 4],
+        };
+        Some(Self {
             head_rad: [yaw, pitch],
-            center: profile
-                .stats(GazeAction::Center)
-                .map_or([0.0; 4], |s| s.mean),
-        }
+            center,
+        })
     }
 }
 
-/// The classifier's features of `f` with the head's turn away from `reference` taken out:
+/// The pose compensation of `view`: `tuning`'s [`ClassifierTuning::pose`] or
+/// [`ClassifierTuning::eye_pose`].
+pub fn pose_in(tuning: &ClassifierTuning, view: View) -> &PoseCompensation {
+    match view {
+        View::Mesh => &tuning.pose,
+        View::Eye => &tuning.eye_pose,
+    }
+}
+
+/// The face-mesh view's features of `f` with the head's turn away from `reference` taken out:
 /// what they would be with the head as calibrated and the eyes on the same point.
 pub fn compensate(f: &Features, reference: &PoseReference, c: &PoseCompensation) -> [f32; 4] {
-    let v = f.vector();
+    compensate_in(View::Mesh, f, reference, c).expect("the face-mesh view is always there")
+}
+
+/// [`compensate`] in `view` (`None` when `f` lacks it).
+pub fn compensate_in(
+    view: View,
+    f: &Features,
+    reference: &PoseReference,
+    c: &PoseCompensation,
+) -> Option<[f32; 4]> {
+    let v = f.in_view(view)?;
     let x = std::array::from_fn(|k| v[k] - reference.center[k]);
     let terms = PoseCompensation::terms(
         f.head_yaw - reference.head_rad[0],
@@ -85,7 +107,17 @@ pub fn compensate(f: &Features, reference: &PoseReference, c: &PoseCompensation)
         x,
     );
     let shift = c.shift(&terms);
-    std::array::from_fn(|k| v[k] - shift[k])
+    Some(std::array::from_fn(|k| v[k] - shift[k]))
+}
+
+/// How one view measures: its reference pose and, per feature, the standard deviation
+/// distances are taken in (the profile's pooled spread in that view and the tuning's
+/// nuisance spread, in quadrature).
+#[derive(Debug, Clone, Copy)]
+struct ViewScale {
+    view: View,
+    reference: PoseReference,
+    scale: [f32; 4],
 }
 
 /// The per-frame classifier: a profile and the thresholds it is read with.
@@ -93,32 +125,47 @@ pub fn compensate(f: &Features, reference: &PoseReference, c: &PoseCompensation)
 pub struct Classifier {
     profile: Profile,
     tuning: ClassifierTuning,
-    reference: PoseReference,
-    /// Per feature, the standard deviation distances are measured in: the profile's pooled
-    /// spread and the tuning's nuisance spread, in quadrature.
-    scale: [f32; 4],
+    mesh: ViewScale,
+    /// The eye view, when every action of the profile was calibrated in it.
+    eye: Option<ViewScale>,
 }
 
 impl Classifier {
     /// A classifier for a calibrated profile, with the given thresholds.
     pub fn new(profile: Profile, tuning: ClassifierTuning) -> Self {
-        let pooled = profile.pooled_sd();
-        let scale = std::array::from_fn(|k| pooled[k].hypot(tuning.nuisance_sd[k]).max(1e-6));
+        let view = |view: View| {
+            let pooled = profile.pooled_sd_in(view)?;
+            Some(ViewScale {
+                view,
+                reference: PoseReference::of(&profile, view)?,
+                scale: std::array::from_fn(|k| pooled[k].hypot(tuning.nuisance_sd[k]).max(1e-6)),
+            })
+        };
         Self {
-            reference: PoseReference::of(&profile),
+            mesh: view(View::Mesh).expect("the face-mesh view is always there"),
+            eye: view(View::Eye),
             profile,
             tuning,
-            scale,
         }
     }
 
-    /// How far (compensated) features `v` are from `s`'s calibration, in the classifier's
-    /// standard deviations.
+    /// How far (compensated) face-mesh view features `v` are from `s`'s calibration, in the
+    /// classifier's standard deviations.
     pub fn distance(&self, s: &ActionStats, v: [f32; 4]) -> f32 {
+        Self::distance_in(&self.mesh, s.mean, v)
+    }
+
+    fn distance_in(view: &ViewScale, mean: [f32; 4], v: [f32; 4]) -> f32 {
         (0..4)
-            .map(|k| ((v[k] - s.mean[k]) / self.scale[k]).powi(2))
+            .map(|k| ((v[k] - mean[k]) / view.scale[k]).powi(2))
             .sum::<f32>()
             .sqrt()
+    }
+
+    /// Whether `raise` is read in the face-mesh view and the other nine actions in the eye
+    /// view (the profile has it), rather than all ten in the face-mesh view.
+    pub fn has_eye_view(&self) -> bool {
+        self.eye.is_some()
     }
 
     /// The thresholds.
@@ -131,26 +178,60 @@ impl Classifier {
         &self.profile
     }
 
-    /// Reads one frame.
+    /// Reads one frame: `raise` in the face-mesh view, where the brow's lift also moves the
+    /// corners (a `wide` with the head turned reads `raise` far less often there); when the
+    /// frame is not clearly a `raise` there and the profile and the frame have the eye view,
+    /// the nearest of the other nine actions in the eye view, where the iris is placed
+    /// against corners seen in its own crop.
     pub fn read(&self, f: &Features) -> Reading {
-        let [yaw0, pitch0] = self.reference.head_rad;
-        let v = compensate(f, &self.reference, &self.tuning.pose);
+        let [yaw0, pitch0] = self.mesh.reference.head_rad;
+        let max_turn_rad = self.tuning.max_head_turn_deg.to_radians();
+        if (f.head_yaw - yaw0).abs() > max_turn_rad || (f.head_pitch - pitch0).abs() > max_turn_rad
+        {
+            return Reading {
+                action: GazeAction::Center,
+                distance: f32::INFINITY,
+                confidence: 0.0,
+                rejected: Some(Rejection::HeadMoved),
+            };
+        }
+        let mesh = self.nearest(&self.mesh, f, true);
+        match &self.eye {
+            Some(eye) if mesh.action != GazeAction::Raise && f.eye_gaze.is_some() => {
+                self.nearest(eye, f, false)
+            }
+            _ => mesh,
+        }
+    }
+
+    /// The nearest calibrated action to `f` in `view` (`raise` among them only if
+    /// `with_raise`), or `center` when it is too far or not clearly nearer than the next.
+    fn nearest(&self, view: &ViewScale, f: &Features, with_raise: bool) -> Reading {
         let center = |rejected, distance| Reading {
             action: GazeAction::Center,
             distance,
             confidence: 0.0,
             rejected: Some(rejected),
         };
-        let max_turn_rad = self.tuning.max_head_turn_deg.to_radians();
-        if (f.head_yaw - yaw0).abs() > max_turn_rad || (f.head_pitch - pitch0).abs() > max_turn_rad
-        {
-            return center(Rejection::HeadMoved, f32::INFINITY);
-        }
+        let Some(v) = compensate_in(
+            view.view,
+            f,
+            &view.reference,
+            pose_in(&self.tuning, view.view),
+        ) else {
+            return center(Rejection::TooFar, f32::INFINITY);
+        };
         let mut d: Vec<(GazeAction, f32)> = self
             .profile
             .actions
             .iter()
-            .map(|s| (s.action, self.distance(s, v)))
+            .filter(|s| with_raise || s.action != GazeAction::Raise)
+            .filter_map(|s| {
+                Some((
+                    s.action,
+                    Self::distance_in(view, s.in_view(view.view)?.mean, v),
+                ))
+            })
             .collect();
         d.sort_by(|a, b| a.1.total_cmp(&b.1));
         let Some(&(best, dist)) = d.first() else {

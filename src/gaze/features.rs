@@ -28,6 +28,18 @@ pub mod idx {
     pub const CHIN: usize = 152;
 }
 
+/// The two measurements of the eye the classifier reads: both have the openness and brow
+/// height; they differ in the eye corners the iris is placed against.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum View {
+    /// Against the face mesh's eye corners ([`Features::vector`]). Its corners move when the
+    /// brows lift, which helps tell `raise` from `wide`: the classifier reads `raise` here.
+    Mesh,
+    /// Against the iris model's own eye corners ([`Features::eye_vector`]): steadier under head
+    /// pose. The classifier reads the other nine actions here, when the profile has it.
+    Eye,
+}
+
 /// The features of one frame.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Features {
@@ -40,6 +52,14 @@ pub struct Features {
     pub horizontal: f32,
     /// Iris height above the corner line, in eye widths (+ = up).
     pub vertical: f32,
+    /// `horizontal` and `vertical` again, against the iris model's own eye corners (its eye
+    /// contour's first and ninth points, the face mesh's 33 and 133) instead of the face
+    /// mesh's: seen in the same 64 px crop as the iris, at 4× the face mesh's resolution, they
+    /// move less with the head (vertical's spread under head pose 0.022 → 0.014 eye widths on
+    /// the virtual pilot). The classifier's eye view ([`Features::eye_vector`]). `None` when
+    /// the iris model gave no contour, and in streams recorded before December 23.
+    #[serde(default)]
+    pub eye_gaze: Option<[f32; 2]>,
     /// Lid gap over eye width, from the iris model's own eyelid contour (the middle three of its
     /// upper and lower lid points; the face mesh's lids, 159/145, when the iris model's points
     /// are missing). The iris model sees the eye at 4× the face mesh's resolution: its lid gap
@@ -73,6 +93,10 @@ impl Features {
             ("openness", self.openness),
             ("brow", self.brow),
         ];
+        let eye = self.eye_gaze.unwrap_or_default();
+        let ratios = ratios
+            .into_iter()
+            .chain([("eye_gaze[0]", eye[0]), ("eye_gaze[1]", eye[1])]);
         for (name, v) in ratios {
             if !v.is_finite() || v.abs() > 10.0 {
                 return Some(format!("{name} = {v} (a ratio within ±10)"));
@@ -96,9 +120,25 @@ impl Features {
         None
     }
 
-    /// The features the classifier uses, in [`Features::CLASSIFIER_NAMES`] order.
+    /// The features the classifier's face-mesh view uses, in [`Features::CLASSIFIER_NAMES`]
+    /// order: the iris against the face mesh's eye corners.
     pub fn vector(&self) -> [f32; 4] {
         [self.horizontal, self.vertical, self.openness, self.brow]
+    }
+
+    /// The classifier's eye view: [`Features::vector`] with `horizontal` and `vertical`
+    /// measured against the iris model's eye corners ([`Features::eye_gaze`]); `None` without
+    /// them.
+    pub fn eye_vector(&self) -> Option<[f32; 4]> {
+        self.eye_gaze.map(|[h, v]| [h, v, self.openness, self.brow])
+    }
+
+    /// The features of `view` (`None`: the eye view without its corners).
+    pub fn in_view(&self, view: View) -> Option<[f32; 4]> {
+        match view {
+            View::Mesh => Some(self.vector()),
+            View::Eye => self.eye_vector(),
+        }
     }
 
     /// Names of [`Features::vector`]'s components.
@@ -133,11 +173,25 @@ impl Features {
         } else {
             (lower - upper).dot(-up).max(0.0) / width
         };
+        // The iris against the iris model's own corners, measured as against the mesh's.
+        let eye_gaze = (region.len() >= 9).then(|| {
+            let (outer, inner) = (region[0], region[8]);
+            let along = inner - outer;
+            let width = along.length().max(1e-6);
+            let axis = along / width;
+            let up = Vec2::new(axis.y, -axis.x);
+            let mid = (outer + inner) / 2.0;
+            [
+                (iris - outer).dot(axis) / width,
+                (iris - mid).dot(up) / width,
+            ]
+        });
         Self {
             r_horizontal: (iris - outer).length() / width,
             r_vertical: (iris - upper).length() / lids,
             horizontal: (iris - outer).dot(axis) / width,
             vertical: (iris - mid).dot(up) / width,
+            eye_gaze,
             openness,
             brow: (p(idx::BROW) - mid).dot(up) / iod,
             head_yaw: (z(idx::OTHER_OUTER) - z(idx::OUTER)).atan2(iod),

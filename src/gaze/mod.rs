@@ -37,7 +37,7 @@ pub use crop::{RgbFrame, Roi};
 pub use engine::{Engine, EngineChoice, Model, ModelSet, UnknownEngine, open_engine};
 pub use face::{Eye, Face, FaceTracker, StageTimes};
 pub use failsafe::{EyeFailsafe, EyeState};
-pub use features::Features;
+pub use features::{Features, View};
 pub use link::{
     CustomSource, EyeLink, EyeMessage, GazeSourceSpec, LinkProblem, Prompter, Thumbnail,
 };

@@ -154,6 +154,7 @@ mod tests {
             r_vertical: 0.5,
             horizontal: h,
             vertical: 0.0,
+            eye_gaze: None,
             openness: open,
             brow: 0.5,
             head_yaw: 0.0,
@@ -169,6 +170,7 @@ mod tests {
             mean: [h, 0.0, 0.3, 0.5],
             sd: [0.02, 0.01, 0.02, 0.01],
             frames: 30,
+            eye: None,
         };
         Profile {
             version: PROFILE_VERSION,

@@ -118,7 +118,7 @@ fn calibrate_into(
     frames: &mut Vec<FrameRecord>,
 ) -> Result<(Profile, f64), GazeError> {
     pipe.set_profile(None);
-    let mut cal = Calibration::of(None, tuning).against(pipe.classifier_tuning().pose, None);
+    let mut cal = Calibration::of(None, tuning).against(pipe.classifier_tuning(), None);
     let dt = 1.0 / VIRTUAL_FPS;
     let mut t = t0_s;
     // At most twice the time the procedure needs, in case faces are lost.

@@ -131,13 +131,14 @@ fn panel(s: &mut String, c: &Confusion, x0: f64, y0: f64, cell: f64) {
 /// Every scored frame as CSV, one row per frame with a header: who, when, what was meant, the
 /// truth the frame was rendered from (eye rotation and head pose, deg; lids; brow; distance,
 /// m; light; noise), the features the pipeline measured (empty without a face), the raw
-/// reading (action, distance in sd, rejection) and the filtered action.
+/// reading (action, distance in sd, rejection) and the filtered action. The eye view's
+/// `horizontal` and `vertical` (`Features::eye_gaze`) follow the face scale.
 pub fn frames_csv(frames: &[FrameRecord]) -> String {
     let mut s = String::from(
         "person,block,phase,t_s,intent,gaze_right_deg,gaze_up_deg,upper_lid,lower_lid,brow_lift,\
          head_yaw_deg,head_pitch_deg,head_roll_deg,distance_m,light,noise_sd,\
          horizontal,vertical,openness,brow,head_yaw_rad,head_pitch_rad,head_roll_rad,face_scale_px,\
-         raw,raw_distance_sd,rejected,eyes_closed,filtered\n",
+         eye_horizontal,eye_vertical,raw,raw_distance_sd,rejected,eyes_closed,filtered\n",
     );
     let name = |a: Option<GazeAction>| a.map_or("", GazeAction::name);
     for r in frames {
@@ -176,8 +177,14 @@ pub fn frames_csv(frames: &[FrameRecord]) -> String {
                     f.head_roll,
                     f.face_scale_px
                 );
+                match f.eye_gaze {
+                    Some([h, v]) => {
+                        let _ = write!(s, "{h:.5},{v:.5},");
+                    }
+                    None => s += ",,",
+                }
             }
-            None => s += ",,,,,,,,",
+            None => s += ",,,,,,,,,,",
         }
         let (raw, dist, rej) = match r.raw {
             Some((a, d, rej)) => (Some(a), format!("{d:.3}"), rej.map_or("", |x| x.name())),

@@ -12,6 +12,7 @@ pub fn feature(h: f32, v: f32, open: f32, brow: f32) -> Features {
         r_vertical: 0.5,
         horizontal: h,
         vertical: v,
+        eye_gaze: None,
         openness: open,
         brow,
         head_yaw: 0.0,
@@ -27,6 +28,7 @@ pub fn synthetic_profile() -> Profile {
         mean: [h, v, o, b],
         sd: [0.02, 0.01, 0.02, 0.01],
         frames: 30,
+        eye: None,
     };
     Profile {
         version: PROFILE_VERSION,
