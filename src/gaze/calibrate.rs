@@ -524,13 +524,17 @@ impl Calibration {
             .iter()
             .all(|(_, frames)| frames.iter().all(|f| f.eye_gaze.is_some()));
         let (reference, eye_reference) = self.reference.unwrap_or_else(|| {
+            // Only called for a view every frame has.
             let center_in = |view: View| PoseReference {
                 head_rad,
                 center: std::array::from_fn(|k| {
                     mean(&|f| f.in_view(view).map_or(f32::NAN, |v| v[k]))
                 }),
             };
-            (center_in(View::Mesh), Some(center_in(View::Eye)))
+            (
+                center_in(View::Mesh),
+                eye_everywhere.then(|| center_in(View::Eye)),
+            )
         });
         let eye_reference = eye_reference.filter(|_| eye_everywhere);
         let stats_in = |view: View, reference: &PoseReference, frames: &[Features]| {

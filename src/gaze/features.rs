@@ -149,12 +149,8 @@ impl Features {
         let p = |i: usize| face.point(i);
         let (outer, inner) = (p(idx::OUTER), p(idx::INNER));
         let iris = face.right_eye.iris_center;
-        let along = inner - outer;
-        let width = along.length().max(1e-6);
-        let axis = along / width;
-        // "Up" in the face: the corner line turned a quarter (image y points down).
-        let up = Vec2::new(axis.y, -axis.x);
-        let mid = (outer + inner) / 2.0;
+        let corners = CornerLine::new(outer, inner);
+        let CornerLine { width, up, mid, .. } = corners;
         let (upper, lower) = (p(idx::UPPER_LID), p(idx::LOWER_LID));
         let lids = (lower - upper).length().max(1e-6);
         let other = p(idx::OTHER_OUTER);
@@ -174,23 +170,14 @@ impl Features {
             (lower - upper).dot(-up).max(0.0) / width
         };
         // The iris against the iris model's own corners, measured as against the mesh's.
-        let eye_gaze = (region.len() >= 9).then(|| {
-            let (outer, inner) = (region[0], region[8]);
-            let along = inner - outer;
-            let width = along.length().max(1e-6);
-            let axis = along / width;
-            let up = Vec2::new(axis.y, -axis.x);
-            let mid = (outer + inner) / 2.0;
-            [
-                (iris - outer).dot(axis) / width,
-                (iris - mid).dot(up) / width,
-            ]
-        });
+        let eye_gaze =
+            (region.len() >= 9).then(|| CornerLine::new(region[0], region[8]).place(iris));
+        let [horizontal, vertical] = corners.place(iris);
         Self {
             r_horizontal: (iris - outer).length() / width,
             r_vertical: (iris - upper).length() / lids,
-            horizontal: (iris - outer).dot(axis) / width,
-            vertical: (iris - mid).dot(up) / width,
+            horizontal,
+            vertical,
             eye_gaze,
             openness,
             brow: (p(idx::BROW) - mid).dot(up) / iod,
@@ -199,5 +186,43 @@ impl Features {
             head_roll: eye_line.y.atan2(eye_line.x),
             face_scale_px: iod,
         }
+    }
+}
+
+/// An eye's corner line, px: what `horizontal` and `vertical` are measured against.
+#[derive(Debug, Clone, Copy)]
+struct CornerLine {
+    outer: Vec2,
+    /// Midpoint of the two corners.
+    mid: Vec2,
+    /// Unit vector outer → inner.
+    axis: Vec2,
+    /// "Up" in the face: the corner line turned a quarter (image y points down).
+    up: Vec2,
+    /// Corner-to-corner distance, px (at least 1e-6).
+    width: f32,
+}
+
+impl CornerLine {
+    fn new(outer: Vec2, inner: Vec2) -> Self {
+        let along = inner - outer;
+        let width = along.length().max(1e-6);
+        let axis = along / width;
+        Self {
+            outer,
+            mid: (outer + inner) / 2.0,
+            axis,
+            up: Vec2::new(axis.y, -axis.x),
+            width,
+        }
+    }
+
+    /// `p` along the line from the outer corner (0) to the inner (1), and its height above
+    /// the midpoint, in eye widths.
+    fn place(&self, p: Vec2) -> [f32; 2] {
+        [
+            (p - self.outer).dot(self.axis) / self.width,
+            (p - self.mid).dot(self.up) / self.width,
+        ]
     }
 }
