@@ -76,7 +76,9 @@ pub struct StageTimes {
 pub struct FaceTracker {
     engine: Box<dyn Engine>,
     anchors: Vec<Vec2>,
-    input: Vec<f32>,
+    /// Each model's input, kept apart so that no frame re-zeroes a buffer another model
+    /// shrank (indexed by `Model as usize`).
+    inputs: [Vec<f32>; Model::ALL.len()],
     outputs: Vec<Vec<f32>>,
     tracked: Option<Roi>,
     /// Frames tracked since the detector last placed the crop.
@@ -100,7 +102,7 @@ impl FaceTracker {
         Self {
             engine,
             anchors: anchors(),
-            input: Vec::new(),
+            inputs: Default::default(),
             outputs: Vec::new(),
             tracked: None,
             tracked_frames: 0,
@@ -140,9 +142,10 @@ impl FaceTracker {
             side,
             rotation: 0.0,
         };
-        roi.sample(frame, 128, -1.0, 1.0, false, &mut self.input);
+        let input = &mut self.inputs[Model::FaceDetector as usize];
+        roi.sample(frame, 128, -1.0, 1.0, false, input);
         self.engine
-            .run(Model::FaceDetector, &self.input, &mut self.outputs)?;
+            .run(Model::FaceDetector, input, &mut self.outputs)?;
         let (regressors, scores) = two_outputs(Model::FaceDetector, &self.outputs)?;
         let origin = center - Vec2::splat(side / 2.0);
         Ok(decode(&self.anchors, regressors, scores)
@@ -220,9 +223,10 @@ impl FaceTracker {
         frame: &RgbFrame,
         roi: &Roi,
     ) -> Result<Option<(f32, Vec<glam::Vec3>)>, GazeError> {
-        roi.sample(frame, 192, 0.0, 1.0, false, &mut self.input);
+        let input = &mut self.inputs[Model::FaceLandmarks as usize];
+        roi.sample(frame, 192, 0.0, 1.0, false, input);
         self.engine
-            .run(Model::FaceLandmarks, &self.input, &mut self.outputs)?;
+            .run(Model::FaceLandmarks, input, &mut self.outputs)?;
         let (points, flag) = two_outputs(Model::FaceLandmarks, &self.outputs)?;
         let presence = 1.0 / (1.0 + (-flag.first().copied().unwrap_or(-100.0)).exp());
         if presence < MIN_PRESENCE || points.len() < 468 * 3 {
@@ -248,9 +252,9 @@ impl FaceTracker {
     ) -> Result<Eye, GazeError> {
         let (a, b) = (lm[corners[0]].truncate(), lm[corners[1]].truncate());
         let roi = square_roi((a + b) / 2.0, (b - a).abs(), rotation_from(a, b), EYE_SCALE);
-        roi.sample(frame, 64, 0.0, 1.0, mirror, &mut self.input);
-        self.engine
-            .run(Model::Iris, &self.input, &mut self.outputs)?;
+        let input = &mut self.inputs[Model::Iris as usize];
+        roi.sample(frame, 64, 0.0, 1.0, mirror, input);
+        self.engine.run(Model::Iris, input, &mut self.outputs)?;
         let (region, iris) = two_outputs(Model::Iris, &self.outputs)?;
         let map = |p: &[f32]| {
             let u = if mirror { 64.0 - p[0] } else { p[0] };
