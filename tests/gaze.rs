@@ -28,6 +28,10 @@ struct Reference {
     right_iris: Vec2,
     left_iris: Vec2,
     score: f32,
+    /// MediaPipe's Face Mesh with irises: 468 refined mesh points, then the two irises…
+    with_attention: Vec<Vec2>,
+    /// …and the same in video mode, the image's fifth showing (tracked, as a webcam's frames).
+    with_attention_tracked: Vec<Vec2>,
 }
 
 fn reference() -> Reference {
@@ -48,6 +52,18 @@ fn reference() -> Reference {
         right_iris: pt(&v["right_iris_center_px"]),
         left_iris: pt(&v["left_iris_center_px"]),
         score: v["detector_score"].as_f64().unwrap() as f32,
+        with_attention: v["with_attention_px"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(pt)
+            .collect(),
+        with_attention_tracked: v["with_attention_tracked_px"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(pt)
+            .collect(),
     }
 }
 
@@ -129,6 +145,126 @@ fn astronaut_landmarks_and_irises_match_mediapipe_on_every_engine() {
         let again = again.unwrap();
         assert!((again.right_eye.iris_center - r.right_iris).length() <= 1.0);
     }
+}
+
+/// The mesh points the face mesh with attention refines, as its `Landmarks2TransformMatrix`
+/// nodes list them (MediaPipe's refinement writes each eye's 71 and the lips' 80 points there):
+/// the subject's right eye (its contour point k is mesh point `RIGHT_EYE[k]`)…
+const RIGHT_EYE: [usize; 71] = [
+    33, 7, 163, 144, 145, 153, 154, 155, 133, 246, 161, 160, 159, 158, 157, 173, 130, 25, 110, 24,
+    23, 22, 26, 112, 243, 247, 30, 29, 27, 28, 56, 190, 226, 31, 228, 229, 230, 231, 232, 233, 244,
+    113, 225, 224, 223, 222, 221, 189, 35, 124, 46, 53, 52, 65, 143, 111, 117, 118, 119, 120, 121,
+    128, 245, 156, 70, 63, 105, 66, 107, 55, 193,
+];
+/// …the left eye…
+const LEFT_EYE: [usize; 71] = [
+    263, 249, 390, 373, 374, 380, 381, 382, 362, 466, 388, 387, 386, 385, 384, 398, 359, 255, 339,
+    254, 253, 252, 256, 341, 463, 467, 260, 259, 257, 258, 286, 414, 446, 261, 448, 449, 450, 451,
+    452, 453, 464, 342, 445, 444, 443, 442, 441, 413, 265, 353, 276, 283, 282, 295, 372, 340, 346,
+    347, 348, 349, 350, 357, 465, 383, 300, 293, 334, 296, 336, 285, 417,
+];
+/// …and the lips.
+const LIPS: [usize; 80] = [
+    61, 146, 91, 181, 84, 17, 314, 405, 321, 375, 291, 185, 40, 39, 37, 0, 267, 269, 270, 409, 78,
+    95, 88, 178, 87, 14, 317, 402, 318, 324, 308, 191, 80, 81, 82, 13, 312, 311, 310, 415, 76, 77,
+    90, 180, 85, 16, 315, 404, 320, 307, 306, 184, 74, 73, 72, 11, 302, 303, 304, 408, 62, 96, 89,
+    179, 86, 15, 316, 403, 319, 325, 292, 183, 42, 41, 38, 12, 268, 271, 272, 407,
+];
+
+#[test]
+fn the_single_face_mesh_with_attention_matches_mediapipe_s_face_mesh_with_irises() {
+    let frame = load_image(Path::new(IMAGE)).unwrap();
+    let r = reference();
+    let engine = match LiteRtEngine::new(&ModelSet::builtin()) {
+        Ok(e) => e,
+        Err(e) if std::env::var_os("CI").is_some() => {
+            panic!("CI is set but LiteRT is unavailable: {e}")
+        }
+        Err(e) => return eprintln!("LiteRT not tested: {e}"),
+    };
+    let mut tracker = FaceTracker::new(Box::new(engine.with_one_model(true)));
+    // The detected frame (from the detector's crop, as MediaPipe's reference was made).
+    let (face, times) = tracker.process(&frame).unwrap();
+    let face = face.unwrap();
+    assert!(tracker.runs_one_model());
+    assert!(
+        times.detect_ms.is_some() && times.iris_ms.is_none(),
+        "one model, no iris model"
+    );
+    let iris = (face.right_eye.iris_center - r.right_iris).length();
+    let mean = |pairs: &mut dyn Iterator<Item = (Vec2, Vec2)>| {
+        let d: Vec<f32> = pairs.map(|(a, b)| (a - b).length()).collect();
+        d.iter().sum::<f32>() / d.len() as f32
+    };
+    let eye = mean(
+        &mut face
+            .right_eye
+            .region
+            .iter()
+            .zip(RIGHT_EYE)
+            .map(|(p, i)| (*p, r.with_attention[i])),
+    );
+    let refined = |i: &usize| RIGHT_EYE.contains(i) || LEFT_EYE.contains(i) || LIPS.contains(i);
+    let mesh = mean(
+        &mut (0..468)
+            .filter(|i| !refined(i))
+            .map(|i| (face.point(i), r.with_attention[i])),
+    );
+    eprintln!("one model: iris {iris:.3} px, right eye {eye:.3} px, mesh {mesh:.3} px");
+    // Measured 0.32 px (iris), 0.32 px (eye) and 0.69 px (mesh): looser than the two models'
+    // 0.15 px and 0.50 px against the same reference, from the same detector crop (the mesh
+    // comes before any custom operation, so this is the model's sensitivity to the crop, not
+    // the kernels). So the single model stays opt-in (README, "Speed"); these bounds guard it.
+    assert!(
+        iris <= 0.4,
+        "right iris {} vs {}",
+        face.right_eye.iris_center,
+        r.right_iris
+    );
+    assert!(eye <= 0.5, "right eye's contour {eye} px from MediaPipe's");
+    assert!(mesh <= 0.8, "mesh {mesh} px from MediaPipe's");
+    assert_eq!(face.right_eye.region.len(), 71);
+    // Tracked frames (each run goes through every custom node again): the fifth showing
+    // against MediaPipe's own in video mode.
+    let mut face = face;
+    for _ in 0..4 {
+        let (again, times) = tracker.process(&frame).unwrap();
+        assert!(times.detect_ms.is_none() && tracker.runs_one_model());
+        face = again.unwrap();
+    }
+    let t = &r.with_attention_tracked;
+    let iris = (face.right_eye.iris_center - t[468]).length();
+    let eye = mean(
+        &mut face
+            .right_eye
+            .region
+            .iter()
+            .zip(RIGHT_EYE)
+            .map(|(p, i)| (*p, t[i])),
+    );
+    let mesh = mean(
+        &mut (0..468)
+            .filter(|i| !refined(i))
+            .map(|i| (face.point(i), t[i])),
+    );
+    eprintln!("one model, tracked: iris {iris:.3} px, right eye {eye:.3} px, mesh {mesh:.3} px");
+    assert!(
+        iris <= 0.2 && eye <= 0.6 && mesh <= 0.6,
+        "tracked: {iris} / {eye} / {mesh} px"
+    );
+}
+
+#[test]
+fn an_engine_without_the_single_model_runs_the_two_models() {
+    let frame = load_image(Path::new(IMAGE)).unwrap();
+    let r = reference();
+    let engine = TractEngine::new(&ModelSet::builtin()).unwrap();
+    let mut tracker = FaceTracker::new(Box::new(engine));
+    assert!(tracker.runs_one_model(), "it tries");
+    let (face, times) = tracker.process(&frame).unwrap();
+    assert!(!tracker.runs_one_model(), "tract has no custom kernels");
+    assert!(times.iris_ms.is_some(), "the iris model ran");
+    assert!((face.unwrap().right_eye.iris_center - r.right_iris).length() <= 0.2);
 }
 
 #[test]

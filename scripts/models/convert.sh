@@ -6,7 +6,8 @@
 #
 # It creates a virtual environment (default build/model-venv), downloads the wheel, extracts
 # the three models, converts them at opset 13 and checks each ONNX model against the TFLite
-# interpreter on random inputs (verify.py). Output: assets/models/ and their SHA-256 sums.
+# interpreter on random inputs (verify.py), and extracts the face mesh with attention (kept as
+# it is: LiteRT only). Output: assets/models/ and their SHA-256 sums.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 venv="${1:-build/model-venv}"
@@ -26,4 +27,6 @@ for m in face_detection/face_detection_short_range face_landmark/face_landmark i
         --output "assets/models/$name.onnx" --opset 13 >/dev/null 2>&1
     "$venv/bin/python" scripts/models/verify.py "$work/$name.tflite" "assets/models/$name.onnx"
 done
+# The face mesh with attention, for LiteRT only (its custom operations have no ONNX form).
+unzip -o -q -j "$wheel" mediapipe/modules/face_landmark/face_landmark_with_attention.tflite -d assets/models
 (cd assets/models && sha256sum *.onnx *.tflite | sort -k2 > SHA256SUMS && cat SHA256SUMS)

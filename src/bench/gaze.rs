@@ -16,13 +16,16 @@ use std::path::Path;
 pub struct GazeBenchRow {
     /// The engine.
     pub engine: String,
+    /// The row runs MediaPipe's single face mesh with attention instead of the face mesh and
+    /// iris models (LiteRT only; not the pipeline's default yet).
+    pub one_model: bool,
     /// Frames measured (tracked frames, after one detection).
     pub frames: usize,
     /// Face detection, ms (it runs only when the face is not tracked).
     pub detect_ms: Percentiles,
-    /// The face mesh, ms.
+    /// The face mesh (and the eyes, on the one-model row), ms.
     pub landmarks_ms: Percentiles,
-    /// The right eye's iris, ms.
+    /// The right eye's iris model, ms (NaN on the one-model row, which runs none).
     pub iris_ms: Percentiles,
     /// A tracked frame (crops, face mesh, right iris, features), ms.
     pub frame_ms: Percentiles,
@@ -111,12 +114,21 @@ pub fn gaze_bench(input: &Path, frames: usize) -> Result<Vec<GazeBenchRow>, Gaze
         Ok(e) => engines.push(Box::new(e)),
         Err(e) => eprintln!("ONNX Runtime not measured: {e}"),
     }
-    match LiteRtEngine::new(&models) {
-        Ok(e) => engines.push(Box::new(e)),
-        Err(e) => eprintln!("LiteRT not measured: {e}"),
+    let mut engines: Vec<(Box<dyn Engine>, bool)> =
+        engines.into_iter().map(|e| (e, false)).collect();
+    // LiteRT twice: the face mesh then the iris model, and MediaPipe's single face mesh with
+    // attention (mesh and eyes in one pass).
+    for one_model in [false, true] {
+        match LiteRtEngine::new(&models) {
+            Ok(e) => engines.push((Box::new(e.with_one_model(one_model)), one_model)),
+            Err(e) => {
+                eprintln!("LiteRT not measured: {e}");
+                break;
+            }
+        }
     }
     let mut rows = Vec::new();
-    for engine in engines {
+    for (engine, one_model) in engines {
         let name = engine.describe();
         let mut tracker = FaceTracker::new(engine);
         let repeat = if input.is_dir() { 1 } else { frames };
@@ -151,6 +163,7 @@ pub fn gaze_bench(input: &Path, frames: usize) -> Result<Vec<GazeBenchRow>, Gaze
         let frame = stats(total.clone());
         rows.push(GazeBenchRow {
             engine: name,
+            one_model,
             frames: total.len(),
             detect_ms: stats(det),
             landmarks_ms: stats(lm),
@@ -168,7 +181,13 @@ pub fn gaze_table(rows: &[GazeBenchRow], mediapipe: Option<&MediaPipeTiming>) ->
     let mut s = String::from(
         "gaze pipeline, one thread: median / p95 / p99, ms\n| engine | frames | detect | face mesh | right iris | tracked frame | frames/s |\n|---|---|---|---|---|---|---|\n",
     );
-    let f = |p: Percentiles| format!("{:.2} / {:.2} / {:.2}", p.p50, p.p95, p.p99);
+    let f = |p: Percentiles| {
+        if p.p50.is_nan() {
+            "—".to_string()
+        } else {
+            format!("{:.2} / {:.2} / {:.2}", p.p50, p.p95, p.p99)
+        }
+    };
     for r in rows {
         s += &format!(
             "| {} | {} | {} | {} | {} | {} | {:.0} |\n",

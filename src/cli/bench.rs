@@ -107,7 +107,7 @@ pub struct BenchArgs {
     /// reaching the sim, ms (fixed, so runs stay deterministic; `bench --gaze` measures it).
     #[arg(long, default_value_t = gazerace::virtual_pilot::eye_bot::DEFAULT_PROCESSING_S * 1e3)]
     eye_latency_ms: f64,
-    /// Eye bot: the inference engine, auto | litert | ort | tract.
+    /// Eye bot: the inference engine, auto | litert | litert-one (LiteRT, the single face mesh with attention) | ort | tract.
     #[arg(long, default_value = "auto")]
     engine: EngineChoice,
     /// Gaze bot: misread actions at the rates of this confusion matrix (the JSON written by
@@ -433,12 +433,14 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
             gazerace::bench::gaze_table(&gaze_rows, mediapipe.as_ref())
         );
         let (p50, p95) = gazerace::bench::virtual_render_ms(200)?;
+        // The pipeline the virtual pilot feeds by default: the two models.
         let tracked = gaze_rows
             .iter()
+            .filter(|r| !r.one_model)
             .map(|r| r.frame_ms.p50)
             .fold(f64::INFINITY, f64::min);
         println!(
-            "virtual pilot: a rendered 640×480 frame takes {p50:.2} ms (p95 {p95:.2}), {:.0} % of the fastest tracked frame ({tracked:.2} ms)\n",
+            "virtual pilot: a rendered 640×480 frame takes {p50:.2} ms (p95 {p95:.2}), {:.0} % of the fastest two-model tracked frame ({tracked:.2} ms)\n",
             100.0 * p50 / tracked
         );
     }

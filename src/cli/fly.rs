@@ -50,7 +50,7 @@ pub struct FlyArgs {
     /// Camera index for --input eye.
     #[arg(long, conflicts_with = "gaze_input")]
     camera: Option<u32>,
-    /// Inference engine: auto | litert | ort | tract.
+    /// Inference engine: auto | litert | litert-one (LiteRT, the single face mesh with attention) | ort | tract.
     #[arg(long, default_value = "auto")]
     engine: gazerace::gaze::EngineChoice,
 }

@@ -27,7 +27,7 @@ pub struct GazeSourceArgs {
     /// Camera resolution, WIDTHxHEIGHT.
     #[arg(long, default_value = "640x480", value_parser = parse_size)]
     resolution: UVec2,
-    /// Inference engine: auto | litert | ort | tract.
+    /// Inference engine: auto | litert | litert-one (LiteRT, the single face mesh with attention) | ort | tract.
     #[arg(long, default_value = "auto")]
     pub engine: EngineChoice,
 }

@@ -139,6 +139,9 @@ pub enum EngineChoice {
     Auto,
     /// LiteRT only (an error if the library is missing).
     Litert,
+    /// LiteRT with MediaPipe's single face mesh with attention instead of the face mesh and
+    /// iris models (mesh and eyes in one pass; `litert-one`).
+    LitertOneModel,
     /// ONNX Runtime only (an error if the library is missing).
     Ort,
     /// tract only.
@@ -147,7 +150,7 @@ pub enum EngineChoice {
 
 /// An engine name that is not one of [`EngineChoice`]'s.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown engine `{0}` (auto, litert, ort, tract)")]
+#[error("unknown engine `{0}` (auto, litert, litert-one, ort, tract)")]
 pub struct UnknownEngine(pub String);
 
 impl std::str::FromStr for EngineChoice {
@@ -156,6 +159,7 @@ impl std::str::FromStr for EngineChoice {
         match s {
             "auto" => Ok(Self::Auto),
             "litert" => Ok(Self::Litert),
+            "litert-one" => Ok(Self::LitertOneModel),
             "ort" => Ok(Self::Ort),
             "tract" => Ok(Self::Tract),
             _ => Err(UnknownEngine(s.to_owned())),
@@ -175,6 +179,19 @@ pub trait Engine: Send {
         input: &[f32],
         outputs: &mut Vec<Vec<f32>>,
     ) -> Result<(), GazeError>;
+
+    /// Runs MediaPipe's face mesh with attention ([`super::attention`]) on one 192 × 192 face
+    /// crop (NHWC, 0..1), when this engine can: `outputs` gets the mesh (468 × x, y, z), the
+    /// face flag (before the sigmoid), the subject's right eye (71 × x, y) and its iris (5 ×
+    /// x, y), in the crop's pixels. `None` when it cannot (ONNX Runtime and tract: the model's
+    /// custom operations exist here as LiteRT kernels only); the two models then run instead.
+    fn run_face_with_irises(
+        &mut self,
+        _input: &[f32],
+        _outputs: &mut Vec<Vec<f32>>,
+    ) -> Option<Result<(), GazeError>> {
+        None
+    }
 }
 
 /// Opens an engine for `models`. `Auto` tries LiteRT, then ONNX Runtime, and falls back to
@@ -188,6 +205,10 @@ pub fn open_engine(
         EngineChoice::Tract => Ok((Box::new(TractEngine::new(models)?), None)),
         EngineChoice::Ort => Ok((Box::new(OrtEngine::new(models)?), None)),
         EngineChoice::Litert => Ok((Box::new(LiteRtEngine::new(models)?), None)),
+        EngineChoice::LitertOneModel => Ok((
+            Box::new(LiteRtEngine::new(models)?.with_one_model(true)),
+            None,
+        )),
         EngineChoice::Auto => {
             let litert = match LiteRtEngine::new(models) {
                 Ok(e) => return Ok((Box::new(e), None)),

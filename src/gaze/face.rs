@@ -84,6 +84,10 @@ pub struct FaceTracker {
     /// Frames tracked since the detector last placed the crop.
     tracked_frames: u32,
     both_eyes: bool,
+    /// Runs MediaPipe's face mesh with attention (mesh and right eye in one pass) instead of
+    /// the face mesh then the iris model, while the engine offers it
+    /// ([`Engine::run_face_with_irises`]; LiteRT's `with_one_model`).
+    one_model: bool,
 }
 
 /// Frames the tracker follows the face from its own landmarks before the detector places the
@@ -107,6 +111,7 @@ impl FaceTracker {
             tracked: None,
             tracked_frames: 0,
             both_eyes: false,
+            one_model: true,
         }
     }
 
@@ -115,6 +120,12 @@ impl FaceTracker {
     pub fn with_both_eyes(mut self, on: bool) -> Self {
         self.both_eyes = on;
         self
+    }
+
+    /// Whether the next frame runs the single face mesh with attention (true until the engine
+    /// turns out not to offer it, which the first frame finds).
+    pub fn runs_one_model(&self) -> bool {
+        self.one_model
     }
 
     /// The engine in use, one line.
@@ -186,7 +197,18 @@ impl FaceTracker {
                 }
             };
             let t = Instant::now();
-            let mesh = self.mesh(frame, &roi)?;
+            let one = if self.one_model {
+                self.mesh_with_eye(frame, &roi)?
+            } else {
+                None
+            };
+            // An engine without the single model: the two models, from now on.
+            self.one_model &= one.is_some();
+            let (mesh, eye) = match one {
+                Some(Some((presence, landmarks, eye))) => (Some((presence, landmarks)), Some(eye)),
+                Some(None) => (None, None),
+                None => (self.mesh(frame, &roi)?, None),
+            };
             times.landmarks_ms = Some(ms(t));
             let Some((presence, landmarks)) = mesh else {
                 if detection.is_some() {
@@ -195,13 +217,17 @@ impl FaceTracker {
                 continue;
             };
             let t = Instant::now();
-            let right_eye = self.eye(frame, &landmarks, RIGHT_EYE_CORNERS, false)?;
+            let one_model = eye.is_some();
+            let right_eye = match eye {
+                Some(eye) => eye,
+                None => self.eye(frame, &landmarks, RIGHT_EYE_CORNERS, false)?,
+            };
             let left_eye = if self.both_eyes {
                 Some(self.eye(frame, &landmarks, LEFT_EYE_CORNERS, true)?)
             } else {
                 None
             };
-            times.iris_ms = Some(ms(t));
+            times.iris_ms = (!one_model || left_eye.is_some()).then(|| ms(t));
             self.tracked = next_roi(frame, &landmarks);
             face = Some(Face {
                 presence,
@@ -241,6 +267,55 @@ impl FaceTracker {
             })
             .collect();
         Ok(Some((presence, landmarks)))
+    }
+
+    /// The mesh and the right eye from the single face mesh with attention: `Ok(None)` when
+    /// the engine cannot run it, `Ok(Some(None))` when the face flag says there is no face.
+    #[allow(clippy::type_complexity)]
+    fn mesh_with_eye(
+        &mut self,
+        frame: &RgbFrame,
+        roi: &Roi,
+    ) -> Result<Option<Option<(f32, Vec<glam::Vec3>, Eye)>>, GazeError> {
+        let input = &mut self.inputs[Model::FaceLandmarks as usize];
+        roi.sample(frame, 192, 0.0, 1.0, false, input);
+        let Some(run) = self.engine.run_face_with_irises(input, &mut self.outputs) else {
+            return Ok(None);
+        };
+        run?;
+        let short = || GazeError::Model {
+            model: super::attention::FILE_NAME,
+            message: format!(
+                "outputs of {:?} values",
+                self.outputs.iter().map(Vec::len).collect::<Vec<_>>()
+            ),
+        };
+        let [points, flag, region, iris] = self.outputs.as_slice() else {
+            return Err(short());
+        };
+        if points.len() < 468 * 3 || region.len() < 71 * 2 || iris.len() < 5 * 2 {
+            return Err(short());
+        }
+        let presence = 1.0 / (1.0 + (-flag.first().copied().unwrap_or(-100.0)).exp());
+        if presence < MIN_PRESENCE {
+            return Ok(Some(None));
+        }
+        let to_frame = |p: &[f32]| roi.to_frame(Vec2::new(p[0], p[1]) / 192.0);
+        let landmarks: Vec<glam::Vec3> = points
+            .chunks_exact(3)
+            .take(468)
+            .map(|p| to_frame(p).extend(p[2] / 192.0 * roi.side))
+            .collect();
+        let iris: Vec<Vec2> = iris.chunks_exact(2).take(5).map(to_frame).collect();
+        // The crop the iris model would have seen, for drawing (this model crops features).
+        let [a, b] = RIGHT_EYE_CORNERS.map(|i| landmarks[i].truncate());
+        let eye = Eye {
+            iris_center: iris[0],
+            iris_contour: [iris[1], iris[2], iris[3], iris[4]],
+            region: region.chunks_exact(2).take(71).map(to_frame).collect(),
+            roi: square_roi((a + b) / 2.0, (b - a).abs(), rotation_from(a, b), EYE_SCALE),
+        };
+        Ok(Some(Some((presence, landmarks, eye))))
     }
 
     fn eye(

@@ -135,6 +135,15 @@ struct Api {
     unlock_buffer: unsafe extern "C" fn(Handle) -> Status,
     run_compiled_model:
         unsafe extern "C" fn(Handle, usize, usize, *mut Handle, usize, *mut Handle) -> Status,
+    add_custom_op_kernel: unsafe extern "C" fn(
+        Handle,
+        *const c_char,
+        c_int,
+        *const CustomOpKernel,
+        *mut c_void,
+    ) -> Status,
+    buffer_tensor_type: unsafe extern "C" fn(Handle, *mut RankedTensorType) -> Status,
+    tensor_name: unsafe extern "C" fn(Handle, *mut *const c_char) -> Status,
     /// Keeps the library mapped for as long as the pointers above are used (for ever).
     _library: libloading::Library,
 }
@@ -311,6 +320,9 @@ unsafe fn load_api(library: libloading::Library) -> Result<Api, String> {
         lock_buffer: sym!("LiteRtLockTensorBuffer"),
         unlock_buffer: sym!("LiteRtUnlockTensorBuffer"),
         run_compiled_model: sym!("LiteRtRunCompiledModel"),
+        add_custom_op_kernel: sym!("LiteRtAddCustomOpKernelOption"),
+        buffer_tensor_type: sym!("LiteRtGetTensorBufferTensorType"),
+        tensor_name: sym!("LiteRtGetTensorName"),
         _library: library,
     })
 }
@@ -362,10 +374,11 @@ impl AlignedBytes {
     }
 }
 
-/// One tensor buffer of a compiled model and its element count.
+/// One tensor buffer of a compiled model, its element count and its tensor's name.
 struct Buffer {
     handle: Handle,
     elements: usize,
+    name: String,
 }
 
 /// One compiled model with its buffers. Dropping it frees them in reverse order.
@@ -377,9 +390,43 @@ struct Compiled {
     /// In the model's order.
     outputs: Vec<Buffer>,
     /// `order[k]` = the index in `outputs` of the k-th output the pipeline expects (the ONNX
-    /// files' order), matched by element count.
+    /// files' order, matched by element count; or by name, see [`Outputs`]).
     order: Vec<usize>,
+    /// The custom kernels the model calls, alive until after the compiled model (fields drop
+    /// after `Drop::drop`); boxed, since LiteRT holds their addresses.
+    #[allow(clippy::vec_box)]
+    kernels: Vec<Box<CustomKernel>>,
     _bytes: AlignedBytes,
+}
+
+/// How a compiled model's outputs are put in the pipeline's order.
+enum Outputs {
+    /// One output of each element count, in this order.
+    BySize(&'static [usize]),
+    /// The outputs of these names (or, for an empty name, of this element count), in order.
+    ByName(&'static [(&'static str, usize)]),
+}
+
+/// What [`Compiled::new`] compiles.
+struct Spec {
+    /// The file, for messages.
+    name: &'static str,
+    /// Input side, px (one `side × side × 3` input).
+    side: usize,
+    outputs: Outputs,
+    /// Registers MediaPipe's three custom operations ([`super::attention`]).
+    custom_ops: bool,
+}
+
+impl Spec {
+    fn of(model: Model) -> Self {
+        Self {
+            name: model.tflite_name(),
+            side: model.input_size(),
+            outputs: Outputs::BySize(model.output_lens()),
+            custom_ops: false,
+        }
+    }
 }
 
 impl Drop for Compiled {
@@ -403,7 +450,7 @@ impl Drop for Compiled {
 
 impl Compiled {
     /// Loads and compiles `bytes` for the CPU (XNNPACK, one thread) and allocates its buffers.
-    fn new(rt: &'static Runtime, model: Model, bytes: &[u8]) -> Result<Self, String> {
+    fn new(rt: &'static Runtime, spec: Spec, bytes: &[u8]) -> Result<Self, String> {
         let api = &rt.api;
         let bytes = AlignedBytes::new(bytes);
         let mut this = Compiled {
@@ -413,6 +460,7 @@ impl Compiled {
             inputs: Vec::new(),
             outputs: Vec::new(),
             order: Vec::new(),
+            kernels: Vec::new(),
             _bytes: bytes,
         };
         // SAFETY (whole block): every call follows litert/c/*.h; out-pointers point at live
@@ -454,6 +502,23 @@ impl Compiled {
                     (api.destroy_opaque_options)(opaque);
                     return Err(format!("adding the CPU options: {}", status_name(s)));
                 }
+                if spec.custom_ops {
+                    for kind in [OpKind::Matrix, OpKind::Tensor, OpKind::Landmarks] {
+                        let kernel = Box::new(CustomKernel::new(kind, rt));
+                        let name = std::ffi::CString::new(kind.name()).expect("no NUL");
+                        let s = (api.add_custom_op_kernel)(
+                            options,
+                            name.as_ptr(),
+                            1,
+                            &CUSTOM_OP_KERNEL,
+                            (&raw const *kernel).cast_mut().cast(),
+                        );
+                        this.kernels.push(kernel);
+                        if s != 0 {
+                            return Err(format!("adding {}: {}", kind.name(), status_name(s)));
+                        }
+                    }
+                }
                 let mut compiled: Handle = null_mut();
                 check(
                     "compiling the model",
@@ -487,6 +552,14 @@ impl Compiled {
                         api.signature_output
                     };
                     check("reading a tensor", getter(signature, i, &mut tensor))?;
+                    let mut name: *const c_char = std::ptr::null();
+                    let name = if (api.tensor_name)(tensor, &mut name) == 0 && !name.is_null() {
+                        std::ffi::CStr::from_ptr(name)
+                            .to_string_lossy()
+                            .into_owned()
+                    } else {
+                        String::new()
+                    };
                     let mut ty = RankedTensorType::zeroed();
                     check(
                         "reading a tensor type",
@@ -519,11 +592,15 @@ impl Compiled {
                     } else {
                         &mut this.outputs
                     };
-                    list.push(Buffer { handle, elements });
+                    list.push(Buffer {
+                        handle,
+                        elements,
+                        name,
+                    });
                 }
             }
         }
-        let side = model.input_size();
+        let side = spec.side;
         match this.inputs.as_slice() {
             [b] if b.elements == side * side * 3 => {}
             _ => {
@@ -533,14 +610,27 @@ impl Compiled {
                 ));
             }
         }
-        let sizes: Vec<usize> = this.outputs.iter().map(|b| b.elements).collect();
-        for &want in model.output_lens() {
-            match (0..sizes.len()).find(|&i| sizes[i] == want && !this.order.contains(&i)) {
+        let found: Vec<(&str, usize)> = this
+            .outputs
+            .iter()
+            .map(|b| (b.name.as_str(), b.elements))
+            .collect();
+        let wanted: Vec<(&str, usize)> = match spec.outputs {
+            Outputs::BySize(sizes) => sizes.iter().map(|&n| ("", n)).collect(),
+            Outputs::ByName(names) => names.to_vec(),
+        };
+        for &(name, len) in &wanted {
+            let fits = |i: usize| {
+                found[i].1 == len
+                    && (name.is_empty() || found[i].0 == name)
+                    && !this.order.contains(&i)
+            };
+            match (0..found.len()).find(|&i| fits(i)) {
                 Some(i) => this.order.push(i),
                 None => {
                     return Err(format!(
-                        "outputs of {sizes:?} elements; expected {:?}",
-                        model.output_lens()
+                        "{}: outputs {found:?}; expected {wanted:?}",
+                        spec.name
                     ));
                 }
             }
@@ -568,6 +658,9 @@ impl Compiled {
             )?;
             std::ptr::copy_nonoverlapping(input.as_ptr(), addr.cast::<f32>(), input.len());
             check("unlocking the input", (api.unlock_buffer)(inp.handle))?;
+            for k in &self.kernels {
+                k.start_run();
+            }
             let mut ins: Vec<Handle> = self.inputs.iter().map(|b| b.handle).collect();
             let mut outs: Vec<Handle> = self.outputs.iter().map(|b| b.handle).collect();
             check(
@@ -597,11 +690,356 @@ impl Compiled {
     }
 }
 
+/// `LiteRtCustomOpKernel` (litert_custom_op_kernel.h): the four callbacks of a custom
+/// operation, each given the `user_data` it was registered with.
+#[repr(C)]
+struct CustomOpKernel {
+    init: unsafe extern "C" fn(*mut c_void, *const c_void, usize) -> Status,
+    get_output_layouts:
+        unsafe extern "C" fn(*mut c_void, usize, *const Layout, usize, *mut Layout) -> Status,
+    run: unsafe extern "C" fn(*mut c_void, usize, *const Handle, usize, *mut Handle) -> Status,
+    destroy: unsafe extern "C" fn(*mut c_void) -> Status,
+}
+
+/// The callbacks of every [`CustomKernel`] (which one is the `user_data`).
+static CUSTOM_OP_KERNEL: CustomOpKernel = CustomOpKernel {
+    init: kernel_init,
+    get_output_layouts: kernel_output_layouts,
+    run: kernel_run,
+    destroy: kernel_destroy,
+};
+
+/// `kLiteRtStatusErrorInvalidArgument` / `kLiteRtStatusErrorRuntimeFailure` (litert_common.h).
+const STATUS_INVALID_ARGUMENT: Status = 1;
+const STATUS_RUNTIME_FAILURE: Status = 3;
+
+/// Which of MediaPipe's custom operations a kernel runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum OpKind {
+    Matrix,
+    Tensor,
+    Landmarks,
+}
+
+impl OpKind {
+    fn name(self) -> &'static str {
+        use super::attention::*;
+        match self {
+            OpKind::Matrix => LANDMARKS_TO_MATRIX,
+            OpKind::Tensor => TRANSFORM_TENSOR,
+            OpKind::Landmarks => TRANSFORM_LANDMARKS,
+        }
+    }
+}
+
+/// One custom operation's kernel for every node of it in a model.
+///
+/// LiteRT gives a kernel one `user_data` for all its nodes: `Init` sees each node's options
+/// once, in node order, and `Run` does not say which node runs. The nodes run in node order
+/// on every invocation (the interpreter's plan; custom nodes are never delegated), so the
+/// k-th `Run` of an invocation is the k-th node: [`CustomKernel::start_run`] rewinds the
+/// count before each. Only `Landmarks2TransformMatrix` nodes differ in their options.
+struct CustomKernel {
+    kind: OpKind,
+    rt: &'static Runtime,
+    nodes: std::sync::Mutex<Vec<NodeOptions>>,
+    next: std::sync::atomic::AtomicUsize,
+}
+
+#[derive(Debug, Clone)]
+enum NodeOptions {
+    Matrix(super::attention::MatrixOptions),
+    /// Crop width, height.
+    Tensor((usize, usize)),
+    Landmarks,
+}
+
+impl CustomKernel {
+    fn new(kind: OpKind, rt: &'static Runtime) -> Self {
+        Self {
+            kind,
+            rt,
+            nodes: std::sync::Mutex::new(Vec::new()),
+            next: std::sync::atomic::AtomicUsize::new(0),
+        }
+    }
+
+    fn start_run(&self) {
+        self.next.store(0, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    fn init(&self, options: &[u8]) -> Result<(), String> {
+        use super::attention::{MatrixOptions, crop_size};
+        let node = match self.kind {
+            OpKind::Matrix => NodeOptions::Matrix(MatrixOptions::parse(options)?),
+            OpKind::Tensor => NodeOptions::Tensor(crop_size(options)?),
+            OpKind::Landmarks => NodeOptions::Landmarks,
+        };
+        self.nodes.lock().map_err(|_| "poisoned")?.push(node);
+        Ok(())
+    }
+
+    /// The options of the node that runs now.
+    fn this_node(&self) -> Result<NodeOptions, String> {
+        let nodes = self.nodes.lock().map_err(|_| "poisoned")?;
+        let k = self.next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        match nodes.len() {
+            0 => Err(format!("{}: no node initialised", self.kind.name())),
+            n => Ok(nodes[k % n].clone()),
+        }
+    }
+
+    fn output_layout(&self, inputs: &[Layout]) -> Result<Layout, String> {
+        let first = inputs.first().ok_or("no input")?;
+        let mut out = Layout {
+            rank_and_flags: 0,
+            dimensions: [0; 8],
+            strides: [0; 8],
+        };
+        match self.kind {
+            OpKind::Matrix => {
+                out.rank_and_flags = 3;
+                out.dimensions[..3].copy_from_slice(&[1, 4, 4]);
+            }
+            OpKind::Tensor => {
+                let nodes = self.nodes.lock().map_err(|_| "poisoned")?;
+                let Some(NodeOptions::Tensor((w, h))) = nodes.first() else {
+                    return Err("no crop size".into());
+                };
+                let channels = first.dimensions[3];
+                out.rank_and_flags = 4;
+                out.dimensions[..4].copy_from_slice(&[1, *h as i32, *w as i32, channels]);
+            }
+            OpKind::Landmarks => out = *first,
+        }
+        Ok(out)
+    }
+
+    /// Runs one node: `inputs` and `outputs` are LiteRT tensor buffers.
+    ///
+    /// # Safety
+    /// The handles must be live tensor buffers of host memory holding float32 tensors, none
+    /// of the outputs also an input.
+    unsafe fn run(&self, inputs: &[Handle], outputs: &[Handle]) -> Result<(), String> {
+        use super::attention::*;
+        let node = self.this_node()?;
+        let (Some(&out), Some(&first)) = (outputs.first(), inputs.first()) else {
+            return Err("no input or output".into());
+        };
+        let api = &self.rt.api;
+        // SAFETY (block): the caller guarantees live, distinct buffers; each is read or written
+        // only while its `Locked` guard holds it, within the length of its own tensor type.
+        unsafe {
+            let src = Locked::new(api, first, LOCK_READ)?;
+            let second = inputs
+                .get(1)
+                .map(|&b| Locked::new(api, b, LOCK_READ))
+                .transpose()?;
+            let mut dst = Locked::new(api, out, LOCK_WRITE)?;
+            let matrix = || -> Result<Matrix, String> {
+                second
+                    .as_ref()
+                    .and_then(|m| m.values().get(..16))
+                    .and_then(|m| m.try_into().ok())
+                    .ok_or("no 4 × 4 transform input".to_string())
+            };
+            let dims = src.dims.clone();
+            let dst = dst.values_mut();
+            match &node {
+                NodeOptions::Matrix(o) => {
+                    let m = landmarks_to_matrix(o, src.values())?;
+                    let out = dst.get_mut(..16).ok_or("an output smaller than 4 × 4")?;
+                    out.copy_from_slice(&m);
+                    Ok(())
+                }
+                NodeOptions::Tensor(size) => match dims.as_slice() {
+                    [1, h, w, c] => {
+                        transform_tensor(src.values(), (*h, *w, *c), &matrix()?, *size, dst)
+                    }
+                    _ => Err(format!("a feature map of shape {dims:?}")),
+                },
+                NodeOptions::Landmarks => {
+                    let point = dims.last().copied().unwrap_or(0);
+                    transform_landmarks(src.values(), point, &matrix()?, dst)
+                }
+            }
+        }
+    }
+}
+
+/// A tensor buffer locked for host access, unlocked when dropped, with its shape and length
+/// (float32 elements) from its tensor type.
+struct Locked<'a> {
+    api: &'a Api,
+    handle: Handle,
+    addr: *mut f32,
+    len: usize,
+    dims: Vec<usize>,
+}
+
+impl<'a> Locked<'a> {
+    /// # Safety
+    /// `handle` must be a live tensor buffer of host memory holding a float32 tensor.
+    unsafe fn new(api: &'a Api, handle: Handle, mode: c_int) -> Result<Self, String> {
+        let mut ty = RankedTensorType::zeroed();
+        // SAFETY: a live buffer (the caller's promise); `ty` is written by the call.
+        check("a tensor type", unsafe {
+            (api.buffer_tensor_type)(handle, &mut ty)
+        })?;
+        let rank = ((ty.layout.rank_and_flags & 0x7f) as usize).min(8);
+        let dims = ty.layout.dimensions[..rank]
+            .iter()
+            .map(|&d| d.max(0) as usize)
+            .collect();
+        let len = ty.elements().ok_or("a dynamic shape")?;
+        let mut addr: *mut c_void = null_mut();
+        // SAFETY: as above; `addr` receives the host address.
+        check("locking a buffer", unsafe {
+            (api.lock_buffer)(handle, &mut addr, mode)
+        })?;
+        let this = Self {
+            api,
+            handle,
+            addr: addr.cast(),
+            len,
+            dims,
+        };
+        if this.addr.is_null() && len > 0 {
+            return Err("a buffer with no host memory".into());
+        }
+        Ok(this)
+    }
+
+    fn values(&self) -> &[f32] {
+        if self.len == 0 {
+            return &[];
+        }
+        // SAFETY: locked host memory of `len` float32s (its tensor type), alive while locked.
+        unsafe { std::slice::from_raw_parts(self.addr, self.len) }
+    }
+
+    fn values_mut(&mut self) -> &mut [f32] {
+        if self.len == 0 {
+            return &mut [];
+        }
+        // SAFETY: as in `values`, locked for writing, and no other slice of it is alive.
+        unsafe { std::slice::from_raw_parts_mut(self.addr, self.len) }
+    }
+}
+
+impl Drop for Locked<'_> {
+    fn drop(&mut self) {
+        // SAFETY: the buffer was locked by `new` and is unlocked once.
+        unsafe {
+            (self.api.unlock_buffer)(self.handle);
+        }
+    }
+}
+
+/// `Init`: records a node's options (see [`CustomKernel`]).
+unsafe extern "C" fn kernel_init(user: *mut c_void, data: *const c_void, len: usize) -> Status {
+    // SAFETY: `user` is the `CustomKernel` registered with these callbacks (alive as long as
+    // the compiled model); `data` holds `len` bytes of the node's options, read here only.
+    let (kernel, options) = unsafe {
+        let options = if data.is_null() {
+            &[][..]
+        } else {
+            std::slice::from_raw_parts(data.cast::<u8>(), len)
+        };
+        (&*user.cast::<CustomKernel>(), options)
+    };
+    match kernel.init(options) {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("LiteRT: {}: {e}", kernel.kind.name());
+            STATUS_INVALID_ARGUMENT
+        }
+    }
+}
+
+/// `GetOutputLayouts`: the one output's shape.
+unsafe extern "C" fn kernel_output_layouts(
+    user: *mut c_void,
+    n_in: usize,
+    inputs: *const Layout,
+    n_out: usize,
+    outputs: *mut Layout,
+) -> Status {
+    if n_out != 1 || inputs.is_null() || outputs.is_null() {
+        return STATUS_INVALID_ARGUMENT;
+    }
+    // SAFETY: as in `kernel_init`; LiteRT passes `n_in` input and `n_out` output layouts.
+    let (kernel, inputs) = unsafe {
+        (
+            &*user.cast::<CustomKernel>(),
+            std::slice::from_raw_parts(inputs, n_in),
+        )
+    };
+    match kernel.output_layout(inputs) {
+        // SAFETY: one output layout to write (checked above).
+        Ok(layout) => unsafe {
+            *outputs = layout;
+            0
+        },
+        Err(e) => {
+            eprintln!("LiteRT: {}: {e}", kernel.kind.name());
+            STATUS_INVALID_ARGUMENT
+        }
+    }
+}
+
+/// `Run`: one node (see [`CustomKernel::run`]).
+unsafe extern "C" fn kernel_run(
+    user: *mut c_void,
+    n_in: usize,
+    inputs: *const Handle,
+    n_out: usize,
+    outputs: *mut Handle,
+) -> Status {
+    if inputs.is_null() || outputs.is_null() {
+        return STATUS_INVALID_ARGUMENT;
+    }
+    // SAFETY: as in `kernel_init`; LiteRT passes `n_in` input and `n_out` output buffers, live
+    // host-memory float32 tensors for the duration of the call.
+    let result = unsafe {
+        let kernel = &*user.cast::<CustomKernel>();
+        let ins = std::slice::from_raw_parts(inputs, n_in);
+        let outs = std::slice::from_raw_parts(outputs.cast_const(), n_out);
+        kernel.run(ins, outs).map_err(|e| (kernel.kind, e))
+    };
+    match result {
+        Ok(()) => 0,
+        Err((kind, e)) => {
+            eprintln!("LiteRT: {}: {e}", kind.name());
+            STATUS_RUNTIME_FAILURE
+        }
+    }
+}
+
+/// `Destroy`: nothing (the kernel is freed with its compiled model).
+unsafe extern "C" fn kernel_destroy(_user: *mut c_void) -> Status {
+    0
+}
+
 /// LiteRT compiled models, one per model, on the CPU with XNNPACK and one thread.
 pub struct LiteRtEngine {
     models: Vec<Compiled>,
+    /// Offers MediaPipe's single face mesh with attention ([`LiteRtEngine::with_one_model`]).
+    one_model: bool,
+    /// That model, compiled on first use (or why it could not be).
+    attention: Option<Result<Compiled, String>>,
     library: PathBuf,
 }
+
+/// The face mesh with attention's outputs in [`Engine::run_face_with_irises`]'s order: the
+/// mesh, the face flag, the subject's right eye and its iris (MediaPipe's "left" ones: its
+/// names follow the image, not the subject; point 0 of this contour is mesh point 33).
+const ATTENTION_OUTPUTS: &[(&str, usize)] = &[
+    ("output_mesh_identity", 1404),
+    ("conv_faceflag", 1),
+    ("output_left_eye", 142),
+    ("output_left_iris", 10),
+];
 
 // SAFETY: a compiled model and its buffers are used by one thread at a time (the engine is
 // `&mut` to run); LiteRT keeps no thread-local state tied to them.
@@ -613,22 +1051,42 @@ impl LiteRtEngine {
         let rt = runtime().map_err(GazeError::Engine)?;
         let mut compiled = Vec::new();
         for m in Model::ALL {
-            let c = Compiled::new(rt, m, models.tflite(m)).map_err(|message| GazeError::Model {
-                model: m.tflite_name(),
-                message,
+            let c = Compiled::new(rt, Spec::of(m), models.tflite(m)).map_err(|message| {
+                GazeError::Model {
+                    model: m.tflite_name(),
+                    message,
+                }
             })?;
             compiled.push(c);
         }
         Ok(Self {
             models: compiled,
+            one_model: false,
+            attention: None,
             library: rt.path.clone(),
         })
     }
 }
 
+impl LiteRtEngine {
+    /// Offers MediaPipe's single face mesh with attention to the tracker
+    /// ([`Engine::run_face_with_irises`]): the mesh and the eyes in one pass, about 0.7× the
+    /// tracked frame of the two models. Its landmarks are its own, not the two models' (README,
+    /// "Speed"), so it is chosen (`--engine litert-one`), not the default.
+    pub fn with_one_model(mut self, on: bool) -> Self {
+        self.one_model = on;
+        self
+    }
+}
+
 impl Engine for LiteRtEngine {
     fn describe(&self) -> String {
-        format!("litert (LiteRT + XNNPACK, {})", self.library.display())
+        let one = if self.one_model {
+            ", one model: the face mesh with attention"
+        } else {
+            ""
+        };
+        format!("litert (LiteRT + XNNPACK{one}, {})", self.library.display())
     }
 
     fn run(
@@ -643,5 +1101,35 @@ impl Engine for LiteRtEngine {
                 model: model.tflite_name(),
                 message,
             })
+    }
+
+    fn run_face_with_irises(
+        &mut self,
+        input: &[f32],
+        outputs: &mut Vec<Vec<f32>>,
+    ) -> Option<Result<(), GazeError>> {
+        use super::attention::{FILE_NAME, MODEL, custom_ops_at_version_1};
+        if !self.one_model {
+            return None;
+        }
+        let compiled = self.attention.get_or_insert_with(|| {
+            let rt = runtime()?;
+            let bytes = custom_ops_at_version_1(MODEL)?;
+            let spec = Spec {
+                name: FILE_NAME,
+                side: 192,
+                outputs: Outputs::ByName(ATTENTION_OUTPUTS),
+                custom_ops: true,
+            };
+            Compiled::new(rt, spec, &bytes)
+        });
+        let error = |message| GazeError::Model {
+            model: FILE_NAME,
+            message,
+        };
+        Some(match compiled {
+            Ok(c) => c.run(input, outputs).map_err(error),
+            Err(why) => Err(error(why.clone())),
+        })
     }
 }

@@ -15,6 +15,7 @@
 //! Its tuning (classifier thresholds, filter timing, failsafes, calibration) is
 //! [`crate::tuning::Tuning`].
 
+pub mod attention;
 pub mod calibrate;
 pub mod classify;
 pub mod crop;
