@@ -182,7 +182,7 @@ fn the_single_face_mesh_with_attention_matches_mediapipe_s_face_mesh_with_irises
         }
         Err(e) => return eprintln!("LiteRT not tested: {e}"),
     };
-    let mut tracker = FaceTracker::new(Box::new(engine.with_one_model(true)));
+    let mut tracker = FaceTracker::new(Box::new(engine.with_one_model().unwrap()));
     // The detected frame (from the detector's crop, as MediaPipe's reference was made).
     let (face, times) = tracker.process(&frame).unwrap();
     let face = face.unwrap();

@@ -119,8 +119,10 @@ pub fn gaze_bench(input: &Path, frames: usize) -> Result<Vec<GazeBenchRow>, Gaze
     // LiteRT twice: the face mesh then the iris model, and MediaPipe's single face mesh with
     // attention (mesh and eyes in one pass).
     for one_model in [false, true] {
-        match LiteRtEngine::new(&models) {
-            Ok(e) => engines.push((Box::new(e.with_one_model(one_model)), one_model)),
+        let engine = LiteRtEngine::new(&models)
+            .and_then(|e| if one_model { e.with_one_model() } else { Ok(e) });
+        match engine {
+            Ok(e) => engines.push((Box::new(e), one_model)),
             Err(e) => {
                 eprintln!("LiteRT not measured: {e}");
                 break;

@@ -25,6 +25,9 @@ pub const TRANSFORM_TENSOR: &str = "TransformTensorBilinear";
 /// See [`LANDMARKS_TO_MATRIX`].
 pub const TRANSFORM_LANDMARKS: &str = "TransformLandmarks";
 
+/// The largest crop side an option may ask for, cells (the model's are 16).
+const MAX_CROP: usize = 1024;
+
 /// A 4 × 4 matrix, row-major (the operations' tensor layout).
 pub type Matrix = [f32; 16];
 
@@ -84,8 +87,11 @@ impl MatrixOptions {
             scale_x: float("scale_x")?,
             scale_y: float("scale_y")?,
         };
-        if o.subset.is_empty() || o.output_width == 0 || o.output_height == 0 {
-            return Err("an empty subset or crop".into());
+        if o.subset.is_empty()
+            || !(1..=MAX_CROP).contains(&o.output_width)
+            || !(1..=MAX_CROP).contains(&o.output_height)
+        {
+            return Err("an empty subset, or a crop of no or too many cells".into());
         }
         if !(o.scale_x > 0.0 && o.scale_y > 0.0) {
             return Err("a scale that is not positive".into());
@@ -102,7 +108,7 @@ pub fn crop_size(bytes: &[u8]) -> Result<(usize, usize), String> {
         let v = map.index(key).map_err(|e| format!("{key}: {e}"))?.as_i64();
         usize::try_from(v)
             .ok()
-            .filter(|&v| v > 0)
+            .filter(|v| (1..=MAX_CROP).contains(v))
             .ok_or(format!("{key}: {v}"))
     };
     Ok((get("output_width")?, get("output_height")?))
@@ -124,12 +130,13 @@ fn mul(a: &Matrix, b: &Matrix) -> Matrix {
 }
 
 /// `Landmarks2TransformMatrix` (version 2) on `landmarks` (x, y, z per point, feature-map
-/// cells): the box around `subset`, in the frame turned so that the rotation line lies at the
-/// target angle, scaled, as the matrix from crop cells to feature-map cells.
+/// cells; the model's input is 468 such points): the box around `subset`, in the frame turned
+/// so that the rotation line lies at the target angle, scaled, as the matrix from crop cells to
+/// feature-map cells.
 pub fn landmarks_to_matrix(o: &MatrixOptions, landmarks: &[f32]) -> Result<Matrix, String> {
     let point = |i: usize| -> Result<(f32, f32), String> {
-        landmarks
-            .get(i * 3..i * 3 + 2)
+        i.checked_mul(3)
+            .and_then(|at| landmarks.get(at..at + 2))
             .map(|p| (p[0], p[1]))
             .ok_or(format!("landmark {i} of {}", landmarks.len() / 3))
     };
@@ -177,7 +184,13 @@ pub fn transform_tensor(
     (out_w, out_h): (usize, usize),
     out: &mut [f32],
 ) -> Result<(), String> {
-    if input.len() < h * w * c || out.len() < out_h * out_w * c {
+    let fits = |a: usize, b: usize, n: usize| a.checked_mul(b).and_then(|ab| ab.checked_mul(n));
+    let (need_in, need_out) = (fits(h, w, c), fits(out_h, out_w, c));
+    if h == 0
+        || w == 0
+        || need_in.is_none_or(|n| input.len() < n)
+        || need_out.is_none_or(|n| out.len() < n)
+    {
         return Err(format!(
             "{} input and {} output values for {h}×{w}×{c} → {out_h}×{out_w}",
             input.len(),
@@ -285,28 +298,35 @@ pub fn custom_ops_at_version_1(model: &[u8]) -> Result<Vec<u8>, String> {
 struct Flatbuffer<'a>(&'a [u8]);
 
 impl Flatbuffer<'_> {
-    fn u32(&self, at: usize) -> Result<u32, String> {
-        self.0
-            .get(at..at + 4)
-            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    /// `n` bytes at `at`, or an error when they pass the end (or the address space).
+    fn bytes(&self, at: usize, n: usize) -> Result<&[u8], String> {
+        at.checked_add(n)
+            .and_then(|end| self.0.get(at..end))
             .ok_or(format!("offset {at} past the model's end"))
     }
 
+    fn u32(&self, at: usize) -> Result<u32, String> {
+        let b = self.bytes(at, 4)?;
+        Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    }
+
     fn u16(&self, at: usize) -> Result<u16, String> {
-        self.0
-            .get(at..at + 2)
-            .map(|b| u16::from_le_bytes([b[0], b[1]]))
-            .ok_or(format!("offset {at} past the model's end"))
+        let b = self.bytes(at, 2)?;
+        Ok(u16::from_le_bytes([b[0], b[1]]))
     }
 
     /// The position an offset stored at `at` points to.
     fn deref(&self, at: usize) -> Result<usize, String> {
-        Ok(at + self.u32(at)? as usize)
+        at.checked_add(self.u32(at)? as usize)
+            .ok_or(format!("an offset at {at} past the address space"))
     }
 
     /// Where field `index` of the table at `table` is stored, if present.
     fn field(&self, table: usize, index: usize) -> Result<Option<usize>, String> {
-        let vtable = (table as i64 - i64::from(self.u32(table)? as i32)) as usize;
+        // The table starts with a signed offset back to its vtable.
+        let back = i64::from(self.u32(table)? as i32);
+        let vtable = usize::try_from(table as i64 - back)
+            .map_err(|_| format!("a vtable before the model's start at {table}"))?;
         let vtable_len = self.u16(vtable)? as usize;
         let slot = 4 + 2 * index;
         if slot + 2 > vtable_len {
@@ -318,10 +338,7 @@ impl Flatbuffer<'_> {
 
     fn string(&self, at: usize) -> Result<&str, String> {
         let len = self.u32(at)? as usize;
-        self.0
-            .get(at + 4..at + 4 + len)
-            .and_then(|b| std::str::from_utf8(b).ok())
-            .ok_or(format!("a bad string at {at}"))
+        std::str::from_utf8(self.bytes(at + 4, len)?).map_err(|_| format!("a bad string at {at}"))
     }
 }
 
@@ -340,6 +357,19 @@ mod tests {
             "no second patch"
         );
         assert!(custom_ops_at_version_1(&MODEL[..1000]).is_err());
+        // A damaged file is an error, never a panic: every offset is checked.
+        let mut seed = 7u32;
+        for _ in 0..300 {
+            let mut bad = MODEL[..MODEL.len().min(40_000)].to_vec();
+            for _ in 0..8 {
+                seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                let at = (seed >> 8) as usize % 64;
+                bad[at] = (seed >> 3) as u8;
+            }
+            let _ = custom_ops_at_version_1(&bad);
+        }
+        assert!(custom_ops_at_version_1(&[0xff; 16]).is_err());
+        assert!(custom_ops_at_version_1(&[]).is_err());
     }
 
     #[test]

@@ -205,10 +205,9 @@ pub fn open_engine(
         EngineChoice::Tract => Ok((Box::new(TractEngine::new(models)?), None)),
         EngineChoice::Ort => Ok((Box::new(OrtEngine::new(models)?), None)),
         EngineChoice::Litert => Ok((Box::new(LiteRtEngine::new(models)?), None)),
-        EngineChoice::LitertOneModel => Ok((
-            Box::new(LiteRtEngine::new(models)?.with_one_model(true)),
-            None,
-        )),
+        EngineChoice::LitertOneModel => {
+            Ok((Box::new(LiteRtEngine::new(models)?.with_one_model()?), None))
+        }
         EngineChoice::Auto => {
             let litert = match LiteRtEngine::new(models) {
                 Ok(e) => return Ok((Box::new(e), None)),

@@ -64,7 +64,7 @@ impl Face {
 pub struct StageTimes {
     /// Face detection.
     pub detect_ms: Option<f64>,
-    /// Face mesh (crop and model).
+    /// Face mesh (crop and model; with the single face mesh with attention, the eyes too).
     pub landmarks_ms: Option<f64>,
     /// The iris model(s) (crops and runs).
     pub iris_ms: Option<f64>,
@@ -116,7 +116,8 @@ impl FaceTracker {
     }
 
     /// Runs the iris model on both eyes instead of only the subject's right one (twice the
-    /// iris cost; the features use the right eye only).
+    /// iris cost; the features use the right eye only). With the single face mesh with
+    /// attention, the right eye comes from that model and the left from the iris model.
     pub fn with_both_eyes(mut self, on: bool) -> Self {
         self.both_eyes = on;
         self

@@ -8,10 +8,16 @@
 //!
 //! Invariants: one LiteRT environment per process (made on first use, never destroyed, like
 //! ONNX Runtime's); every compiled model owns its tensor buffers, allocated once, so a run
-//! copies the input in and the outputs out and allocates nothing.
+//! copies the input in and the outputs out and allocates nothing (but for a few small vectors:
+//! the handle lists, and in the single face mesh with attention its custom kernels').
+//! Custom kernels (that model's three operations) report their errors to the run that called
+//! them, since LiteRT discards the statuses they return.
+
+mod kernels;
 
 use super::GazeError;
 use super::engine::{Engine, Model, ModelSet};
+use kernels::{CUSTOM_OP_KERNEL, CustomKernel, CustomOpKernel, OpKind};
 use std::ffi::{c_char, c_int, c_void};
 use std::path::PathBuf;
 use std::ptr::null_mut;
@@ -101,6 +107,15 @@ impl RankedTensorType {
     }
 }
 
+/// `LiteRtAddCustomOpKernelOption`.
+type AddCustomOpKernel = unsafe extern "C" fn(
+    Handle,
+    *const c_char,
+    c_int,
+    *const CustomOpKernel,
+    *mut c_void,
+) -> Status;
+
 /// The C API functions used, resolved once from the library.
 struct Api {
     create_environment: unsafe extern "C" fn(c_int, *const c_void, *mut Handle) -> Status,
@@ -135,15 +150,11 @@ struct Api {
     unlock_buffer: unsafe extern "C" fn(Handle) -> Status,
     run_compiled_model:
         unsafe extern "C" fn(Handle, usize, usize, *mut Handle, usize, *mut Handle) -> Status,
-    add_custom_op_kernel: unsafe extern "C" fn(
-        Handle,
-        *const c_char,
-        c_int,
-        *const CustomOpKernel,
-        *mut c_void,
-    ) -> Status,
-    buffer_tensor_type: unsafe extern "C" fn(Handle, *mut RankedTensorType) -> Status,
-    tensor_name: unsafe extern "C" fn(Handle, *mut *const c_char) -> Status,
+    /// The three below are needed by the single face mesh with attention only, and are
+    /// `None` in a library without them (the two models still run).
+    add_custom_op_kernel: Option<AddCustomOpKernel>,
+    buffer_tensor_type: Option<unsafe extern "C" fn(Handle, *mut RankedTensorType) -> Status>,
+    tensor_name: Option<unsafe extern "C" fn(Handle, *mut *const c_char) -> Status>,
     /// Keeps the library mapped for as long as the pointers above are used (for ever).
     _library: libloading::Library,
 }
@@ -320,9 +331,10 @@ unsafe fn load_api(library: libloading::Library) -> Result<Api, String> {
         lock_buffer: sym!("LiteRtLockTensorBuffer"),
         unlock_buffer: sym!("LiteRtUnlockTensorBuffer"),
         run_compiled_model: sym!("LiteRtRunCompiledModel"),
-        add_custom_op_kernel: sym!("LiteRtAddCustomOpKernelOption"),
-        buffer_tensor_type: sym!("LiteRtGetTensorBufferTensorType"),
-        tensor_name: sym!("LiteRtGetTensorName"),
+        // SAFETY (three): as for `sym!`; a missing one is `None`.
+        add_custom_op_kernel: unsafe { symbol(&library, "LiteRtAddCustomOpKernelOption\0") }.ok(),
+        buffer_tensor_type: unsafe { symbol(&library, "LiteRtGetTensorBufferTensorType\0") }.ok(),
+        tensor_name: unsafe { symbol(&library, "LiteRtGetTensorName\0") }.ok(),
         _library: library,
     })
 }
@@ -503,17 +515,16 @@ impl Compiled {
                     return Err(format!("adding the CPU options: {}", status_name(s)));
                 }
                 if spec.custom_ops {
+                    let (Some(add), Some(_)) = (api.add_custom_op_kernel, api.buffer_tensor_type)
+                    else {
+                        return Err("this LiteRT has no custom-kernel API (2.3 has)".into());
+                    };
                     for kind in [OpKind::Matrix, OpKind::Tensor, OpKind::Landmarks] {
-                        let kernel = Box::new(CustomKernel::new(kind, rt));
+                        this.kernels.push(Box::new(CustomKernel::new(kind, rt)));
+                        let kernel: &CustomKernel = this.kernels.last().expect("just pushed");
                         let name = std::ffi::CString::new(kind.name()).expect("no NUL");
-                        let s = (api.add_custom_op_kernel)(
-                            options,
-                            name.as_ptr(),
-                            1,
-                            &CUSTOM_OP_KERNEL,
-                            (&raw const *kernel).cast_mut().cast(),
-                        );
-                        this.kernels.push(kernel);
+                        let user = std::ptr::from_ref(kernel).cast_mut().cast();
+                        let s = add(options, name.as_ptr(), 1, &CUSTOM_OP_KERNEL, user);
                         if s != 0 {
                             return Err(format!("adding {}: {}", kind.name(), status_name(s)));
                         }
@@ -528,6 +539,9 @@ impl Compiled {
             })();
             (api.destroy_options)(options);
             this.compiled = compiled?;
+            for k in &this.kernels {
+                k.check_compiled()?;
+            }
 
             let mut signature: Handle = null_mut();
             check(
@@ -553,7 +567,8 @@ impl Compiled {
                     };
                     check("reading a tensor", getter(signature, i, &mut tensor))?;
                     let mut name: *const c_char = std::ptr::null();
-                    let name = if (api.tensor_name)(tensor, &mut name) == 0 && !name.is_null() {
+                    let named = api.tensor_name.is_some_and(|f| f(tensor, &mut name) == 0);
+                    let name = if named && !name.is_null() {
                         std::ffi::CStr::from_ptr(name)
                             .to_string_lossy()
                             .into_owned()
@@ -663,7 +678,7 @@ impl Compiled {
             }
             let mut ins: Vec<Handle> = self.inputs.iter().map(|b| b.handle).collect();
             let mut outs: Vec<Handle> = self.outputs.iter().map(|b| b.handle).collect();
-            check(
+            let ran = check(
                 "running",
                 (api.run_compiled_model)(
                     self.compiled,
@@ -673,7 +688,13 @@ impl Compiled {
                     outs.len(),
                     outs.as_mut_ptr(),
                 ),
-            )?;
+            );
+            // LiteRT ignores what a custom kernel returns: each says here whether it ran every
+            // node, and well.
+            for k in &self.kernels {
+                k.check_run()?;
+            }
+            ran?;
             outputs.resize(self.order.len(), Vec::new());
             for (slot, &i) in outputs.iter_mut().zip(&self.order) {
                 let b = &self.outputs[i];
@@ -690,344 +711,12 @@ impl Compiled {
     }
 }
 
-/// `LiteRtCustomOpKernel` (litert_custom_op_kernel.h): the four callbacks of a custom
-/// operation, each given the `user_data` it was registered with.
-#[repr(C)]
-struct CustomOpKernel {
-    init: unsafe extern "C" fn(*mut c_void, *const c_void, usize) -> Status,
-    get_output_layouts:
-        unsafe extern "C" fn(*mut c_void, usize, *const Layout, usize, *mut Layout) -> Status,
-    run: unsafe extern "C" fn(*mut c_void, usize, *const Handle, usize, *mut Handle) -> Status,
-    destroy: unsafe extern "C" fn(*mut c_void) -> Status,
-}
-
-/// The callbacks of every [`CustomKernel`] (which one is the `user_data`).
-static CUSTOM_OP_KERNEL: CustomOpKernel = CustomOpKernel {
-    init: kernel_init,
-    get_output_layouts: kernel_output_layouts,
-    run: kernel_run,
-    destroy: kernel_destroy,
-};
-
-/// `kLiteRtStatusErrorInvalidArgument` / `kLiteRtStatusErrorRuntimeFailure` (litert_common.h).
-const STATUS_INVALID_ARGUMENT: Status = 1;
-const STATUS_RUNTIME_FAILURE: Status = 3;
-
-/// Which of MediaPipe's custom operations a kernel runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum OpKind {
-    Matrix,
-    Tensor,
-    Landmarks,
-}
-
-impl OpKind {
-    fn name(self) -> &'static str {
-        use super::attention::*;
-        match self {
-            OpKind::Matrix => LANDMARKS_TO_MATRIX,
-            OpKind::Tensor => TRANSFORM_TENSOR,
-            OpKind::Landmarks => TRANSFORM_LANDMARKS,
-        }
-    }
-}
-
-/// One custom operation's kernel for every node of it in a model.
-///
-/// LiteRT gives a kernel one `user_data` for all its nodes: `Init` sees each node's options
-/// once, in node order, and `Run` does not say which node runs. The nodes run in node order
-/// on every invocation (the interpreter's plan; custom nodes are never delegated), so the
-/// k-th `Run` of an invocation is the k-th node: [`CustomKernel::start_run`] rewinds the
-/// count before each. Only `Landmarks2TransformMatrix` nodes differ in their options.
-struct CustomKernel {
-    kind: OpKind,
-    rt: &'static Runtime,
-    nodes: std::sync::Mutex<Vec<NodeOptions>>,
-    next: std::sync::atomic::AtomicUsize,
-}
-
-#[derive(Debug, Clone)]
-enum NodeOptions {
-    Matrix(super::attention::MatrixOptions),
-    /// Crop width, height.
-    Tensor((usize, usize)),
-    Landmarks,
-}
-
-impl CustomKernel {
-    fn new(kind: OpKind, rt: &'static Runtime) -> Self {
-        Self {
-            kind,
-            rt,
-            nodes: std::sync::Mutex::new(Vec::new()),
-            next: std::sync::atomic::AtomicUsize::new(0),
-        }
-    }
-
-    fn start_run(&self) {
-        self.next.store(0, std::sync::atomic::Ordering::Relaxed);
-    }
-
-    fn init(&self, options: &[u8]) -> Result<(), String> {
-        use super::attention::{MatrixOptions, crop_size};
-        let node = match self.kind {
-            OpKind::Matrix => NodeOptions::Matrix(MatrixOptions::parse(options)?),
-            OpKind::Tensor => NodeOptions::Tensor(crop_size(options)?),
-            OpKind::Landmarks => NodeOptions::Landmarks,
-        };
-        self.nodes.lock().map_err(|_| "poisoned")?.push(node);
-        Ok(())
-    }
-
-    /// The options of the node that runs now.
-    fn this_node(&self) -> Result<NodeOptions, String> {
-        let nodes = self.nodes.lock().map_err(|_| "poisoned")?;
-        let k = self.next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        match nodes.len() {
-            0 => Err(format!("{}: no node initialised", self.kind.name())),
-            n => Ok(nodes[k % n].clone()),
-        }
-    }
-
-    fn output_layout(&self, inputs: &[Layout]) -> Result<Layout, String> {
-        let first = inputs.first().ok_or("no input")?;
-        let mut out = Layout {
-            rank_and_flags: 0,
-            dimensions: [0; 8],
-            strides: [0; 8],
-        };
-        match self.kind {
-            OpKind::Matrix => {
-                out.rank_and_flags = 3;
-                out.dimensions[..3].copy_from_slice(&[1, 4, 4]);
-            }
-            OpKind::Tensor => {
-                let nodes = self.nodes.lock().map_err(|_| "poisoned")?;
-                let Some(NodeOptions::Tensor((w, h))) = nodes.first() else {
-                    return Err("no crop size".into());
-                };
-                let channels = first.dimensions[3];
-                out.rank_and_flags = 4;
-                out.dimensions[..4].copy_from_slice(&[1, *h as i32, *w as i32, channels]);
-            }
-            OpKind::Landmarks => out = *first,
-        }
-        Ok(out)
-    }
-
-    /// Runs one node: `inputs` and `outputs` are LiteRT tensor buffers.
-    ///
-    /// # Safety
-    /// The handles must be live tensor buffers of host memory holding float32 tensors, none
-    /// of the outputs also an input.
-    unsafe fn run(&self, inputs: &[Handle], outputs: &[Handle]) -> Result<(), String> {
-        use super::attention::*;
-        let node = self.this_node()?;
-        let (Some(&out), Some(&first)) = (outputs.first(), inputs.first()) else {
-            return Err("no input or output".into());
-        };
-        let api = &self.rt.api;
-        // SAFETY (block): the caller guarantees live, distinct buffers; each is read or written
-        // only while its `Locked` guard holds it, within the length of its own tensor type.
-        unsafe {
-            let src = Locked::new(api, first, LOCK_READ)?;
-            let second = inputs
-                .get(1)
-                .map(|&b| Locked::new(api, b, LOCK_READ))
-                .transpose()?;
-            let mut dst = Locked::new(api, out, LOCK_WRITE)?;
-            let matrix = || -> Result<Matrix, String> {
-                second
-                    .as_ref()
-                    .and_then(|m| m.values().get(..16))
-                    .and_then(|m| m.try_into().ok())
-                    .ok_or("no 4 × 4 transform input".to_string())
-            };
-            let dims = src.dims.clone();
-            let dst = dst.values_mut();
-            match &node {
-                NodeOptions::Matrix(o) => {
-                    let m = landmarks_to_matrix(o, src.values())?;
-                    let out = dst.get_mut(..16).ok_or("an output smaller than 4 × 4")?;
-                    out.copy_from_slice(&m);
-                    Ok(())
-                }
-                NodeOptions::Tensor(size) => match dims.as_slice() {
-                    [1, h, w, c] => {
-                        transform_tensor(src.values(), (*h, *w, *c), &matrix()?, *size, dst)
-                    }
-                    _ => Err(format!("a feature map of shape {dims:?}")),
-                },
-                NodeOptions::Landmarks => {
-                    let point = dims.last().copied().unwrap_or(0);
-                    transform_landmarks(src.values(), point, &matrix()?, dst)
-                }
-            }
-        }
-    }
-}
-
-/// A tensor buffer locked for host access, unlocked when dropped, with its shape and length
-/// (float32 elements) from its tensor type.
-struct Locked<'a> {
-    api: &'a Api,
-    handle: Handle,
-    addr: *mut f32,
-    len: usize,
-    dims: Vec<usize>,
-}
-
-impl<'a> Locked<'a> {
-    /// # Safety
-    /// `handle` must be a live tensor buffer of host memory holding a float32 tensor.
-    unsafe fn new(api: &'a Api, handle: Handle, mode: c_int) -> Result<Self, String> {
-        let mut ty = RankedTensorType::zeroed();
-        // SAFETY: a live buffer (the caller's promise); `ty` is written by the call.
-        check("a tensor type", unsafe {
-            (api.buffer_tensor_type)(handle, &mut ty)
-        })?;
-        let rank = ((ty.layout.rank_and_flags & 0x7f) as usize).min(8);
-        let dims = ty.layout.dimensions[..rank]
-            .iter()
-            .map(|&d| d.max(0) as usize)
-            .collect();
-        let len = ty.elements().ok_or("a dynamic shape")?;
-        let mut addr: *mut c_void = null_mut();
-        // SAFETY: as above; `addr` receives the host address.
-        check("locking a buffer", unsafe {
-            (api.lock_buffer)(handle, &mut addr, mode)
-        })?;
-        let this = Self {
-            api,
-            handle,
-            addr: addr.cast(),
-            len,
-            dims,
-        };
-        if this.addr.is_null() && len > 0 {
-            return Err("a buffer with no host memory".into());
-        }
-        Ok(this)
-    }
-
-    fn values(&self) -> &[f32] {
-        if self.len == 0 {
-            return &[];
-        }
-        // SAFETY: locked host memory of `len` float32s (its tensor type), alive while locked.
-        unsafe { std::slice::from_raw_parts(self.addr, self.len) }
-    }
-
-    fn values_mut(&mut self) -> &mut [f32] {
-        if self.len == 0 {
-            return &mut [];
-        }
-        // SAFETY: as in `values`, locked for writing, and no other slice of it is alive.
-        unsafe { std::slice::from_raw_parts_mut(self.addr, self.len) }
-    }
-}
-
-impl Drop for Locked<'_> {
-    fn drop(&mut self) {
-        // SAFETY: the buffer was locked by `new` and is unlocked once.
-        unsafe {
-            (self.api.unlock_buffer)(self.handle);
-        }
-    }
-}
-
-/// `Init`: records a node's options (see [`CustomKernel`]).
-unsafe extern "C" fn kernel_init(user: *mut c_void, data: *const c_void, len: usize) -> Status {
-    // SAFETY: `user` is the `CustomKernel` registered with these callbacks (alive as long as
-    // the compiled model); `data` holds `len` bytes of the node's options, read here only.
-    let (kernel, options) = unsafe {
-        let options = if data.is_null() {
-            &[][..]
-        } else {
-            std::slice::from_raw_parts(data.cast::<u8>(), len)
-        };
-        (&*user.cast::<CustomKernel>(), options)
-    };
-    match kernel.init(options) {
-        Ok(()) => 0,
-        Err(e) => {
-            eprintln!("LiteRT: {}: {e}", kernel.kind.name());
-            STATUS_INVALID_ARGUMENT
-        }
-    }
-}
-
-/// `GetOutputLayouts`: the one output's shape.
-unsafe extern "C" fn kernel_output_layouts(
-    user: *mut c_void,
-    n_in: usize,
-    inputs: *const Layout,
-    n_out: usize,
-    outputs: *mut Layout,
-) -> Status {
-    if n_out != 1 || inputs.is_null() || outputs.is_null() {
-        return STATUS_INVALID_ARGUMENT;
-    }
-    // SAFETY: as in `kernel_init`; LiteRT passes `n_in` input and `n_out` output layouts.
-    let (kernel, inputs) = unsafe {
-        (
-            &*user.cast::<CustomKernel>(),
-            std::slice::from_raw_parts(inputs, n_in),
-        )
-    };
-    match kernel.output_layout(inputs) {
-        // SAFETY: one output layout to write (checked above).
-        Ok(layout) => unsafe {
-            *outputs = layout;
-            0
-        },
-        Err(e) => {
-            eprintln!("LiteRT: {}: {e}", kernel.kind.name());
-            STATUS_INVALID_ARGUMENT
-        }
-    }
-}
-
-/// `Run`: one node (see [`CustomKernel::run`]).
-unsafe extern "C" fn kernel_run(
-    user: *mut c_void,
-    n_in: usize,
-    inputs: *const Handle,
-    n_out: usize,
-    outputs: *mut Handle,
-) -> Status {
-    if inputs.is_null() || outputs.is_null() {
-        return STATUS_INVALID_ARGUMENT;
-    }
-    // SAFETY: as in `kernel_init`; LiteRT passes `n_in` input and `n_out` output buffers, live
-    // host-memory float32 tensors for the duration of the call.
-    let result = unsafe {
-        let kernel = &*user.cast::<CustomKernel>();
-        let ins = std::slice::from_raw_parts(inputs, n_in);
-        let outs = std::slice::from_raw_parts(outputs.cast_const(), n_out);
-        kernel.run(ins, outs).map_err(|e| (kernel.kind, e))
-    };
-    match result {
-        Ok(()) => 0,
-        Err((kind, e)) => {
-            eprintln!("LiteRT: {}: {e}", kind.name());
-            STATUS_RUNTIME_FAILURE
-        }
-    }
-}
-
-/// `Destroy`: nothing (the kernel is freed with its compiled model).
-unsafe extern "C" fn kernel_destroy(_user: *mut c_void) -> Status {
-    0
-}
-
 /// LiteRT compiled models, one per model, on the CPU with XNNPACK and one thread.
 pub struct LiteRtEngine {
     models: Vec<Compiled>,
-    /// Offers MediaPipe's single face mesh with attention ([`LiteRtEngine::with_one_model`]).
-    one_model: bool,
-    /// That model, compiled on first use (or why it could not be).
-    attention: Option<Result<Compiled, String>>,
+    /// MediaPipe's single face mesh with attention, when offered
+    /// ([`LiteRtEngine::with_one_model`]).
+    attention: Option<Compiled>,
     library: PathBuf,
 }
 
@@ -1061,7 +750,6 @@ impl LiteRtEngine {
         }
         Ok(Self {
             models: compiled,
-            one_model: false,
             attention: None,
             library: rt.path.clone(),
         })
@@ -1070,18 +758,35 @@ impl LiteRtEngine {
 
 impl LiteRtEngine {
     /// Offers MediaPipe's single face mesh with attention to the tracker
-    /// ([`Engine::run_face_with_irises`]): the mesh and the eyes in one pass, about 0.7× the
-    /// tracked frame of the two models. Its landmarks are its own, not the two models' (README,
-    /// "Speed"), so it is chosen (`--engine litert-one`), not the default.
-    pub fn with_one_model(mut self, on: bool) -> Self {
-        self.one_model = on;
-        self
+    /// ([`Engine::run_face_with_irises`]): the mesh and the eyes in one pass, 0.5–0.7× the
+    /// tracked frame of the two models. Compiled here, so that a failure shows at start-up.
+    /// Its landmarks are its own, not the two models' (README, "The single model"), so it is
+    /// chosen (`--engine litert-one`), not the default.
+    pub fn with_one_model(mut self) -> Result<Self, GazeError> {
+        use super::attention::{FILE_NAME, MODEL, custom_ops_at_version_1};
+        let compiled = (|| {
+            let rt = runtime()?;
+            let bytes = custom_ops_at_version_1(MODEL)?;
+            let spec = Spec {
+                name: FILE_NAME,
+                side: 192,
+                outputs: Outputs::ByName(ATTENTION_OUTPUTS),
+                custom_ops: true,
+            };
+            Compiled::new(rt, spec, &bytes)
+        })()
+        .map_err(|message| GazeError::Model {
+            model: FILE_NAME,
+            message,
+        })?;
+        self.attention = Some(compiled);
+        Ok(self)
     }
 }
 
 impl Engine for LiteRtEngine {
     fn describe(&self) -> String {
-        let one = if self.one_model {
+        let one = if self.attention.is_some() {
             ", one model: the face mesh with attention"
         } else {
             ""
@@ -1108,28 +813,14 @@ impl Engine for LiteRtEngine {
         input: &[f32],
         outputs: &mut Vec<Vec<f32>>,
     ) -> Option<Result<(), GazeError>> {
-        use super::attention::{FILE_NAME, MODEL, custom_ops_at_version_1};
-        if !self.one_model {
-            return None;
-        }
-        let compiled = self.attention.get_or_insert_with(|| {
-            let rt = runtime()?;
-            let bytes = custom_ops_at_version_1(MODEL)?;
-            let spec = Spec {
-                name: FILE_NAME,
-                side: 192,
-                outputs: Outputs::ByName(ATTENTION_OUTPUTS),
-                custom_ops: true,
-            };
-            Compiled::new(rt, spec, &bytes)
-        });
-        let error = |message| GazeError::Model {
-            model: FILE_NAME,
-            message,
-        };
-        Some(match compiled {
-            Ok(c) => c.run(input, outputs).map_err(error),
-            Err(why) => Err(error(why.clone())),
-        })
+        let compiled = self.attention.as_mut()?;
+        Some(
+            compiled
+                .run(input, outputs)
+                .map_err(|message| GazeError::Model {
+                    model: super::attention::FILE_NAME,
+                    message,
+                }),
+        )
     }
 }
