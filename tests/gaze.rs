@@ -171,6 +171,30 @@ const LIPS: [usize; 80] = [
     179, 86, 15, 316, 403, 319, 325, 292, 183, 42, 41, 38, 12, 268, 271, 272, 407,
 ];
 
+/// A single-model face against MediaPipe's refined landmarks (`reference`: 468 mesh points,
+/// then the irises), px: the right iris, the right eye's 71 points (mean) and the mesh points
+/// neither eye nor the lips refine (mean).
+fn single_model_errors(face: &gazerace::gaze::Face, reference: &[Vec2]) -> (f32, f32, f32) {
+    let mean = |d: Vec<f32>| d.iter().sum::<f32>() / d.len() as f32;
+    let iris = (face.right_eye.iris_center - reference[468]).length();
+    let eye = mean(
+        face.right_eye
+            .region
+            .iter()
+            .zip(RIGHT_EYE)
+            .map(|(p, i)| (*p - reference[i]).length())
+            .collect(),
+    );
+    let refined = |i: &usize| RIGHT_EYE.contains(i) || LEFT_EYE.contains(i) || LIPS.contains(i);
+    let mesh = mean(
+        (0..468)
+            .filter(|i| !refined(i))
+            .map(|i| (face.point(i) - reference[i]).length())
+            .collect(),
+    );
+    (iris, eye, mesh)
+}
+
 #[test]
 fn the_single_face_mesh_with_attention_matches_mediapipe_s_face_mesh_with_irises() {
     let frame = load_image(Path::new(IMAGE)).unwrap();
@@ -191,30 +215,13 @@ fn the_single_face_mesh_with_attention_matches_mediapipe_s_face_mesh_with_irises
         times.detect_ms.is_some() && times.iris_ms.is_none(),
         "one model, no iris model"
     );
-    let iris = (face.right_eye.iris_center - r.right_iris).length();
-    let mean = |pairs: &mut dyn Iterator<Item = (Vec2, Vec2)>| {
-        let d: Vec<f32> = pairs.map(|(a, b)| (a - b).length()).collect();
-        d.iter().sum::<f32>() / d.len() as f32
-    };
-    let eye = mean(
-        &mut face
-            .right_eye
-            .region
-            .iter()
-            .zip(RIGHT_EYE)
-            .map(|(p, i)| (*p, r.with_attention[i])),
-    );
-    let refined = |i: &usize| RIGHT_EYE.contains(i) || LEFT_EYE.contains(i) || LIPS.contains(i);
-    let mesh = mean(
-        &mut (0..468)
-            .filter(|i| !refined(i))
-            .map(|i| (face.point(i), r.with_attention[i])),
-    );
+    let (iris, eye, mesh) = single_model_errors(&face, &r.with_attention);
     eprintln!("one model: iris {iris:.3} px, right eye {eye:.3} px, mesh {mesh:.3} px");
     // Measured 0.32 px (iris), 0.32 px (eye) and 0.69 px (mesh): looser than the two models'
     // 0.15 px and 0.50 px against the same reference, from the same detector crop (the mesh
     // comes before any custom operation, so this is the model's sensitivity to the crop, not
-    // the kernels). So the single model stays opt-in (README, "Speed"); these bounds guard it.
+    // the kernels). So the single model stays opt-in (README, "The single model"); these bounds
+    // guard it.
     assert!(
         iris <= 0.4,
         "right iris {} vs {}",
@@ -232,21 +239,7 @@ fn the_single_face_mesh_with_attention_matches_mediapipe_s_face_mesh_with_irises
         assert!(times.detect_ms.is_none() && tracker.runs_one_model());
         face = again.unwrap();
     }
-    let t = &r.with_attention_tracked;
-    let iris = (face.right_eye.iris_center - t[468]).length();
-    let eye = mean(
-        &mut face
-            .right_eye
-            .region
-            .iter()
-            .zip(RIGHT_EYE)
-            .map(|(p, i)| (*p, t[i])),
-    );
-    let mesh = mean(
-        &mut (0..468)
-            .filter(|i| !refined(i))
-            .map(|i| (face.point(i), t[i])),
-    );
+    let (iris, eye, mesh) = single_model_errors(&face, &r.with_attention_tracked);
     eprintln!("one model, tracked: iris {iris:.3} px, right eye {eye:.3} px, mesh {mesh:.3} px");
     assert!(
         iris <= 0.2 && eye <= 0.6 && mesh <= 0.6,

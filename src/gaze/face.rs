@@ -257,19 +257,11 @@ impl FaceTracker {
         self.engine
             .run(Model::FaceLandmarks, input, &mut self.outputs)?;
         let (points, flag) = two_outputs(Model::FaceLandmarks, &self.outputs)?;
-        let presence = 1.0 / (1.0 + (-flag.first().copied().unwrap_or(-100.0)).exp());
+        let presence = presence(flag);
         if presence < MIN_PRESENCE || points.len() < 468 * 3 {
             return Ok(None);
         }
-        let landmarks = points
-            .chunks_exact(3)
-            .take(468)
-            .map(|p| {
-                let xy = roi.to_frame(Vec2::new(p[0], p[1]) / 192.0);
-                xy.extend(p[2] / 192.0 * roi.side)
-            })
-            .collect();
-        Ok(Some((presence, landmarks)))
+        Ok(Some((presence, mesh_points(points, roi))))
     }
 
     /// The mesh and the right eye from the single face mesh with attention: `Ok(None)` when
@@ -299,24 +291,19 @@ impl FaceTracker {
         if points.len() < 468 * 3 || region.len() < 71 * 2 || iris.len() < 5 * 2 {
             return Err(short());
         }
-        let presence = 1.0 / (1.0 + (-flag.first().copied().unwrap_or(-100.0)).exp());
+        let presence = presence(flag);
         if presence < MIN_PRESENCE {
             return Ok(Some(None));
         }
         let to_frame = |p: &[f32]| roi.to_frame(Vec2::new(p[0], p[1]) / 192.0);
-        let landmarks: Vec<glam::Vec3> = points
-            .chunks_exact(3)
-            .take(468)
-            .map(|p| to_frame(p).extend(p[2] / 192.0 * roi.side))
-            .collect();
+        let landmarks = mesh_points(points, roi);
         let iris: Vec<Vec2> = iris.chunks_exact(2).take(5).map(to_frame).collect();
-        // The crop the iris model would have seen, for drawing (this model crops features).
-        let [a, b] = RIGHT_EYE_CORNERS.map(|i| landmarks[i].truncate());
         let eye = Eye {
             iris_center: iris[0],
             iris_contour: [iris[1], iris[2], iris[3], iris[4]],
             region: region.chunks_exact(2).take(71).map(to_frame).collect(),
-            roi: square_roi((a + b) / 2.0, (b - a).abs(), rotation_from(a, b), EYE_SCALE),
+            // The crop the iris model would have seen, for drawing (this model crops features).
+            roi: eye_roi(&landmarks, RIGHT_EYE_CORNERS),
         };
         Ok(Some(Some((presence, landmarks, eye))))
     }
@@ -328,8 +315,7 @@ impl FaceTracker {
         corners: [usize; 2],
         mirror: bool,
     ) -> Result<Eye, GazeError> {
-        let (a, b) = (lm[corners[0]].truncate(), lm[corners[1]].truncate());
-        let roi = square_roi((a + b) / 2.0, (b - a).abs(), rotation_from(a, b), EYE_SCALE);
+        let roi = eye_roi(lm, corners);
         let input = &mut self.inputs[Model::Iris as usize];
         roi.sample(frame, 64, 0.0, 1.0, mirror, input);
         self.engine.run(Model::Iris, input, &mut self.outputs)?;
@@ -352,6 +338,31 @@ impl FaceTracker {
             roi,
         })
     }
+}
+
+/// The face flag's probability, from its logit (no flag: no face).
+fn presence(flag: &[f32]) -> f32 {
+    1.0 / (1.0 + (-flag.first().copied().unwrap_or(-100.0)).exp())
+}
+
+/// The 468 mesh points of a face model's output (x, y, z in the 192 px crop's pixels) in frame
+/// pixels (z scaled alike).
+fn mesh_points(points: &[f32], roi: &Roi) -> Vec<glam::Vec3> {
+    points
+        .chunks_exact(3)
+        .take(468)
+        .map(|p| {
+            let xy = roi.to_frame(Vec2::new(p[0], p[1]) / 192.0);
+            xy.extend(p[2] / 192.0 * roi.side)
+        })
+        .collect()
+}
+
+/// The iris model's crop of an eye: the box of its two corners, square, scaled, turned by
+/// the line through them.
+fn eye_roi(lm: &[glam::Vec3], corners: [usize; 2]) -> Roi {
+    let (a, b) = (lm[corners[0]].truncate(), lm[corners[1]].truncate());
+    square_roi((a + b) / 2.0, (b - a).abs(), rotation_from(a, b), EYE_SCALE)
 }
 
 /// A model's two outputs, or an error naming the model when it gave another number.
