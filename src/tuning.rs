@@ -15,6 +15,7 @@
 //! ```
 
 use crate::control::ActionMagnitudes;
+use crate::gaze::LandmarkModel;
 use serde::{Deserialize, Serialize};
 
 /// All eye-control tuning. `Tuning::default()` is what the game and the command line use
@@ -57,20 +58,84 @@ pub struct ClassifierTuning {
     /// Head yaw or pitch further than this from the calibrated pose → no gaze reading
     /// (`center`, "head moved"), degrees.
     pub max_head_turn_deg: f32,
+    /// How the features of the face mesh and iris models move with the head.
+    pub face_mesh_and_iris: LandmarkFit,
+    /// How the features of the single face mesh with attention move with the head: its
+    /// landmarks are its own, so it has its own fit.
+    pub face_mesh_with_attention: LandmarkFit,
+}
+
+impl ClassifierTuning {
+    /// The fit for features measured on `model`'s landmarks.
+    pub fn fit(&self, model: LandmarkModel) -> &LandmarkFit {
+        match model {
+            LandmarkModel::FaceMeshAndIris => &self.face_mesh_and_iris,
+            LandmarkModel::FaceMeshWithAttention => &self.face_mesh_with_attention,
+        }
+    }
+}
+
+/// How one landmark model's features move with the head and how steady they are beyond what a
+/// frontal calibration sees: fitted on virtual persons 101–116 (`scripts/gaze/fit_pose.py`).
+/// A fit is one whole: `settings.ron` gives all its fields or none (no field of one model's
+/// fit is filled in from another's).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LandmarkFit {
     /// Gaze relative to the screen is head pose + eye-in-head: how the features move when the
     /// head turns away from the calibrated pose while the eyes stay on the same point (they
     /// counter-rotate), so that it can be taken out. All zero turns it off. For the face-mesh
     /// view (`Features::vector`).
     pub pose: PoseCompensation,
-    /// The same for the eye view (`Features::eye_vector`: the iris against the iris model's
+    /// The same for the eye view (`Features::eye_vector`: the iris against the eye model's
     /// own eye corners), whose features move differently with the head.
     pub eye_pose: PoseCompensation,
     /// The features' spread under head pose, distance, light and noise beyond what a frontal
     /// calibration sees (horizontal, vertical, openness in eye widths; brow in eye-corner
     /// distances): added in quadrature to the calibrated spread, so that distances weigh each
     /// feature by how steady it really is. Measured on the virtual pilot: the residual spread
-    /// of compensated features on persons the compensation was not fitted on.
+    /// of compensated features on the fitting persons, the grid value that reads them best.
     pub nuisance_sd: [f32; 4],
+    /// Openness below which the eye counts as closed, as a share of the calibrated squint's
+    /// (`Classifier::closed_openness`). The iris model's lids read a closed eye at about half
+    /// a squint: 0.7 flags 68 % of the fitting persons' blink frames (upper lid under 0.3)
+    /// and 0.6 % of their open ones. The single model's lids close further on a blink but
+    /// also narrow with the eye turned far right: 0.4 flags 73 % of the blink frames and
+    /// 0.6 % of the open ones, where 0.7 flagged 13.5 % of the held far-right frames.
+    pub closed_of_squint: f32,
+}
+
+impl LandmarkFit {
+    /// The face mesh and iris models' fit.
+    pub fn face_mesh_and_iris() -> Self {
+        Self {
+            pose: PoseCompensation::mesh(),
+            eye_pose: PoseCompensation::eye(),
+            nuisance_sd: [0.02, 0.02, 0.01, 0.003],
+            closed_of_squint: 0.7,
+        }
+    }
+
+    /// The single face mesh with attention's fit (`scripts/gaze/two_views.py --prefix
+    /// ATTENTION_` on persons 101–116 read with `--engine litert-one`).
+    pub fn attention() -> Self {
+        Self {
+            pose: PoseCompensation {
+                horizontal: COEF_ATTENTION_HORIZONTAL,
+                vertical: COEF_ATTENTION_VERTICAL,
+                openness: COEF_ATTENTION_OPENNESS,
+                brow: COEF_ATTENTION_BROW,
+            },
+            eye_pose: PoseCompensation {
+                horizontal: COEF_ATTENTION_EYE_HORIZONTAL,
+                vertical: COEF_ATTENTION_EYE_VERTICAL,
+                openness: COEF_ATTENTION_EYE_OPENNESS,
+                brow: COEF_ATTENTION_EYE_BROW,
+            },
+            nuisance_sd: ATTENTION_NUISANCE_SD,
+            closed_of_squint: 0.4,
+        }
+    }
 }
 
 /// Number of terms in the pose compensation ([`PoseCompensation::terms`]).
@@ -80,9 +145,10 @@ pub const POSE_TERMS: usize = 11;
 /// same point: per feature, a weight on each of [`PoseCompensation::terms`]. The shift depends
 /// on where the eye looks (an eye turned far to one side moves differently from one at the
 /// centre), hence the products with the features. A linear model, small enough to read and
-/// fitted by least squares (`scripts/gaze/fit_pose.py` on `gazerace gaze eval --frames`).
+/// fitted by least squares (`scripts/gaze/fit_pose.py` on `gazerace gaze eval --frames`); in
+/// `settings.ron`, all four rows or none.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct PoseCompensation {
     /// Weights of `horizontal`'s shift (eye widths).
     pub horizontal: [f32; POSE_TERMS],
@@ -128,11 +194,12 @@ impl PoseCompensation {
     }
 }
 
-impl Default for PoseCompensation {
-    /// Fitted on virtual persons 101–116 (6 blocks each with the head within ±10°, 35–70 cm,
-    /// light and noise varied; calibrated frontally) as December 15's renderer drew them, and
-    /// measured on persons 1–25, who were not in the fit (README, "Virtual pilot").
-    fn default() -> Self {
+impl PoseCompensation {
+    /// The face mesh and iris models' face-mesh view ([`LandmarkFit::pose`]): fitted on
+    /// virtual persons 101–116 (6 blocks each with the head within ±10°, 35–70 cm, light and
+    /// noise varied; calibrated frontally) as December 15's renderer drew them, and measured
+    /// on persons 1–25, who were not in the fit (README, "Virtual pilot").
+    pub fn mesh() -> Self {
         Self {
             horizontal: COEF_HORIZONTAL,
             vertical: COEF_VERTICAL,
@@ -140,10 +207,8 @@ impl Default for PoseCompensation {
             brow: COEF_BROW,
         }
     }
-}
 
-impl PoseCompensation {
-    /// The eye view's ([`ClassifierTuning::eye_pose`]): fitted as [`PoseCompensation::default`]
+    /// Their eye view's ([`LandmarkFit::eye_pose`]): fitted as [`PoseCompensation::mesh`]
     /// was, on the same persons as December 23's renderer draws them
     /// (`scripts/gaze/fit_pose.py --eye`).
     pub fn eye() -> Self {
@@ -186,6 +251,38 @@ const COEF_EYE_BROW: [f32; POSE_TERMS] = [
     0.113, -0.1148, -0.04799, -0.008857, -0.164, -0.3993, 0.2361, 0.009582, 0.3589, 0.1397, -0.0116,
 ];
 
+// Written by `scripts/gaze/two_views.py --prefix ATTENTION_` (the single face mesh with
+// attention; its docstring says how the frames were made).
+const COEF_ATTENTION_HORIZONTAL: [f32; POSE_TERMS] = [
+    -0.4713, 0.0268, -0.2243, -0.19, -0.4682, 0.4298, 0.2739, 0.285, -0.3067, -0.9047, -0.1771,
+];
+const COEF_ATTENTION_VERTICAL: [f32; POSE_TERMS] = [
+    0.05423, 0.009139, 0.009488, 0.2905, -0.6277, 0.4668, 0.7298, 0.4278, -0.03468, -0.0725, 0.3305,
+];
+const COEF_ATTENTION_OPENNESS: [f32; POSE_TERMS] = [
+    -0.1006, 0.02937, 0.3738, -0.09262, 0.05256, -1.529, 0.4786, 0.05095, -0.1025, -0.03878,
+    -0.9852,
+];
+const COEF_ATTENTION_BROW: [f32; POSE_TERMS] = [
+    0.09695, -0.1555, -0.03983, -0.05077, -0.01151, -0.4335, -0.06382, -0.2187, 0.2201, 0.07406,
+    -0.3093,
+];
+const COEF_ATTENTION_EYE_HORIZONTAL: [f32; POSE_TERMS] = [
+    -0.2414, -0.04151, -0.08578, -0.1922, -0.4365, -0.1104, 0.1526, 0.03133, -0.09375, -0.2941,
+    0.009244,
+];
+const COEF_ATTENTION_EYE_VERTICAL: [f32; POSE_TERMS] = [
+    -0.000283, 0.06828, -0.1785, 0.1615, 0.1607, -0.6727, 0.1524, 0.1825, -0.02495, -0.2355, 0.2693,
+];
+const COEF_ATTENTION_EYE_OPENNESS: [f32; POSE_TERMS] = [
+    -0.1059, 0.0151, 0.3971, 0.08049, 0.4385, -1.94, 0.4308, 0.1496, -0.09055, -0.01279, -0.8862,
+];
+const COEF_ATTENTION_EYE_BROW: [f32; POSE_TERMS] = [
+    0.09669, -0.1593, -0.03076, 0.02785, -0.09685, -0.7522, -0.04128, -0.1803, 0.2418, 0.08365,
+    -0.2916,
+];
+const ATTENTION_NUISANCE_SD: [f32; 4] = [0.03, 0.02, 0.02, 0.006];
+
 impl Default for ClassifierTuning {
     fn default() -> Self {
         Self {
@@ -193,9 +290,8 @@ impl Default for ClassifierTuning {
             ambiguity_margin_sd: 0.05,
             raise_margin_sd: 0.5,
             max_head_turn_deg: 20.0,
-            pose: PoseCompensation::default(),
-            eye_pose: PoseCompensation::eye(),
-            nuisance_sd: [0.02, 0.02, 0.01, 0.003],
+            face_mesh_and_iris: LandmarkFit::face_mesh_and_iris(),
+            face_mesh_with_attention: LandmarkFit::attention(),
         }
     }
 }
@@ -333,5 +429,31 @@ mod tests {
         assert_eq!(t.actions, ActionMagnitudes::default());
         let text = ron::ser::to_string_pretty(&t, ron::ser::PrettyConfig::default()).unwrap();
         assert_eq!(ron::from_str::<Tuning>(&text).unwrap(), t);
+    }
+
+    #[test]
+    fn each_landmark_model_has_its_own_fit_and_a_fit_is_given_whole() {
+        use crate::gaze::LandmarkModel;
+        let c = ClassifierTuning::default();
+        assert_eq!(
+            *c.fit(LandmarkModel::FaceMeshAndIris),
+            LandmarkFit::face_mesh_and_iris()
+        );
+        assert_eq!(
+            *c.fit(LandmarkModel::FaceMeshWithAttention),
+            LandmarkFit::attention()
+        );
+        assert_ne!(LandmarkFit::face_mesh_and_iris(), LandmarkFit::attention());
+        // A fit with fields missing would mix two models' numbers: it is an error that names
+        // the missing field, not one filled in from the other model.
+        let err = ron::from_str::<ClassifierTuning>(
+            "(face_mesh_with_attention: (nuisance_sd: (0.1, 0.1, 0.1, 0.1)))",
+        )
+        .unwrap_err();
+        assert!(err.to_string().contains("pose"), "{err}");
+        // The rest of the classifier's tuning still overrides piecewise.
+        let t: ClassifierTuning = ron::from_str("(raise_margin_sd: 1.0)").unwrap();
+        assert_eq!(t.raise_margin_sd, 1.0);
+        assert_eq!(t.face_mesh_with_attention, LandmarkFit::attention());
     }
 }

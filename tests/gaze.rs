@@ -14,8 +14,8 @@ use gazerace::gaze::litert::LiteRtEngine;
 use gazerace::gaze::source::load_image;
 use gazerace::gaze::source::{FileSource, FrameSource, TimedFrame};
 use gazerace::gaze::{
-    ActionFilter, Calibration, Classifier, Engine, FaceTracker, Features, GazeError, GazePipeline,
-    Model, ModelSet, Profile, RgbFrame,
+    ActionFilter, Calibration, CalibrationStep, Classifier, Engine, FaceTracker, Features,
+    GazeError, GazePipeline, LandmarkModel, Model, ModelSet, Profile, RgbFrame,
 };
 use gazerace::tuning::{ClassifierTuning, FilterTuning, Tuning};
 use glam::Vec2;
@@ -211,6 +211,7 @@ fn the_single_face_mesh_with_attention_matches_mediapipe_s_face_mesh_with_irises
     let (face, times) = tracker.process(&frame).unwrap();
     let face = face.unwrap();
     assert!(tracker.runs_one_model());
+    assert_eq!(face.model, LandmarkModel::FaceMeshWithAttention);
     assert!(
         times.detect_ms.is_some() && times.iris_ms.is_none(),
         "one model, no iris model"
@@ -239,6 +240,12 @@ fn the_single_face_mesh_with_attention_matches_mediapipe_s_face_mesh_with_irises
         assert!(times.detect_ms.is_none() && tracker.runs_one_model());
         face = again.unwrap();
     }
+    // Its brow is the refined eye region's (the 67th point, over mesh point 105).
+    let f = Features::of(&face);
+    assert_eq!(f.landmarks, LandmarkModel::FaceMeshWithAttention);
+    let corners = (face.right_eye.region[0] + face.right_eye.region[8]) / 2.0;
+    assert!((face.right_eye.region[66] - face.point(105)).length() < 3.0);
+    assert!(f.brow > 0.1 && (face.right_eye.region[66] - corners).length() > 0.0);
     let (iris, eye, mesh) = single_model_errors(&face, &r.with_attention_tracked);
     eprintln!("one model, tracked: iris {iris:.3} px, right eye {eye:.3} px, mesh {mesh:.3} px");
     assert!(
@@ -253,11 +260,149 @@ fn an_engine_without_the_single_model_runs_the_two_models() {
     let r = reference();
     let engine = TractEngine::new(&ModelSet::builtin()).unwrap();
     let mut tracker = FaceTracker::new(Box::new(engine));
-    assert!(tracker.runs_one_model(), "it tries");
-    let (face, times) = tracker.process(&frame).unwrap();
     assert!(!tracker.runs_one_model(), "tract has no custom kernels");
+    assert_eq!(tracker.preferred_model(), LandmarkModel::FaceMeshAndIris);
+    let (face, times) = tracker.process(&frame).unwrap();
     assert!(times.iris_ms.is_some(), "the iris model ran");
-    assert!((face.unwrap().right_eye.iris_center - r.right_iris).length() <= 0.2);
+    let face = face.unwrap();
+    assert_eq!(face.model, LandmarkModel::FaceMeshAndIris);
+    assert!((face.right_eye.iris_center - r.right_iris).length() <= 0.2);
+    // A profile of the single model's landmarks cannot be read here: a clear error, and the
+    // tracker and the pipeline stay as they were.
+    let err = tracker
+        .use_model(LandmarkModel::FaceMeshWithAttention)
+        .unwrap_err();
+    assert!(matches!(err, GazeError::LandmarkModel { .. }));
+    assert!(err.to_string().contains("--engine litert-one"), "{err}");
+    assert_eq!(tracker.model(), LandmarkModel::FaceMeshAndIris);
+    let profile = Profile {
+        landmarks: LandmarkModel::FaceMeshWithAttention,
+        ..synthetic_profile()
+    };
+    let mut pipe = GazePipeline::new(tracker, None, &Tuning::default()).unwrap();
+    assert!(pipe.set_profile(Some(profile.clone())).is_err());
+    assert!(pipe.classifier().is_none(), "features only, no actions");
+    assert!(pipe.process(&timed(0.0, &frame)).unwrap().action.is_none());
+}
+
+/// `frame` captured at `t_s`.
+fn timed(t_s: f64, frame: &RgbFrame) -> TimedFrame {
+    TimedFrame {
+        frame: frame.clone(),
+        t_s,
+        captured: std::time::Instant::now(),
+    }
+}
+
+#[test]
+fn a_profile_is_read_with_the_landmark_models_it_was_calibrated_with() {
+    let frame = load_image(Path::new(IMAGE)).unwrap();
+    let engine = match LiteRtEngine::new(&ModelSet::builtin()) {
+        Ok(e) => e.with_one_model().unwrap(),
+        Err(e) if std::env::var_os("CI").is_some() => {
+            panic!("CI is set but LiteRT is unavailable: {e}")
+        }
+        Err(e) => return eprintln!("LiteRT not tested: {e}"),
+    };
+    let tracker = FaceTracker::new(Box::new(engine));
+    assert_eq!(
+        tracker.preferred_model(),
+        LandmarkModel::FaceMeshWithAttention
+    );
+    let mut pipe = GazePipeline::new(tracker, None, &Tuning::default()).unwrap();
+    let model_of = |pipe: &mut GazePipeline, t_s| {
+        let s = pipe.process(&timed(t_s, &frame)).unwrap();
+        let f = s.features.expect("a face");
+        assert_eq!(s.face.unwrap().model, f.landmarks);
+        f.landmarks
+    };
+    assert_eq!(
+        model_of(&mut pipe, 0.0),
+        LandmarkModel::FaceMeshWithAttention
+    );
+    // A profile from before (the face mesh and iris models) switches the tracker to them…
+    pipe.set_profile(Some(synthetic_profile())).unwrap();
+    assert_eq!(pipe.landmarks(), Some(LandmarkModel::FaceMeshAndIris));
+    assert_eq!(model_of(&mut pipe, 0.1), LandmarkModel::FaceMeshAndIris);
+    // …dropping it keeps them, and a new calibration takes the engine's best again.
+    pipe.set_profile(None).unwrap();
+    assert_eq!(model_of(&mut pipe, 0.2), LandmarkModel::FaceMeshAndIris);
+    pipe.use_landmarks(None).unwrap();
+    assert_eq!(
+        model_of(&mut pipe, 0.3),
+        LandmarkModel::FaceMeshWithAttention
+    );
+}
+
+#[test]
+fn features_of_other_landmark_models_are_not_read_nor_calibrated() {
+    // A classifier of the face mesh and iris models reads no action from the single
+    // model's features, however close they are.
+    let profile = synthetic_profile();
+    let c = Classifier::new(profile.clone(), ClassifierTuning::default());
+    let left = profile.stats(GazeAction::Left).unwrap().mean;
+    let mine = feature(left[0], left[1], left[2], left[3]);
+    assert_eq!(c.read(&mine).action, GazeAction::Left);
+    let other = Features {
+        landmarks: LandmarkModel::FaceMeshWithAttention,
+        ..mine
+    };
+    let r = c.read(&other);
+    assert_eq!(
+        (r.action, r.rejected),
+        (GazeAction::Center, Some(Rejection::OtherLandmarks))
+    );
+    // A calibration keeps to the first frame's models (a frame of others waits, as one
+    // with no face does) and its profile says which they were.
+    let mut cal = Calibration::new(&[GazeAction::Center, GazeAction::Left], 0.0, 2);
+    let at = |f: Features, h: f32, k: usize| Features {
+        horizontal: h,
+        openness: f.openness + 0.01 * k as f32,
+        ..f
+    };
+    // `center` from the first and third frames, the second skipped; then `left` waits.
+    for (k, f) in [other, mine, other, mine, mine].into_iter().enumerate() {
+        cal.feed(k as f64 * 0.1, Some(&at(f, 0.5, k)));
+    }
+    assert_eq!(
+        cal.step(0.5),
+        CalibrationStep::Capture {
+            action: GazeAction::Left,
+            got: 0,
+            of: 2
+        }
+    );
+    for k in 5..7 {
+        cal.feed(k as f64 * 0.1, Some(&at(other, 0.7, k)));
+    }
+    let p = cal.profile("u").expect("done");
+    assert_eq!(p.landmarks, LandmarkModel::FaceMeshWithAttention);
+    assert_eq!(p.actions[0].frames, 2);
+}
+
+#[test]
+fn a_profile_written_before_the_landmark_models_were_recorded_is_the_two_models() {
+    let dir = std::env::temp_dir().join(format!("gazerace-gaze-{}-old", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("old.profile.json");
+    let mut json = serde_json::to_value(synthetic_profile()).unwrap();
+    json.as_object_mut().unwrap().remove("landmarks");
+    std::fs::write(&path, json.to_string()).unwrap();
+    let p = Profile::load(&path).unwrap();
+    assert_eq!(p.landmarks, LandmarkModel::FaceMeshAndIris);
+    // And one that names them keeps them.
+    let single = Profile {
+        landmarks: LandmarkModel::FaceMeshWithAttention,
+        ..synthetic_profile()
+    };
+    single.save(&path).unwrap();
+    assert!(
+        std::fs::read_to_string(&path)
+            .unwrap()
+            .contains("face-mesh-with-attention")
+    );
+    assert_eq!(Profile::load(&path).unwrap(), single);
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -808,7 +953,7 @@ fn frames_and_their_recorded_features_give_the_same_actions_through_the_one_pipe
     let tracker = FaceTracker::new(Box::new(TractEngine::new(&models).unwrap()));
     // Calibrate on the astronaut as she is, then read the frames with that profile.
     let astro = load_image(Path::new(IMAGE)).unwrap();
-    let mut features_only = GazePipeline::new(tracker, None, &Tuning::default());
+    let mut features_only = GazePipeline::new(tracker, None, &Tuning::default()).unwrap();
     let frame = |t_s: f64, frame: &RgbFrame| TimedFrame {
         frame: frame.clone(),
         t_s,
@@ -830,7 +975,7 @@ fn frames_and_their_recorded_features_give_the_same_actions_through_the_one_pipe
         cal.feed(k as f64 * 0.1, Some(&g));
     }
     let profile = cal.profile("astronaut").unwrap();
-    features_only.set_profile(Some(profile.clone()));
+    features_only.set_profile(Some(profile.clone())).unwrap();
     let grey = RgbFrame {
         width: 320,
         height: 240,

@@ -13,7 +13,7 @@ use std::time::Instant;
 
 fn pipeline() -> GazePipeline {
     let (engine, _) = open_engine(EngineChoice::Auto, &ModelSet::builtin()).unwrap();
-    GazePipeline::new(FaceTracker::new(engine), None, &Tuning::default())
+    GazePipeline::new(FaceTracker::new(engine), None, &Tuning::default()).unwrap()
 }
 
 fn timed(frame: gazerace::gaze::RgbFrame, t_s: f64) -> TimedFrame {
@@ -84,7 +84,7 @@ fn a_turned_head_looking_at_the_same_point_gives_the_same_compensated_features()
             .unwrap()
     };
     let front = features(Expression::default());
-    let c = PoseCompensation::default();
+    let c = PoseCompensation::mesh();
     let reference = PoseReference {
         head_rad: [front.head_yaw, front.head_pitch],
         center: front.vector(),
@@ -145,7 +145,7 @@ fn a_short_virtual_calibration_reads_actions_and_a_turned_head_reads_as_center()
     };
     let (profile, mut t) = calibrate(&mut camera, &mut pipe, quick, "virtual-4", 0.0).unwrap();
     assert_eq!(profile.actions.len(), GazeAction::ALL.len());
-    pipe.set_profile(Some(profile));
+    pipe.set_profile(Some(profile)).unwrap();
     // Held far-left is read as far-left.
     let mut last = None;
     for _ in 0..12 {

@@ -12,8 +12,8 @@ calibration frames; the held frames, 0.35 s after the intent changed, eyes open)
 per test file, the per-frame nearest-mean accuracy (frontal %, posed %) of:
 
 - the classifier as shipped before December 23, every action read in the face-mesh view (the
-  weights `ClassifierTuning::pose` and the nuisance spread in `src/tuning.rs`; the eye view
-  since, `Features::eye_gaze`, is not modelled here);
+  face mesh and iris models' pose weights and nuisance spread, `LandmarkFit::face_mesh_and_iris`
+  in `src/tuning.rs`; the eye view since, `Features::eye_gaze`, is modelled by `two_views.py`);
 - two more pose terms, the brow's products with yaw and pitch (refitted on the training file);
 - each action's own spread, with its log-determinant, instead of the pooled spread;
 - each action's features predicted under the head's pose from its calibrated mean, instead
@@ -49,7 +49,7 @@ def shipped():
     for name in ["HORIZONTAL", "VERTICAL", "OPENNESS", "BROW"]:
         m = re.search(r"COEF_%s: \[f32; POSE_TERMS\] = \[(.*?)\];" % name, src, re.S)
         rows.append([float(v) for v in m.group(1).split(",") if v.strip()])
-    nuisance = re.search(r"nuisance_sd: \[(.*?)\]", src.split("impl Default for ClassifierTuning")[1])
+    nuisance = re.search(r"nuisance_sd: \[(.*?)\]", src.split("pub fn face_mesh_and_iris()")[1])
     return np.array(rows), [float(v) for v in nuisance.group(1).split(",")]
 
 

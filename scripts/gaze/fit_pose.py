@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Fits the gaze classifier's pose compensation (`tuning::PoseCompensation`) and measures the
-nuisance spread (`ClassifierTuning::nuisance_sd`) from virtual pilots' frames.
+nuisance spread (`LandmarkFit::nuisance_sd`) from virtual pilots' frames.
 
     gazerace gaze eval --persons 16 --first-seed 101 --frontal-blocks 1 --nuisance \
         --posed-blocks 6 --frames train.csv
@@ -16,9 +16,11 @@ the weights as Rust arrays for `src/tuning.rs`, the residual spread per feature,
 nuisance spread (a small grid, the one that reads the fitting persons best); with a
 second file (persons not in the fit), it also prints the per-frame accuracy a nearest-mean
 reading gets there, frontal and posed, before and after. With `--eye`, the same for the
-classifier's eye view (`ClassifierTuning::eye_pose`, `COEF_EYE_*`): `horizontal` and
+classifier's eye view (`LandmarkFit::eye_pose`, `COEF_EYE_*`): `horizontal` and
 `vertical` taken from the file's `eye_horizontal` and `eye_vertical`, the iris against the
-iris model's own eye corners. Needs numpy and pandas.
+iris model's own eye corners. These are the face mesh and iris models' weights
+(`LandmarkFit::face_mesh_and_iris`); `two_views.py` fits a landmark model's whole fit, both
+views and the nuisance spread, as the single model's was. Needs numpy and pandas.
 """
 import itertools
 import sys

@@ -147,7 +147,7 @@ pub fn gaze_bench(input: &Path, frames: usize) -> Result<Vec<GazeBenchRow>, Gaze
             det.push(t.elapsed().as_secs_f64() * 1e3);
         }
         // No profile: landmarks and features, as for a calibration.
-        let mut pipe = GazePipeline::new(tracker, None, &Tuning::default());
+        let mut pipe = GazePipeline::new(tracker, None, &Tuning::default())?;
         pipe.process(&first)?;
         let mut n = 0;
         while let Some(item) = source.next_frame() {

@@ -60,8 +60,10 @@ pub fn run(a: CalibrateArgs) -> Result<ExitCode, CliError> {
     cal_tuning.frames_per_action = a.frames_per_action.unwrap_or(cal_tuning.frames_per_action);
     let mut source = open_source(&a.source)?;
     eprintln!("source: {}", source.describe());
-    // No profile: the pipeline measures features, and the calibration takes them.
-    let mut pipe = GazePipeline::new(open_tracker(a.source.engine, false)?, None, &tuning);
+    // No profile: the pipeline measures features, and the calibration takes them, on the
+    // landmark models of the profile whose actions are redone, else on the engine's best.
+    let mut pipe = GazePipeline::new(open_tracker(a.source.engine, false)?, None, &tuning)?;
+    pipe.use_landmarks(existing.as_ref().map(|p| p.landmarks))?;
     let mut cal = Calibration::of(redo, cal_tuning).against(&tuning.classifier, existing.as_ref());
     if let Some(action) = cal.step(0.0).action() {
         source.prompt(action);

@@ -108,7 +108,7 @@ pub fn run(a: FlyArgs) -> Result<ExitCode, CliError> {
             let tuning = user_tuning();
             let source = GazeSourceArgs::new(a.gaze_input.clone(), a.camera, a.engine);
             let tracker = open_tracker(a.engine, false)?;
-            let mut pipeline = GazePipeline::new(tracker, Some(profile), &tuning);
+            let mut pipeline = GazePipeline::new(tracker, Some(profile), &tuning)?;
             let mut frames = open_source(&source)?;
             let mut failsafe = EyeFailsafe::new(tuning.failsafe, tuning.actions);
             let mut input = |t: f64, phase: FlightPhase| {

@@ -80,7 +80,7 @@ pub fn run(a: GazeArgs) -> Result<ExitCode, CliError> {
     let mut source = open_source(&a.source)?;
     eprintln!("source: {}", source.describe());
     let tracker = open_tracker(a.source.engine, a.both_eyes)?;
-    let mut pipe = GazePipeline::new(tracker, profile, &user_tuning());
+    let mut pipe = GazePipeline::new(tracker, profile, &user_tuning())?;
     let classified = pipe.classifier().is_some();
     let mut records = Vec::new();
     let mut last = None;

@@ -162,6 +162,7 @@ fn settings_edits_are_saved_and_a_typed_name_is_not_until_the_field_lets_go() {
 /// A profile of `actions` (all of them: a full calibration; fewer: a redo).
 fn profile(actions: &[GazeAction]) -> Profile {
     Profile {
+        landmarks: Default::default(),
         version: PROFILE_VERSION,
         user: "test".into(),
         features: Features::CLASSIFIER_NAMES.map(str::to_owned).to_vec(),

@@ -224,11 +224,12 @@ impl EyeInput {
             return Err(EyeProblem::NothingToRedo);
         }
         self.ensure_link(tuning)?;
+        let redoing = redo.and(self.profile.as_ref());
         if let Some(l) = &self.link {
             l.set_profile(None);
+            l.use_landmarks(redoing.map(|p| p.landmarks));
         }
         self.prompted = None; // a pilot may have prompted the source since
-        let redoing = redo.and(self.profile.as_ref());
         Ok(Calibration::of(redo, tuning.calibration).against(&tuning.classifier, redoing))
     }
 

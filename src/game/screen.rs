@@ -389,6 +389,7 @@ mod tests {
             head_pitch: 0.0,
             head_roll: 0.0,
             face_scale_px: 100.0,
+            landmarks: Default::default(),
         };
         let timing = CalibrationTuning {
             settle_s: 0.5,

@@ -6,6 +6,7 @@
 
 use super::GazeError;
 use super::classify::{PoseReference, compensate_in, pose_in};
+use super::face::LandmarkModel;
 use super::features::{Features, View};
 use crate::control::GazeAction;
 use crate::tuning::{CalibrationTuning, ClassifierTuning};
@@ -110,6 +111,11 @@ pub struct Profile {
     pub neutral_head_rad: [f32; 3],
     /// Face size while calibrating (outer eye corners), px.
     pub face_scale_px: f32,
+    /// The landmark models the features were measured on: the profile is read with the same
+    /// ones ([`super::GazePipeline::set_profile`]). Profiles written before December 24 have
+    /// none and were measured on the face mesh and iris models.
+    #[serde(default)]
+    pub landmarks: LandmarkModel,
 }
 
 /// A pair of actions that the profile cannot tell apart well.
@@ -212,9 +218,12 @@ impl Profile {
 
     /// Takes in a fresh calibration: one of every action replaces this profile entirely; a
     /// partial one (actions redone) replaces just those actions' statistics and keeps the
-    /// rest, the user and the reference pose.
+    /// rest, the user and the reference pose. A partial one measured on other landmark models
+    /// cannot go in (their numbers do not compare; [`Calibration::against`] measures a redo
+    /// on the profile's): the profile becomes that partial one, which [`Profile::check`]
+    /// then refuses, rather than a mix.
     pub fn merge(&mut self, fresh: Profile) {
-        if fresh.actions.len() >= GazeAction::ALL.len() {
+        if fresh.actions.len() >= GazeAction::ALL.len() || fresh.landmarks != self.landmarks {
             *self = fresh;
         } else {
             for s in fresh.actions {
@@ -405,6 +414,9 @@ pub struct Calibration {
     tuning: ClassifierTuning,
     /// The profile being redone's reference poses: face-mesh view, eye view (if it has one).
     reference: Option<(PoseReference, Option<PoseReference>)>,
+    /// The landmark models of the frames taken: the profile's being redone, else the first
+    /// frame's. A frame of other models is skipped, as one with no face is.
+    landmarks: Option<LandmarkModel>,
 }
 
 impl Calibration {
@@ -420,16 +432,18 @@ impl Calibration {
             done: Vec::new(),
             tuning: ClassifierTuning::default(),
             reference: None,
+            landmarks: None,
         }
     }
 
     /// Compensates head pose with the classifier's compensation of each view (`tuning`'s
-    /// [`ClassifierTuning::pose`] and [`ClassifierTuning::eye_pose`], the defaults unless
-    /// set) and, when `profile` is given, against that profile's reference pose (for redoing
-    /// actions of an existing profile; one with no eye view gets none); otherwise against the
-    /// `center` captured here.
+    /// [`ClassifierTuning::fit`] of the frames' landmark models, the defaults unless set)
+    /// and, when `profile` is given, against that profile's reference pose (for redoing
+    /// actions of an existing profile; one with no eye view gets none), taking only frames
+    /// of its landmark models; otherwise against the `center` captured here.
     pub fn against(mut self, tuning: &ClassifierTuning, profile: Option<&Profile>) -> Self {
         self.tuning = *tuning;
+        self.landmarks = profile.map(|p| p.landmarks);
         self.reference = profile.map(|p| {
             (
                 PoseReference::of(p, View::Mesh).expect("the face-mesh view is always there"),
@@ -480,12 +494,16 @@ impl Calibration {
         }
     }
 
-    /// Feeds one frame at time `t_s`. Frames with no face are skipped (capture waits).
+    /// Feeds one frame at time `t_s`. Frames with no face, or measured on other landmark
+    /// models than the first frame taken (or the profile being redone), are skipped (capture
+    /// waits).
     pub fn feed(&mut self, t_s: f64, features: Option<&Features>) -> CalibrationStep {
         if self.current >= self.order.len() {
             return CalibrationStep::Done;
         }
         let start = *self.phase_start_s.get_or_insert(t_s);
+        let features =
+            features.filter(|f| *self.landmarks.get_or_insert(f.landmarks) == f.landmarks);
         if t_s - start >= self.settle_s
             && let Some(f) = features
         {
@@ -537,8 +555,9 @@ impl Calibration {
             )
         });
         let eye_reference = eye_reference.filter(|_| eye_everywhere);
+        let landmarks = self.landmarks.unwrap_or_default();
         let stats_in = |view: View, reference: &PoseReference, frames: &[Features]| {
-            let pose = pose_in(&self.tuning, view);
+            let pose = pose_in(&self.tuning, landmarks, view);
             let v: Vec<[f32; 4]> = frames
                 .iter()
                 .filter_map(|f| compensate_in(view, f, reference, pose))
@@ -570,6 +589,7 @@ impl Calibration {
             actions,
             neutral_head_rad: [yaw, pitch, mean(&|f| f.head_roll)],
             face_scale_px: mean(&|f| f.face_scale_px),
+            landmarks,
         })
     }
 }
@@ -611,6 +631,7 @@ mod tests {
             actions,
             neutral_head_rad: [yaw, 0.0, 0.0],
             face_scale_px: 100.0,
+            landmarks: LandmarkModel::FaceMeshAndIris,
         };
         let all = |h| {
             GazeAction::ALL

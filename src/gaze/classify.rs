@@ -10,6 +10,7 @@
 //! turned head or a lost face reads as no action.
 
 use super::calibrate::{ActionStats, Profile};
+use super::face::LandmarkModel;
 use super::features::{Features, View};
 use crate::control::GazeAction;
 use crate::tuning::{ClassifierTuning, FilterTuning, PoseCompensation};
@@ -38,15 +39,20 @@ pub enum Rejection {
     Ambiguous,
     /// The head is turned or tilted away from the calibrated pose.
     HeadMoved,
+    /// The features were measured on other landmark models than the profile's (a recorded
+    /// stream of another engine): their numbers do not compare.
+    OtherLandmarks,
 }
 
 impl Rejection {
-    /// Lower-case name used in files (`too-far`, `ambiguous`, `head-moved`).
+    /// Lower-case name used in files (`too-far`, `ambiguous`, `head-moved`,
+    /// `other-landmarks`).
     pub fn name(self) -> &'static str {
         match self {
             Rejection::TooFar => "too-far",
             Rejection::Ambiguous => "ambiguous",
             Rejection::HeadMoved => "head-moved",
+            Rejection::OtherLandmarks => "other-landmarks",
         }
     }
 }
@@ -77,12 +83,13 @@ impl PoseReference {
     }
 }
 
-/// The pose compensation of `view`: `tuning`'s [`ClassifierTuning::pose`] or
-/// [`ClassifierTuning::eye_pose`].
-pub fn pose_in(tuning: &ClassifierTuning, view: View) -> &PoseCompensation {
+/// The pose compensation of `view` for features of `model`'s landmarks: `tuning`'s
+/// [`crate::tuning::LandmarkFit::pose`] or [`crate::tuning::LandmarkFit::eye_pose`] of that model.
+pub fn pose_in(tuning: &ClassifierTuning, model: LandmarkModel, view: View) -> &PoseCompensation {
+    let fit = tuning.fit(model);
     match view {
-        View::Mesh => &tuning.pose,
-        View::Eye => &tuning.eye_pose,
+        View::Mesh => &fit.pose,
+        View::Eye => &fit.eye_pose,
     }
 }
 
@@ -120,7 +127,8 @@ struct ViewScale {
     scale: [f32; 4],
 }
 
-/// The per-frame classifier: a profile and the thresholds it is read with.
+/// The per-frame classifier: a profile and the thresholds it is read with, with the fit of
+/// the profile's landmark models ([`Profile::landmarks`]).
 #[derive(Debug, Clone)]
 pub struct Classifier {
     profile: Profile,
@@ -133,12 +141,13 @@ pub struct Classifier {
 impl Classifier {
     /// A classifier for a calibrated profile, with the given thresholds.
     pub fn new(profile: Profile, tuning: ClassifierTuning) -> Self {
+        let nuisance_sd = tuning.fit(profile.landmarks).nuisance_sd;
         let view = |view: View| {
             let pooled = profile.pooled_sd_in(view)?;
             Some(ViewScale {
                 view,
                 reference: PoseReference::of(&profile, view)?,
-                scale: std::array::from_fn(|k| pooled[k].hypot(tuning.nuisance_sd[k]).max(1e-6)),
+                scale: std::array::from_fn(|k| pooled[k].hypot(nuisance_sd[k]).max(1e-6)),
             })
         };
         Self {
@@ -184,6 +193,14 @@ impl Classifier {
     /// the nearest of the other nine actions in the eye view, where the iris is placed
     /// against corners seen in its own crop.
     pub fn read(&self, f: &Features) -> Reading {
+        if f.landmarks != self.profile.landmarks {
+            return Reading {
+                action: GazeAction::Center,
+                distance: f32::INFINITY,
+                confidence: 0.0,
+                rejected: Some(Rejection::OtherLandmarks),
+            };
+        }
         let [yaw0, pitch0] = self.mesh.reference.head_rad;
         let max_turn_rad = self.tuning.max_head_turn_deg.to_radians();
         if (f.head_yaw - yaw0).abs() > max_turn_rad || (f.head_pitch - pitch0).abs() > max_turn_rad
@@ -217,7 +234,7 @@ impl Classifier {
             view.view,
             f,
             &view.reference,
-            pose_in(&self.tuning, view.view),
+            pose_in(&self.tuning, self.profile.landmarks, view.view),
         ) else {
             return center(Rejection::TooFar, f32::INFINITY);
         };
@@ -262,13 +279,13 @@ impl Classifier {
         }
     }
 
-    /// Openness below which the eye counts as closed: 0.7 of the calibrated squint's (a closed
-    /// eye reads about half a squint's openness on the iris model's lids), or half of
-    /// `center`'s when no squint is calibrated.
+    /// Openness below which the eye counts as closed: the profile's landmark models'
+    /// [`crate::tuning::LandmarkFit::closed_of_squint`] of the calibrated squint's, or half
+    /// of `center`'s when no squint is calibrated.
     pub fn closed_openness(&self) -> f32 {
         let open = |a| self.profile.stats(a).map(|s| s.mean[2]);
         match (open(GazeAction::Squint), open(GazeAction::Center)) {
-            (Some(s), _) => s * 0.7,
+            (Some(s), _) => s * self.tuning.fit(self.profile.landmarks).closed_of_squint,
             (None, Some(c)) => c * 0.5,
             _ => 0.05,
         }

@@ -192,6 +192,11 @@ pub trait Engine: Send {
     ) -> Option<Result<(), GazeError>> {
         None
     }
+
+    /// Whether [`Engine::run_face_with_irises`] runs (false: it returns `None`).
+    fn offers_face_with_irises(&self) -> bool {
+        false
+    }
 }
 
 /// Opens an engine for `models`. `Auto` tries LiteRT, then ONNX Runtime, and falls back to

@@ -24,6 +24,35 @@ const EYE_SCALE: f32 = 2.3;
 /// Below this face-flag score the face is lost.
 pub const MIN_PRESENCE: f32 = 0.5;
 
+/// Which landmark models gave a face's points. Their landmarks differ (the single model's
+/// mesh is its own network's, and its eye is refined from the mesh's feature map rather than
+/// a crop of the image), so a profile is calibrated with one and read with the same one
+/// ([`super::Profile::landmarks`]), and the classifier's pose compensation is fitted per
+/// model ([`crate::tuning::ClassifierTuning::fit`]).
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum LandmarkModel {
+    /// MediaPipe Iris: the 468-point face mesh, then the iris model on a 64 px crop of the eye
+    /// (every engine; what profiles made before December 24 were calibrated with).
+    #[default]
+    FaceMeshAndIris,
+    /// MediaPipe's single face mesh with attention: mesh and eyes in one pass (LiteRT only,
+    /// [`super::attention`]).
+    FaceMeshWithAttention,
+}
+
+impl LandmarkModel {
+    /// The name used in files and messages (`face-mesh-and-iris`, `face-mesh-with-attention`).
+    pub fn name(self) -> &'static str {
+        match self {
+            LandmarkModel::FaceMeshAndIris => "face-mesh-and-iris",
+            LandmarkModel::FaceMeshWithAttention => "face-mesh-with-attention",
+        }
+    }
+}
+
 /// One eye's landmarks, px.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Eye {
@@ -52,6 +81,8 @@ pub struct Face {
     pub roi: Roi,
     /// The detection, when the detector ran this frame.
     pub detection: Option<Detection>,
+    /// The models that gave the mesh and the right eye.
+    pub model: LandmarkModel,
 }
 
 impl Face {
@@ -87,8 +118,9 @@ pub struct FaceTracker {
     tracked_frames: u32,
     both_eyes: bool,
     /// Runs MediaPipe's face mesh with attention (mesh and right eye in one pass) instead of
-    /// the face mesh then the iris model, while the engine offers it
-    /// ([`Engine::run_face_with_irises`]; LiteRT's `with_one_model`).
+    /// the face mesh then the iris model: by default when the engine offers it
+    /// ([`Engine::offers_face_with_irises`]; LiteRT's `with_one_model`), or as
+    /// [`FaceTracker::use_model`] says.
     one_model: bool,
 }
 
@@ -106,6 +138,7 @@ impl FaceTracker {
     /// A tracker running its models on `engine`.
     pub fn new(engine: Box<dyn Engine>) -> Self {
         Self {
+            one_model: engine.offers_face_with_irises(),
             engine,
             anchors: anchors(),
             inputs: Default::default(),
@@ -113,7 +146,6 @@ impl FaceTracker {
             tracked: None,
             tracked_frames: 0,
             both_eyes: false,
-            one_model: true,
         }
     }
 
@@ -125,10 +157,45 @@ impl FaceTracker {
         self
     }
 
-    /// Whether the next frame runs the single face mesh with attention (true until the engine
-    /// turns out not to offer it, which the first frame finds).
+    /// Whether the next frame runs the single face mesh with attention.
     pub fn runs_one_model(&self) -> bool {
         self.one_model
+    }
+
+    /// The landmark models the next frame runs.
+    pub fn model(&self) -> LandmarkModel {
+        if self.one_model {
+            LandmarkModel::FaceMeshWithAttention
+        } else {
+            LandmarkModel::FaceMeshAndIris
+        }
+    }
+
+    /// The landmark models this engine runs best: the single model when it offers it.
+    pub fn preferred_model(&self) -> LandmarkModel {
+        if self.engine.offers_face_with_irises() {
+            LandmarkModel::FaceMeshWithAttention
+        } else {
+            LandmarkModel::FaceMeshAndIris
+        }
+    }
+
+    /// Runs `model` from the next frame on (a profile is read with the models it was
+    /// calibrated with); an error, and no change, when the engine cannot run it.
+    pub fn use_model(&mut self, model: LandmarkModel) -> Result<(), GazeError> {
+        match model {
+            LandmarkModel::FaceMeshAndIris => self.one_model = false,
+            LandmarkModel::FaceMeshWithAttention if self.engine.offers_face_with_irises() => {
+                self.one_model = true
+            }
+            LandmarkModel::FaceMeshWithAttention => {
+                return Err(GazeError::LandmarkModel {
+                    wanted: model,
+                    engine: self.engine.describe(),
+                });
+            }
+        }
+        Ok(())
     }
 
     /// The engine in use, one line.
@@ -205,8 +272,6 @@ impl FaceTracker {
             } else {
                 None
             };
-            // An engine without the single model: the two models, from now on.
-            self.one_model &= one.is_some();
             let (mesh, eye) = match one {
                 Some(Some((presence, landmarks, eye))) => (Some((presence, landmarks)), Some(eye)),
                 Some(None) => (None, None),
@@ -220,7 +285,10 @@ impl FaceTracker {
                 continue;
             };
             let t = Instant::now();
-            let one_model = eye.is_some();
+            let model = match eye {
+                Some(_) => LandmarkModel::FaceMeshWithAttention,
+                None => LandmarkModel::FaceMeshAndIris,
+            };
             let right_eye = match eye {
                 Some(eye) => eye,
                 None => self.eye(frame, &landmarks, RIGHT_EYE_CORNERS, false)?,
@@ -230,7 +298,8 @@ impl FaceTracker {
             } else {
                 None
             };
-            times.iris_ms = (!one_model || left_eye.is_some()).then(|| ms(t));
+            times.iris_ms =
+                (model == LandmarkModel::FaceMeshAndIris || left_eye.is_some()).then(|| ms(t));
             self.tracked = next_roi(frame, &landmarks);
             face = Some(Face {
                 presence,
@@ -239,6 +308,7 @@ impl FaceTracker {
                 left_eye,
                 roi,
                 detection,
+                model,
             });
             break;
         }

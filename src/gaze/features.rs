@@ -4,7 +4,7 @@
 //! head is flagged rather than read as gaze). All are ratios of distances in the face's own
 //! frame: independent of face size and of head roll.
 
-use super::face::Face;
+use super::face::{Face, LandmarkModel};
 use glam::Vec2;
 use serde::{Deserialize, Serialize};
 
@@ -26,6 +26,9 @@ pub mod idx {
     pub const FOREHEAD: usize = 10;
     /// Chin.
     pub const CHIN: usize = 152;
+    /// The eye region's point over [`BROW`] (its 71 points list mesh points 33, 7, … in
+    /// MediaPipe's order; this is the 67th).
+    pub const REGION_BROW: usize = 66;
 }
 
 /// The two measurements of the eye the classifier reads: both have the openness and brow
@@ -66,7 +69,10 @@ pub struct Features {
     /// spans about three times the range (closed ≈ 0.11, squint ≈ 0.22, open ≈ 0.29, wide
     /// ≈ 0.36 on the virtual pilot, against 0.25 / 0.30 / 0.33 / 0.35 from the mesh).
     pub openness: f32,
-    /// Brow height above the corner line, in eye-corner distances (33 → 263).
+    /// Brow height above the corner line, in eye-corner distances (33 → 263). From the face
+    /// mesh's brow and corners; with the single face mesh with attention, from its refined
+    /// eye region's brow and corners, where a raise lifts it 1.8–3.4× as far above a `wide`
+    /// as that model's mesh brow does (README, "The single model").
     pub brow: f32,
     /// Head yaw, rad (+ = turned to the subject's left), from the landmarks' depth.
     pub head_yaw: f32,
@@ -77,6 +83,10 @@ pub struct Features {
     pub head_roll: f32,
     /// Distance between the outer eye corners, px: the face's size in the image.
     pub face_scale_px: f32,
+    /// The landmark models these features were measured on (streams recorded before
+    /// December 24: the face mesh and iris models).
+    #[serde(default)]
+    pub landmarks: LandmarkModel,
 }
 
 impl Features {
@@ -173,6 +183,13 @@ impl Features {
         let eye_gaze =
             (region.len() >= 9).then(|| CornerLine::new(region[0], region[8]).place(iris));
         let [horizontal, vertical] = corners.place(iris);
+        let brow = match face.model {
+            LandmarkModel::FaceMeshWithAttention if region.len() > idx::REGION_BROW => {
+                let eye = CornerLine::new(region[0], region[8]);
+                (region[idx::REGION_BROW] - eye.mid).dot(eye.up) / iod
+            }
+            _ => (p(idx::BROW) - mid).dot(up) / iod,
+        };
         Self {
             r_horizontal: (iris - outer).length() / width,
             r_vertical: (iris - upper).length() / lids,
@@ -180,11 +197,12 @@ impl Features {
             vertical,
             eye_gaze,
             openness,
-            brow: (p(idx::BROW) - mid).dot(up) / iod,
+            brow,
             head_yaw: (z(idx::OTHER_OUTER) - z(idx::OUTER)).atan2(iod),
             head_pitch: (z(idx::CHIN) - z(idx::FOREHEAD)).atan2(vertical_span),
             head_roll: eye_line.y.atan2(eye_line.x),
             face_scale_px: iod,
+            landmarks: face.model,
         }
     }
 }

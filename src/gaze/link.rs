@@ -13,8 +13,8 @@ use super::source::{
     CameraRequest, CameraSource, FileSource, FrameSource, StreamSample, TimedFrame, load_stream,
 };
 use super::{
-    EngineChoice, FaceTracker, Features, GazeError, ModelSet, Profile, Reading, RgbFrame,
-    mean_brightness, open_engine, overlay,
+    EngineChoice, FaceTracker, Features, GazeError, LandmarkModel, ModelSet, Profile, Reading,
+    RgbFrame, mean_brightness, open_engine, overlay,
 };
 use crate::control::GazeAction;
 use crate::tuning::Tuning;
@@ -140,6 +140,12 @@ pub enum LinkProblem {
         /// What went wrong.
         message: String,
     },
+    /// A profile (or a calibration's landmark models) the engine cannot run: the link reads
+    /// features but no actions until it is given one it can (the drone holds, then lands).
+    Profile {
+        /// What went wrong.
+        message: String,
+    },
 }
 
 impl LinkProblem {
@@ -148,7 +154,8 @@ impl LinkProblem {
         match self {
             LinkProblem::Open { message, .. }
             | LinkProblem::Frame { message }
-            | LinkProblem::Pipeline { message } => message,
+            | LinkProblem::Pipeline { message }
+            | LinkProblem::Profile { message } => message,
         }
     }
 }
@@ -229,6 +236,7 @@ impl EyeMessage {
 #[derive(Debug)]
 enum Control {
     Profile(Option<Box<Profile>>),
+    Landmarks(Option<LandmarkModel>),
     Prompt(GazeAction),
 }
 
@@ -275,14 +283,19 @@ impl EyeLink {
                     let _ = ready_tx.send(Ok("recorded features (no inference)".to_string()));
                     GazePipeline::recorded(profile, &tuning)
                 } else {
-                    match open_engine(engine, &ModelSet::builtin()) {
-                        Ok((e, note)) => {
-                            let d = e.describe();
+                    let opened = open_engine(engine, &ModelSet::builtin()).and_then(|(e, note)| {
+                        let d = e.describe();
+                        let mut pipe = GazePipeline::new(FaceTracker::new(e), None, &tuning)?;
+                        pipe.set_profile(profile)?;
+                        Ok((pipe, d, note))
+                    });
+                    match opened {
+                        Ok((pipe, d, note)) => {
                             let _ = ready_tx.send(Ok(match note {
                                 Some(n) => format!("{d} — {n}"),
                                 None => d,
                             }));
-                            GazePipeline::new(FaceTracker::new(e), profile, &tuning)
+                            pipe
                         }
                         Err(e) => {
                             let _ = ready_tx.send(Err(e));
@@ -328,10 +341,18 @@ impl EyeLink {
             .unwrap_or_default()
     }
 
-    /// Switches the profile the thread reads actions with (`None`: features only); the filter
-    /// starts afresh from the next frame.
+    /// Switches the profile the thread reads actions with (`None`: features only), and the
+    /// landmark models to the profile's; the filter starts afresh from the next frame. A
+    /// profile the engine cannot run comes back as [`LinkProblem::Profile`].
     pub fn set_profile(&self, profile: Option<Profile>) {
         let _ = self.control.send(Control::Profile(profile.map(Box::new)));
+    }
+
+    /// Runs `model`'s landmarks from the next frame, or (`None`) the engine's best: for a
+    /// calibration ([`GazePipeline::use_landmarks`]). One the engine cannot run comes back as
+    /// [`LinkProblem::Profile`].
+    pub fn use_landmarks(&self, model: Option<LandmarkModel>) {
+        let _ = self.control.send(Control::Landmarks(model));
     }
 
     /// Tells the source what the person is asked to do now ([`FrameSource::prompt`]: a
@@ -388,16 +409,24 @@ impl GazeThread {
         }
     }
 
-    /// Applies the caller's requests; true when a new prompt came.
+    /// Applies the caller's requests; true when a new prompt came. A profile or landmark
+    /// models the engine cannot run are reported ([`LinkProblem::Profile`]).
     fn apply(&mut self) -> bool {
         let mut prompted = false;
         while let Ok(c) = self.control.try_recv() {
-            match c {
+            let applied = match c {
                 Control::Profile(p) => self.pipeline.set_profile(p.map(|p| *p)),
+                Control::Landmarks(m) => self.pipeline.use_landmarks(m),
                 Control::Prompt(a) => {
                     self.prompt = Some(a);
                     prompted = true;
+                    Ok(())
                 }
+            };
+            if let Err(e) = applied {
+                self.send(EyeMessage::problem(LinkProblem::Profile {
+                    message: e.to_string(),
+                }));
             }
         }
         prompted

@@ -36,7 +36,7 @@ pub use calibrate::{Calibration, CalibrationStep, Profile, instruction};
 pub use classify::{ActionFilter, Classifier, FilteredAction, PoseReference, Reading, Rejection};
 pub use crop::{RgbFrame, Roi};
 pub use engine::{Engine, EngineChoice, Model, ModelSet, UnknownEngine, open_engine};
-pub use face::{Eye, Face, FaceTracker, StageTimes};
+pub use face::{Eye, Face, FaceTracker, LandmarkModel, StageTimes};
 pub use failsafe::{EyeFailsafe, EyeState};
 pub use features::{Features, View};
 pub use link::{
@@ -89,6 +89,18 @@ pub enum GazeError {
         path: PathBuf,
         /// What is wrong.
         message: String,
+    },
+    /// A profile was calibrated with landmark models this engine cannot run.
+    #[error(
+        "the profile was calibrated with the landmarks of {}, which {engine} cannot run: \
+         calibrate again with this engine, or run LiteRT's single model (--engine litert-one)",
+        wanted.name()
+    )]
+    LandmarkModel {
+        /// The profile's landmark models.
+        wanted: face::LandmarkModel,
+        /// The engine, described.
+        engine: String,
     },
     /// There is no camera.
     #[error("no camera found (is one plugged in, and may this user open /dev/video*?)")]

@@ -11,7 +11,7 @@
 use super::GazeError;
 use super::calibrate::Profile;
 use super::classify::{ActionFilter, Classifier, Reading};
-use super::face::{Face, FaceTracker, StageTimes};
+use super::face::{Face, FaceTracker, LandmarkModel, StageTimes};
 use super::features::Features;
 use super::source::TimedFrame;
 use crate::control::GazeAction;
@@ -52,20 +52,32 @@ pub struct GazePipeline {
 impl GazePipeline {
     /// A pipeline running `tracker` on frames, reading actions with `profile` (without one it
     /// measures features but reads no actions), with the classifier and filter of `tuning`.
-    pub fn new(tracker: FaceTracker, profile: Option<Profile>, tuning: &Tuning) -> Self {
-        Self::build(Some(tracker), profile, tuning)
+    /// The tracker runs the landmark models the profile was calibrated with (an error when
+    /// its engine cannot: [`GazeError::LandmarkModel`]), else the engine's best.
+    pub fn new(
+        tracker: FaceTracker,
+        profile: Option<Profile>,
+        tuning: &Tuning,
+    ) -> Result<Self, GazeError> {
+        let mut pipe = Self::build(Some(tracker), tuning);
+        pipe.set_profile(profile)?;
+        Ok(pipe)
     }
 
     /// A pipeline for recorded sample streams: no landmark model, so only
     /// [`GazePipeline::process_features`] works ([`GazePipeline::process`] is an error).
+    /// Samples measured on other landmark models than the profile's read no action
+    /// ([`super::Rejection::OtherLandmarks`]).
     pub fn recorded(profile: Option<Profile>, tuning: &Tuning) -> Self {
-        Self::build(None, profile, tuning)
+        let mut pipe = Self::build(None, tuning);
+        pipe.classifier = profile.map(|p| Classifier::new(p, tuning.classifier));
+        pipe
     }
 
-    fn build(tracker: Option<FaceTracker>, profile: Option<Profile>, tuning: &Tuning) -> Self {
+    fn build(tracker: Option<FaceTracker>, tuning: &Tuning) -> Self {
         Self {
             tracker,
-            classifier: profile.map(|p| Classifier::new(p, tuning.classifier)),
+            classifier: None,
             classifier_tuning: tuning.classifier,
             filter_tuning: tuning.filter,
             filter: ActionFilter::new(tuning.filter),
@@ -87,11 +99,36 @@ impl GazePipeline {
         self.tracker.as_ref().map(FaceTracker::engine)
     }
 
-    /// Reads actions with `profile` from now on (`None`: features only), starting the filter
-    /// afresh at `center`.
-    pub fn set_profile(&mut self, profile: Option<Profile>) {
-        self.classifier = profile.map(|p| Classifier::new(p, self.classifier_tuning));
+    /// Reads actions with `profile` from now on (`None`: features only, the landmark models
+    /// left as they are), starting the filter afresh at `center`. The tracker switches to the
+    /// landmark models the profile was calibrated with; when its engine cannot run them, the
+    /// error says so and the pipeline reads no actions (features only).
+    pub fn set_profile(&mut self, profile: Option<Profile>) -> Result<(), GazeError> {
+        self.classifier = None;
         self.filter = ActionFilter::new(self.filter_tuning);
+        let Some(p) = profile else {
+            return Ok(());
+        };
+        if let Some(t) = self.tracker.as_mut() {
+            t.use_model(p.landmarks)?;
+        }
+        self.classifier = Some(Classifier::new(p, self.classifier_tuning));
+        Ok(())
+    }
+
+    /// Runs `model`'s landmarks from the next frame on, or (`None`) the engine's best: for a
+    /// calibration, which takes the models of a profile it redoes actions of. An error, and
+    /// no change, when the engine cannot run them; nothing to do for a recorded stream.
+    pub fn use_landmarks(&mut self, model: Option<LandmarkModel>) -> Result<(), GazeError> {
+        match self.tracker.as_mut() {
+            Some(t) => t.use_model(model.unwrap_or_else(|| t.preferred_model())),
+            None => Ok(()),
+        }
+    }
+
+    /// The landmark models the next frame runs; `None` for a recorded-stream pipeline.
+    pub fn landmarks(&self) -> Option<LandmarkModel> {
+        self.tracker.as_ref().map(FaceTracker::model)
     }
 
     /// Forgets the tracked face and the filter's state, keeping the profile: for a source
@@ -161,6 +198,7 @@ mod tests {
             head_pitch: 0.0,
             head_roll: 0.0,
             face_scale_px: 100.0,
+            landmarks: Default::default(),
         }
     }
 
@@ -179,6 +217,7 @@ mod tests {
             actions: vec![s(GazeAction::Center, 0.5), s(GazeAction::Left, 0.62)],
             neutral_head_rad: [0.0; 3],
             face_scale_px: 100.0,
+            landmarks: Default::default(),
         }
     }
 
@@ -201,7 +240,7 @@ mod tests {
         let none = p.process_features(0.3, None);
         assert_eq!((none.action, none.raw), (None, None));
         // A new profile starts the filter again; none reads nothing.
-        p.set_profile(None);
+        p.set_profile(None).unwrap();
         let f = p.process_features(0.4, Some(feature(0.62, 0.3)));
         assert_eq!((f.action, f.raw, f.eyes_closed), (None, None, false));
         assert!(f.features.is_some());

@@ -102,6 +102,7 @@ mod tests {
             head_pitch: 0.0,
             head_roll: 0.0,
             face_scale_px: scale,
+            landmarks: Default::default(),
         }
     }
 

@@ -80,7 +80,7 @@ fn calibrated_person_into(
     frames: &mut Vec<FrameRecord>,
 ) -> Result<(VirtualCamera, GazePipeline, f64), EvalError> {
     let (engine, _) = open_engine(engine, &ModelSet::builtin())?;
-    let mut pipe = GazePipeline::new(FaceTracker::new(engine), None, tuning);
+    let mut pipe = GazePipeline::new(FaceTracker::new(engine), None, tuning)?;
     let mut camera = VirtualCamera::new(seed)?;
     let user = format!("virtual-{seed}");
     let (profile, end_s) = calibrate_into(
@@ -91,7 +91,7 @@ fn calibrated_person_into(
         0.0,
         frames,
     )?;
-    pipe.set_profile(Some(profile));
+    pipe.set_profile(Some(profile))?;
     Ok((camera, pipe, end_s))
 }
 
@@ -117,7 +117,9 @@ fn calibrate_into(
     t0_s: f64,
     frames: &mut Vec<FrameRecord>,
 ) -> Result<(Profile, f64), GazeError> {
-    pipe.set_profile(None);
+    // Features only, on the engine's best landmark models.
+    pipe.set_profile(None)?;
+    pipe.use_landmarks(None)?;
     let mut cal = Calibration::of(None, tuning).against(pipe.classifier_tuning(), None);
     let dt = 1.0 / VIRTUAL_FPS;
     let mut t = t0_s;

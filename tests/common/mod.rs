@@ -19,6 +19,7 @@ pub fn feature(h: f32, v: f32, open: f32, brow: f32) -> Features {
         head_pitch: 0.0,
         head_roll: 0.0,
         face_scale_px: 100.0,
+        landmarks: Default::default(),
     }
 }
 
@@ -51,5 +52,6 @@ pub fn synthetic_profile() -> Profile {
         ],
         neutral_head_rad: [0.0, 0.0, 0.0],
         face_scale_px: 100.0,
+        landmarks: Default::default(),
     }
 }

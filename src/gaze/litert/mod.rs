@@ -808,6 +808,10 @@ impl Engine for LiteRtEngine {
             })
     }
 
+    fn offers_face_with_irises(&self) -> bool {
+        self.attention.is_some()
+    }
+
     fn run_face_with_irises(
         &mut self,
         input: &[f32],
