@@ -44,7 +44,8 @@ pub struct Settings {
     /// The track file last raced.
     pub last_track: Option<PathBuf>,
     /// Eye-control tuning: classifier, filter, failsafes, action magnitudes, calibration
-    /// (any subset may be given; the rest keeps its defaults).
+    /// (any subset may be given, the rest keeps its defaults; a landmark model's fit is given
+    /// whole: [`crate::tuning`]).
     pub tuning: Tuning,
     /// Hands-free menus with the eye input: how the eyes confirm, dwell and back times.
     pub hands_free: crate::input::HandsFree,

@@ -1,8 +1,11 @@
 //! Every number that tunes eye control, in one place: how a frame is classified, how the
 //! stream of readings is filtered, the failsafes, how strongly each action moves the drone, and
 //! how a calibration runs. The defaults are the values the paper's pipeline was tuned with;
-//! `settings.ron` may override any subset (every struct is `#[serde(default)]`, so a missing
-//! field keeps its default, and an unknown one is an error that says which).
+//! `settings.ron` may override any subset (a missing field keeps its default, and an unknown
+//! one is an error that says which) — but a landmark model's fit ([`LandmarkFit`]) and a pose
+//! compensation are fitted wholes, given with all their fields or not at all. The fits are
+//! written to a settings file only where they differ from the defaults, so that a later refit
+//! reaches a pilot whose file was saved before.
 //!
 //! Each field carries its unit in its name (`_s`, `_deg`, `_sd`) or in its doc. This module
 //! knows nothing of the gaze pipeline or the game: they read it, never the reverse.
@@ -38,10 +41,10 @@ pub struct Tuning {
 /// Thresholds of the per-frame classifier: when the nearest calibrated action is not trusted
 /// and the frame reads as `center` instead.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(from = "ClassifierTuningFile")]
 pub struct ClassifierTuning {
     /// The nearest action farther than this → `center` ("too far"), in the classifier's
-    /// standard deviations (the calibrated spread, floored, with [`Self::nuisance_sd`]).
+    /// standard deviations (the calibrated spread, floored, with [`LandmarkFit::nuisance_sd`]).
     pub reject_distance_sd: f32,
     /// The second-nearest action less than this much farther than the nearest → `center`
     /// ("ambiguous"), in the classifier's standard deviations: a tie. (A ratio of distances,
@@ -59,10 +62,61 @@ pub struct ClassifierTuning {
     /// (`center`, "head moved"), degrees.
     pub max_head_turn_deg: f32,
     /// How the features of the face mesh and iris models move with the head.
+    #[serde(skip_serializing_if = "LandmarkFit::is_face_mesh_and_iris")]
     pub face_mesh_and_iris: LandmarkFit,
     /// How the features of the single face mesh with attention move with the head: its
     /// landmarks are its own, so it has its own fit.
+    #[serde(skip_serializing_if = "LandmarkFit::is_attention")]
     pub face_mesh_with_attention: LandmarkFit,
+}
+
+/// [`ClassifierTuning`] as `settings.ron` holds it. Files saved before December 24 also have
+/// the face mesh and iris models' fit at the top level (`pose`, `eye_pose`, `nuisance_sd`):
+/// they are accepted and not used. `Settings::save` wrote the defaults of its day there, not a
+/// pilot's choice, and a fit belongs to the features it was made on: the crops changed that
+/// day (`crate::gaze::crop`) and both fits were refitted, so an old one would be wrong now.
+#[derive(Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct ClassifierTuningFile {
+    reject_distance_sd: f32,
+    ambiguity_margin_sd: f32,
+    raise_margin_sd: f32,
+    max_head_turn_deg: f32,
+    face_mesh_and_iris: LandmarkFit,
+    face_mesh_with_attention: LandmarkFit,
+    pose: serde::de::IgnoredAny,
+    eye_pose: serde::de::IgnoredAny,
+    nuisance_sd: serde::de::IgnoredAny,
+}
+
+impl Default for ClassifierTuningFile {
+    fn default() -> Self {
+        let d = ClassifierTuning::default();
+        Self {
+            reject_distance_sd: d.reject_distance_sd,
+            ambiguity_margin_sd: d.ambiguity_margin_sd,
+            raise_margin_sd: d.raise_margin_sd,
+            max_head_turn_deg: d.max_head_turn_deg,
+            face_mesh_and_iris: d.face_mesh_and_iris,
+            face_mesh_with_attention: d.face_mesh_with_attention,
+            pose: serde::de::IgnoredAny,
+            eye_pose: serde::de::IgnoredAny,
+            nuisance_sd: serde::de::IgnoredAny,
+        }
+    }
+}
+
+impl From<ClassifierTuningFile> for ClassifierTuning {
+    fn from(f: ClassifierTuningFile) -> Self {
+        Self {
+            reject_distance_sd: f.reject_distance_sd,
+            ambiguity_margin_sd: f.ambiguity_margin_sd,
+            raise_margin_sd: f.raise_margin_sd,
+            max_head_turn_deg: f.max_head_turn_deg,
+            face_mesh_and_iris: f.face_mesh_and_iris,
+            face_mesh_with_attention: f.face_mesh_with_attention,
+        }
+    }
 }
 
 impl ClassifierTuning {
@@ -76,7 +130,8 @@ impl ClassifierTuning {
 }
 
 /// How one landmark model's features move with the head and how steady they are beyond what a
-/// frontal calibration sees: fitted on virtual persons 101–116 (`scripts/gaze/fit_pose.py`).
+/// frontal calibration sees: fitted on virtual persons 101–116 (`scripts/gaze/fit_pose.py`
+/// for the two models, `scripts/gaze/two_views.py` for the single one).
 /// A fit is one whole: `settings.ron` gives all its fields or none (no field of one model's
 /// fit is filled in from another's).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -114,6 +169,17 @@ impl LandmarkFit {
             nuisance_sd: [0.02, 0.02, 0.01, 0.003],
             closed_of_squint: 0.7,
         }
+    }
+
+    /// Whether this is [`LandmarkFit::face_mesh_and_iris`] (then a settings file leaves it
+    /// out).
+    pub fn is_face_mesh_and_iris(&self) -> bool {
+        *self == Self::face_mesh_and_iris()
+    }
+
+    /// Whether this is [`LandmarkFit::attention`].
+    pub fn is_attention(&self) -> bool {
+        *self == Self::attention()
     }
 
     /// The single face mesh with attention's fit (`scripts/gaze/two_views.py --prefix
@@ -197,8 +263,9 @@ impl PoseCompensation {
 impl PoseCompensation {
     /// The face mesh and iris models' face-mesh view ([`LandmarkFit::pose`]): fitted on
     /// virtual persons 101–116 (6 blocks each with the head within ±10°, 35–70 cm, light and
-    /// noise varied; calibrated frontally) as December 15's renderer drew them, and measured
-    /// on persons 1–25, who were not in the fit (README, "Virtual pilot").
+    /// noise varied; calibrated frontally), refitted on December 24 for the crops mapped as
+    /// MediaPipe maps them (`scripts/gaze/fit_pose.py`), and measured on persons 1–25, who
+    /// were not in the fit (README, "Virtual pilot").
     pub fn mesh() -> Self {
         Self {
             horizontal: COEF_HORIZONTAL,
@@ -209,8 +276,7 @@ impl PoseCompensation {
     }
 
     /// Their eye view's ([`LandmarkFit::eye_pose`]): fitted as [`PoseCompensation::mesh`]
-    /// was, on the same persons as December 23's renderer draws them
-    /// (`scripts/gaze/fit_pose.py --eye`).
+    /// was, on the same persons (`scripts/gaze/fit_pose.py --eye`).
     pub fn eye() -> Self {
         Self {
             horizontal: COEF_EYE_HORIZONTAL,
@@ -223,63 +289,64 @@ impl PoseCompensation {
 
 // Written by `scripts/gaze/fit_pose.py` (its docstring says how the frames were made).
 const COEF_HORIZONTAL: [f32; POSE_TERMS] = [
-    -0.2905, 0.04301, -0.3514, -0.1776, 0.6387, 0.5058, 0.1628, 0.1086, -0.2691, -0.498, 0.1248,
+    -0.2743, 0.04435, -0.3481, -0.1785, 0.648, 0.4673, 0.1422, 0.1245, -0.2508, -0.4542, 0.1544,
 ];
 const COEF_VERTICAL: [f32; POSE_TERMS] = [
-    0.1433, 0.1123, -0.05587, 0.1631, -1.85, -0.2651, 1.35, 0.3695, 0.3025, 0.242, 0.4261,
+    0.1251, 0.1036, -0.07818, 0.1464, -1.804, -0.4984, 1.275, 0.3693, 0.295, 0.263, 0.4027,
 ];
 const COEF_OPENNESS: [f32; POSE_TERMS] = [
-    -0.06389, 0.0182, 0.2002, 0.1512, -0.02225, -0.659, -0.002276, -0.04153, 0.04224, -0.4702,
-    -0.3219,
+    -0.06434, 0.01893, 0.1495, 0.1483, -0.1177, -0.6335, 0.02574, -0.05748, 0.03682, -0.4911,
+    -0.2371,
 ];
 const COEF_BROW: [f32; POSE_TERMS] = [
-    0.1161, -0.1129, -0.04515, -0.02872, -0.2277, -0.4121, 0.2325, 0.0319, 0.3755, 0.1087, -0.04518,
+    0.1154, -0.1145, -0.04737, -0.03097, -0.2222, -0.3275, 0.2347, 0.01779, 0.3628, 0.1247,
+    -0.03755,
 ];
 
 // Written by `scripts/gaze/fit_pose.py --eye`.
 const COEF_EYE_HORIZONTAL: [f32; POSE_TERMS] = [
-    -0.2636, -0.005785, -0.5084, -0.5242, 1.27, 0.3894, -0.1479, 0.02097, -0.3968, 0.3668, -0.4076,
+    -0.2563, -0.005636, -0.4502, -0.5342, 1.209, 0.406, -0.1435, 0.01344, -0.3818, 0.4057, -0.3795,
 ];
 const COEF_EYE_VERTICAL: [f32; POSE_TERMS] = [
-    0.04971, 0.04548, -0.05756, 0.2011, -0.4416, 0.05149, 0.4168, 0.1953, 0.1293, 0.137, 0.4102,
+    0.04922, 0.04121, -0.05285, 0.1688, -0.5482, -0.02572, 0.4217, 0.2007, 0.1267, 0.1915, 0.4304,
 ];
 const COEF_EYE_OPENNESS: [f32; POSE_TERMS] = [
-    -0.06565, 0.01457, 0.2512, 0.1959, -0.1021, -0.8297, 0.02989, -0.06932, 0.05251, -0.4802,
-    -0.3078,
+    -0.06629, 0.0172, 0.1975, 0.1811, -0.1719, -0.85, 0.04746, -0.08044, 0.04058, -0.5077, -0.2194,
 ];
 const COEF_EYE_BROW: [f32; POSE_TERMS] = [
-    0.113, -0.1148, -0.04799, -0.008857, -0.164, -0.3993, 0.2361, 0.009582, 0.3589, 0.1397, -0.0116,
+    0.1133, -0.1148, -0.04594, -0.01371, -0.2076, -0.4135, 0.2396, 0.00345, 0.3574, 0.1415,
+    -0.01307,
 ];
 
 // Written by `scripts/gaze/two_views.py --prefix ATTENTION_` (the single face mesh with
 // attention; its docstring says how the frames were made).
 const COEF_ATTENTION_HORIZONTAL: [f32; POSE_TERMS] = [
-    -0.4713, 0.0268, -0.2243, -0.19, -0.4682, 0.4298, 0.2739, 0.285, -0.3067, -0.9047, -0.1771,
+    -0.4703, 0.02751, -0.2384, -0.191, -0.5537, 0.3973, 0.2754, 0.2836, -0.3002, -0.8983, -0.1726,
 ];
 const COEF_ATTENTION_VERTICAL: [f32; POSE_TERMS] = [
-    0.05423, 0.009139, 0.009488, 0.2905, -0.6277, 0.4668, 0.7298, 0.4278, -0.03468, -0.0725, 0.3305,
+    0.05191, 0.01108, 0.001966, 0.2951, -0.5187, 0.224, 0.7155, 0.4448, -0.02158, -0.07394, 0.2985,
 ];
 const COEF_ATTENTION_OPENNESS: [f32; POSE_TERMS] = [
-    -0.1006, 0.02937, 0.3738, -0.09262, 0.05256, -1.529, 0.4786, 0.05095, -0.1025, -0.03878,
-    -0.9852,
+    -0.1019, 0.02923, 0.3754, -0.0947, 0.07009, -1.48, 0.477, 0.04676, -0.1042, -0.0756, -0.9691,
 ];
 const COEF_ATTENTION_BROW: [f32; POSE_TERMS] = [
-    0.09695, -0.1555, -0.03983, -0.05077, -0.01151, -0.4335, -0.06382, -0.2187, 0.2201, 0.07406,
-    -0.3093,
+    0.09705, -0.1564, -0.03888, -0.0527, -0.03466, -0.3386, -0.05706, -0.222, 0.2138, 0.07007,
+    -0.2975,
 ];
 const COEF_ATTENTION_EYE_HORIZONTAL: [f32; POSE_TERMS] = [
-    -0.2414, -0.04151, -0.08578, -0.1922, -0.4365, -0.1104, 0.1526, 0.03133, -0.09375, -0.2941,
-    0.009244,
+    -0.2408, -0.04072, -0.1072, -0.195, -0.3913, -0.1051, 0.1539, 0.03211, -0.09228, -0.2618,
+    0.01967,
 ];
 const COEF_ATTENTION_EYE_VERTICAL: [f32; POSE_TERMS] = [
-    -0.000283, 0.06828, -0.1785, 0.1615, 0.1607, -0.6727, 0.1524, 0.1825, -0.02495, -0.2355, 0.2693,
+    -0.0003653, 0.06802, -0.1752, 0.1591, 0.1649, -0.6778, 0.1552, 0.1842, -0.02392, -0.2385,
+    0.2684,
 ];
 const COEF_ATTENTION_EYE_OPENNESS: [f32; POSE_TERMS] = [
-    -0.1059, 0.0151, 0.3971, 0.08049, 0.4385, -1.94, 0.4308, 0.1496, -0.09055, -0.01279, -0.8862,
+    -0.1067, 0.015, 0.4072, 0.07796, 0.3955, -1.927, 0.4292, 0.1469, -0.0881, -0.05516, -0.8781,
 ];
 const COEF_ATTENTION_EYE_BROW: [f32; POSE_TERMS] = [
-    0.09669, -0.1593, -0.03076, 0.02785, -0.09685, -0.7522, -0.04128, -0.1803, 0.2418, 0.08365,
-    -0.2916,
+    0.09631, -0.1591, -0.02934, 0.02139, -0.1048, -0.7114, -0.03713, -0.1849, 0.2393, 0.07634,
+    -0.288,
 ];
 const ATTENTION_NUISANCE_SD: [f32; 4] = [0.03, 0.02, 0.02, 0.006];
 
@@ -454,6 +521,28 @@ mod tests {
         // The rest of the classifier's tuning still overrides piecewise.
         let t: ClassifierTuning = ron::from_str("(raise_margin_sd: 1.0)").unwrap();
         assert_eq!(t.raise_margin_sd, 1.0);
+        assert_eq!(t.face_mesh_with_attention, LandmarkFit::attention());
+        // The fits are written only where they differ from the defaults…
+        let text = ron::to_string(&c).unwrap();
+        assert!(!text.contains("pose"), "{text}");
+        let mut changed = c;
+        changed.face_mesh_with_attention.closed_of_squint = 0.5;
+        let text = ron::to_string(&changed).unwrap();
+        assert!(text.contains("face_mesh_with_attention") && !text.contains("face_mesh_and_iris"));
+        assert_eq!(ron::from_str::<ClassifierTuning>(&text).unwrap(), changed);
+        // …and a file saved before they were per model (the two models' fit of its day at the
+        // top level, as `Settings::save` wrote it) loads, its other fields kept and that fit
+        // left for today's.
+        let mut old_pose = PoseCompensation::mesh();
+        old_pose.brow[0] = 0.5;
+        let old = format!(
+            "(reject_distance_sd: 7.0, pose: {}, eye_pose: {}, nuisance_sd: (0.1, 0.2, 0.3, 0.4))",
+            ron::to_string(&old_pose).unwrap(),
+            ron::to_string(&PoseCompensation::eye()).unwrap()
+        );
+        let t: ClassifierTuning = ron::from_str(&old).unwrap();
+        assert_eq!(t.reject_distance_sd, 7.0);
+        assert_eq!(t.face_mesh_and_iris, LandmarkFit::face_mesh_and_iris());
         assert_eq!(t.face_mesh_with_attention, LandmarkFit::attention());
     }
 }

@@ -24,9 +24,13 @@ use std::path::Path;
 const IMAGE: &str = "tests/data/astronaut.png";
 
 struct Reference {
+    /// MediaPipe's 468-point face mesh (static mode: from its detector's crop).
     landmarks: Vec<Vec2>,
+    /// The irises of its Face Mesh with irises (the single model's).
     right_iris: Vec2,
     left_iris: Vec2,
+    /// The iris model's right iris on MediaPipe's crop of `landmarks`' eye (MediaPipe Iris).
+    iris_model_right: Vec2,
     score: f32,
     /// MediaPipe's Face Mesh with irises: 468 refined mesh points, then the two irises…
     with_attention: Vec<Vec2>,
@@ -51,6 +55,7 @@ fn reference() -> Reference {
             .collect(),
         right_iris: pt(&v["right_iris_center_px"]),
         left_iris: pt(&v["left_iris_center_px"]),
+        iris_model_right: pt(&v["iris_model_right_px"]),
         score: v["detector_score"].as_f64().unwrap() as f32,
         with_attention: v["with_attention_px"]
             .as_array()
@@ -114,20 +119,22 @@ fn astronaut_landmarks_and_irises_match_mediapipe_on_every_engine() {
             .map(|(a, b)| (a.truncate() - *b).length())
             .collect();
         let mean = errors.iter().sum::<f32>() / errors.len() as f32;
-        let right = (face.right_eye.iris_center - r.right_iris).length();
+        let right = (face.right_eye.iris_center - r.iris_model_right).length();
         let left_eye = face.left_eye.as_ref().expect("both eyes were asked for");
         let left = (left_eye.iris_center - r.left_iris).length();
         eprintln!(
             "{name}: mean landmark error {mean:.3} px (max {:.3}), iris errors {right:.3} / {left:.3} px",
             errors.iter().cloned().fold(0.0, f32::max)
         );
-        // The bounds the inference-speed work keeps (0.50 px and 0.15 / 0.07 px measured).
+        // The bounds the inference-speed work keeps. Measured, the crops mapped as MediaPipe
+        // maps them: mesh 0.008 px, right iris (against the iris model's own) 0.01 px, left
+        // iris (against the single model's, the only one MediaPipe's solution gives) 0.15 px.
         assert!(mean <= 0.6, "{name}: mean landmark error {mean} px");
         assert!(
             right <= 0.2,
             "{name}: right iris {} vs {}",
             face.right_eye.iris_center,
-            r.right_iris
+            r.iris_model_right
         );
         assert!(
             left <= 0.2,
@@ -143,7 +150,7 @@ fn astronaut_landmarks_and_irises_match_mediapipe_on_every_engine() {
             "{name}: tracked frame ran the detector"
         );
         let again = again.unwrap();
-        assert!((again.right_eye.iris_center - r.right_iris).length() <= 1.0);
+        assert!((again.right_eye.iris_center - r.iris_model_right).length() <= 1.0);
     }
 }
 
@@ -210,7 +217,7 @@ fn the_single_face_mesh_with_attention_matches_mediapipe_s_face_mesh_with_irises
     // The detected frame (from the detector's crop, as MediaPipe's reference was made).
     let (face, times) = tracker.process(&frame).unwrap();
     let face = face.unwrap();
-    assert!(tracker.runs_one_model());
+    assert_eq!(tracker.model(), LandmarkModel::FaceMeshWithAttention);
     assert_eq!(face.model, LandmarkModel::FaceMeshWithAttention);
     assert!(
         times.detect_ms.is_some() && times.iris_ms.is_none(),
@@ -218,26 +225,25 @@ fn the_single_face_mesh_with_attention_matches_mediapipe_s_face_mesh_with_irises
     );
     let (iris, eye, mesh) = single_model_errors(&face, &r.with_attention);
     eprintln!("one model: iris {iris:.3} px, right eye {eye:.3} px, mesh {mesh:.3} px");
-    // Measured 0.32 px (iris), 0.32 px (eye) and 0.69 px (mesh): looser than the two models'
-    // 0.15 px and 0.50 px against the same reference, from the same detector crop (the mesh
-    // comes before any custom operation, so this is the model's sensitivity to the crop, not
-    // the kernels). So the single model stays opt-in (README, "The single model"); these bounds
-    // guard it.
+    // Measured 0.005 px (iris), 0.007 px (eye) and 0.010 px (mesh), the crops mapped as
+    // MediaPipe maps them (0.32, 0.32 and 0.69 px when the detector's input was sampled at its
+    // pixels' centres, 1.5 px off MediaPipe's): the bounds the two models keep.
     assert!(
-        iris <= 0.4,
+        iris <= 0.2,
         "right iris {} vs {}",
         face.right_eye.iris_center,
         r.right_iris
     );
-    assert!(eye <= 0.5, "right eye's contour {eye} px from MediaPipe's");
-    assert!(mesh <= 0.8, "mesh {mesh} px from MediaPipe's");
+    assert!(eye <= 0.6, "right eye's contour {eye} px from MediaPipe's");
+    assert!(mesh <= 0.6, "mesh {mesh} px from MediaPipe's");
     assert_eq!(face.right_eye.region.len(), 71);
     // Tracked frames (each run goes through every custom node again): the fifth showing
     // against MediaPipe's own in video mode.
     let mut face = face;
     for _ in 0..4 {
         let (again, times) = tracker.process(&frame).unwrap();
-        assert!(times.detect_ms.is_none() && tracker.runs_one_model());
+        assert!(times.detect_ms.is_none());
+        assert_eq!(tracker.model(), LandmarkModel::FaceMeshWithAttention);
         face = again.unwrap();
     }
     // Its brow is the refined eye region's (the 67th point, over mesh point 105).
@@ -260,13 +266,18 @@ fn an_engine_without_the_single_model_runs_the_two_models() {
     let r = reference();
     let engine = TractEngine::new(&ModelSet::builtin()).unwrap();
     let mut tracker = FaceTracker::new(Box::new(engine));
-    assert!(!tracker.runs_one_model(), "tract has no custom kernels");
+    assert_eq!(
+        tracker.model(),
+        LandmarkModel::FaceMeshAndIris,
+        "tract has no custom kernels"
+    );
+    assert!(!tracker.can_run(LandmarkModel::FaceMeshWithAttention));
     assert_eq!(tracker.preferred_model(), LandmarkModel::FaceMeshAndIris);
     let (face, times) = tracker.process(&frame).unwrap();
     assert!(times.iris_ms.is_some(), "the iris model ran");
     let face = face.unwrap();
     assert_eq!(face.model, LandmarkModel::FaceMeshAndIris);
-    assert!((face.right_eye.iris_center - r.right_iris).length() <= 0.2);
+    assert!((face.right_eye.iris_center - r.iris_model_right).length() <= 0.2);
     // A profile of the single model's landmarks cannot be read here: a clear error, and the
     // tracker and the pipeline stay as they were.
     let err = tracker
@@ -378,6 +389,33 @@ fn features_of_other_landmark_models_are_not_read_nor_calibrated() {
     let p = cal.profile("u").expect("done");
     assert_eq!(p.landmarks, LandmarkModel::FaceMeshWithAttention);
     assert_eq!(p.actions[0].frames, 2);
+    assert_eq!(cal.skipped(), 3);
+    // Frames settling before the first capture do not choose the models (the tracker may
+    // switch meanwhile): the first captured frame does.
+    let mut cal = Calibration::new(&[GazeAction::Center, GazeAction::Left], 0.5, 2);
+    cal.feed(0.0, Some(&at(mine, 0.5, 0)));
+    for (k, f) in [other; 5].into_iter().enumerate() {
+        let h = if k < 2 { 0.5 } else { 0.7 };
+        cal.feed(0.5 + k as f64 * 0.6, Some(&at(f, h, k)));
+    }
+    assert_eq!(cal.profile("u").expect("done").landmarks, other.landmarks);
+    assert_eq!(cal.skipped(), 0);
+    // A redo takes only its profile's models.
+    let mut redo = Calibration::new(&[GazeAction::Left], 0.0, 2).against(
+        &ClassifierTuning::default(),
+        Some(&cal.profile("u").unwrap()),
+    );
+    redo.feed(0.0, Some(&at(mine, 0.7, 0)));
+    assert_eq!(redo.skipped(), 1);
+    // Through the filter, features of other models than the profile's are no face: the
+    // drone holds, then lands, and the reading says why.
+    let mut pipe = GazePipeline::recorded(Some(profile), &Tuning::default());
+    let read = pipe.process_features(0.0, Some(other));
+    assert_eq!(read.action, None);
+    assert_eq!(
+        read.raw.map(|r| r.rejected),
+        Some(Some(Rejection::OtherLandmarks))
+    );
 }
 
 #[test]

@@ -98,7 +98,15 @@ pub fn run(a: CalibrateArgs) -> Result<ExitCode, CliError> {
             }
             hinted = hints;
         }
+        let skipped = cal.skipped();
         let step = cal.feed(s.t_s, f.as_ref());
+        if cal.skipped() > skipped && skipped % 30 == 0 {
+            eprintln!(
+                "  frames of other landmark models than the calibration's are skipped \
+                 ({} so far): a recorded stream of another engine?",
+                cal.skipped()
+            );
+        }
         let Some(action) = step.action() else {
             break;
         };

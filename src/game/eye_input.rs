@@ -183,6 +183,7 @@ impl EyeInput {
             return Err(EyeProblem::NoProfile);
         };
         self.ensure_link(tuning)?;
+        self.check_landmarks(&profile)?;
         if let Some(l) = &self.link {
             l.set_profile(Some(profile));
         }
@@ -192,6 +193,20 @@ impl EyeInput {
             tuning.failsafe,
             tuning.actions,
         )))
+    }
+
+    /// Why `profile` cannot be read on the link's engine, if it cannot (its landmark models
+    /// are not among those the engine runs).
+    fn check_landmarks(&self, profile: &Profile) -> Result<(), EyeProblem> {
+        match &self.link {
+            Some(l) if !l.landmarks.contains(&profile.landmarks) => {
+                Err(EyeProblem::Landmarks(Arc::new(GazeError::LandmarkModel {
+                    wanted: profile.landmarks,
+                    engine: l.engine.clone(),
+                })))
+            }
+            _ => Ok(()),
+        }
     }
 
     /// The link's prompter when the eyes are the virtual pilot's (who does what they are
@@ -225,6 +240,9 @@ impl EyeInput {
         }
         self.ensure_link(tuning)?;
         let redoing = redo.and(self.profile.as_ref());
+        if let Some(p) = redoing {
+            self.check_landmarks(p)?;
+        }
         if let Some(l) = &self.link {
             l.set_profile(None);
             l.use_landmarks(redoing.map(|p| p.landmarks));

@@ -27,6 +27,11 @@ pub enum EyeProblem {
     /// The profile is in use but could not be written to its file.
     #[error(transparent)]
     Save(Arc<GazeError>),
+    /// The profile was calibrated with landmark models the engine cannot run
+    /// ([`GazeError::LandmarkModel`]): the eyes cannot fly with it, nor can actions be redone
+    /// into it; a full calibration can.
+    #[error(transparent)]
+    Landmarks(Arc<GazeError>),
 }
 
 /// Why an attempt cannot start.

@@ -414,9 +414,13 @@ pub struct Calibration {
     tuning: ClassifierTuning,
     /// The profile being redone's reference poses: face-mesh view, eye view (if it has one).
     reference: Option<(PoseReference, Option<PoseReference>)>,
-    /// The landmark models of the frames taken: the profile's being redone, else the first
-    /// frame's. A frame of other models is skipped, as one with no face is.
+    /// The landmark models of the frames taken: the profile's being redone (`fixed`), else
+    /// the first captured frame's. A frame of other models is skipped, as one with no face is.
     landmarks: Option<LandmarkModel>,
+    /// Whether `landmarks` is the redone profile's.
+    fixed: bool,
+    /// Frames skipped for being of other landmark models.
+    skipped: usize,
 }
 
 impl Calibration {
@@ -433,6 +437,8 @@ impl Calibration {
             tuning: ClassifierTuning::default(),
             reference: None,
             landmarks: None,
+            fixed: false,
+            skipped: 0,
         }
     }
 
@@ -444,6 +450,7 @@ impl Calibration {
     pub fn against(mut self, tuning: &ClassifierTuning, profile: Option<&Profile>) -> Self {
         self.tuning = *tuning;
         self.landmarks = profile.map(|p| p.landmarks);
+        self.fixed = profile.is_some();
         self.reference = profile.map(|p| {
             (
                 PoseReference::of(p, View::Mesh).expect("the face-mesh view is always there"),
@@ -495,17 +502,16 @@ impl Calibration {
     }
 
     /// Feeds one frame at time `t_s`. Frames with no face, or measured on other landmark
-    /// models than the first frame taken (or the profile being redone), are skipped (capture
-    /// waits).
+    /// models than the first frame captured (or the profile being redone), are skipped
+    /// (capture waits; [`Calibration::skipped`] counts the latter).
     pub fn feed(&mut self, t_s: f64, features: Option<&Features>) -> CalibrationStep {
         if self.current >= self.order.len() {
             return CalibrationStep::Done;
         }
         let start = *self.phase_start_s.get_or_insert(t_s);
-        let features =
-            features.filter(|f| *self.landmarks.get_or_insert(f.landmarks) == f.landmarks);
         if t_s - start >= self.settle_s
             && let Some(f) = features
+            && self.takes(f.landmarks)
         {
             self.captured.push(*f);
             if self.captured.len() >= self.frames {
@@ -516,6 +522,27 @@ impl Calibration {
             }
         }
         self.step(t_s)
+    }
+
+    /// Whether a frame of `model`'s landmarks is taken: the redone profile's models only;
+    /// otherwise, until a frame is captured, any (the first captured frame's models then
+    /// stay), so that frames measured before the tracker switched models do not hold the
+    /// whole calibration to the old ones.
+    fn takes(&mut self, model: LandmarkModel) -> bool {
+        let first = !self.fixed && self.captured.is_empty() && self.done.is_empty();
+        if first {
+            self.landmarks = Some(model);
+        }
+        let taken = self.landmarks == Some(model);
+        self.skipped += usize::from(!taken);
+        taken
+    }
+
+    /// How many frames were skipped for being of other landmark models than the calibration's
+    /// (a source or engine that changed models midway; a redo on an engine that cannot run the
+    /// profile's models skips them all).
+    pub fn skipped(&self) -> usize {
+        self.skipped
     }
 
     /// The profile, once done.

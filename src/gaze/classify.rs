@@ -295,7 +295,8 @@ impl Classifier {
 /// The filtered output at one moment.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct FilteredAction {
-    /// The action to fly, or `None` when there is no face (the caller holds, then lands).
+    /// The action to fly, or `None` when there is no face, or the features are of other
+    /// landmark models than the profile's (the caller holds, then lands).
     pub action: Option<GazeAction>,
     /// The frame's own reading (for display).
     pub raw: Option<Reading>,
@@ -364,6 +365,8 @@ impl ActionFilter {
     }
 
     /// Feeds the frame captured at `t_s`: its features (`None` = no face) read by `classifier`.
+    /// Features of other landmark models than the profile's count as no face (the drone holds,
+    /// then lands), their reading saying why ([`Rejection::OtherLandmarks`]).
     pub fn update(
         &mut self,
         t_s: f64,
@@ -379,6 +382,15 @@ impl ActionFilter {
                 eyes_closed: false,
             };
         };
+        if f.landmarks != classifier.profile().landmarks {
+            self.reset();
+            self.closed_since = None;
+            return FilteredAction {
+                action: None,
+                raw: Some(classifier.read(f)),
+                eyes_closed: false,
+            };
+        }
         // Closed eyes: a blink keeps the current action; a longer closure holds (center).
         if f.openness < classifier.closed_openness() {
             let since = *self.closed_since.get_or_insert(t_s);

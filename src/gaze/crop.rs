@@ -1,5 +1,13 @@
 //! Images and rotated square crops: how a region of a camera frame becomes a model input, and
 //! how model coordinates map back to frame pixels.
+//!
+//! Frame coordinates are MediaPipe's (and OpenCV's): pixel (i, j)'s centre is the point
+//! (i, j). A crop maps its box's corners onto the model input's corners, as MediaPipe's
+//! ImageToTensor does (`cv::getPerspectiveTransform` of the box onto (0, 0)…(n, n), then
+//! `warpPerspective`): input pixel (u, v) reads the frame at the box's corner plus u and v
+//! steps of side / n. Sampling at the input pixels' centres instead (u + ½ steps, from pixel
+//! centres at +½) put the detector's 128 px input of a 512 px frame 1.5 px off MediaPipe's,
+//! which moved its keypoints by up to 6 px and the face mesh of a detected frame by 0.5 px.
 
 use glam::Vec2;
 
@@ -24,12 +32,11 @@ impl RgbFrame {
         }
     }
 
-    /// Bilinear sample at a point in pixel coordinates (pixel centres at +0.5), clamped to the
-    /// edge. Returns RGB in 0..1.
+    /// Bilinear sample at a point in frame coordinates (pixel centres at whole numbers),
+    /// clamped to the edge. Returns RGB in 0..1.
     fn sample(&self, p: Vec2) -> [f32; 3] {
         let (w, h) = (self.width as i32, self.height as i32);
-        let x = p.x - 0.5;
-        let y = p.y - 0.5;
+        let (x, y) = (p.x, p.y);
         let (x0, y0) = (x.floor(), y.floor());
         let (fx, fy) = (x - x0, y - y0);
         let px = |xi: i32, yi: i32| {
@@ -78,6 +85,14 @@ impl Roi {
         self.center + Vec2::new(c * local.x - s * local.y, s * local.x + c * local.y)
     }
 
+    /// Where input pixel (`u`, `v`) of an `n × n` crop reads the frame: the box's corner plus
+    /// `u` and `v` steps of `side / n`; mirrored, the crop's pixels in reverse order along
+    /// each row (pixel `u` is unmirrored pixel `n − 1 − u`).
+    pub fn input_pixel(&self, u: usize, v: usize, n: usize, mirror: bool) -> Vec2 {
+        let u = if mirror { n - 1 - u } else { u };
+        self.to_frame(Vec2::new(u as f32, v as f32) / n as f32)
+    }
+
     /// Samples the crop into `out` as `n × n × 3` floats (NHWC), mapped from 0..1 to
     /// `lo..hi`; `mirror` flips it left-right (the iris model sees every eye as a left eye).
     /// Outside the frame the edge pixels repeat.
@@ -95,11 +110,7 @@ impl Roi {
             out.clear();
             for v in 0..n {
                 for u in 0..n {
-                    let uu = if mirror { n - 1 - u } else { u };
-                    let p = self.to_frame(Vec2::new(
-                        (uu as f32 + 0.5) / n as f32,
-                        (v as f32 + 0.5) / n as f32,
-                    ));
+                    let p = self.input_pixel(u, v, n, mirror);
                     out.extend(frame.sample(p).iter().map(|c| lo + c * (hi - lo)));
                 }
             }
@@ -111,10 +122,8 @@ impl Roi {
         let step = self.side / n as f32;
         let du = Vec2::new(c, s) * step;
         let dv = Vec2::new(-s, c) * step;
-        let half = (step - self.side) * 0.5;
-        // Pixel centres at +0.5: the bilinear sample works from `p − 0.5`.
-        let origin =
-            self.center + Vec2::new(c, s) * half + Vec2::new(-s, c) * half - Vec2::splat(0.5);
+        let half = -self.side * 0.5;
+        let origin = self.center + Vec2::new(c, s) * half + Vec2::new(-s, c) * half;
         let scale = (hi - lo) / 255.0;
         let (w, h) = (frame.width as i32, frame.height as i32);
         let row_len = frame.width as usize * 3;
@@ -154,8 +163,7 @@ impl Roi {
                 if inside(x, y) {
                     sample_at(data, row_len, x, y, lo, to_out, px);
                 } else {
-                    let p = Vec2::new(x as f32, y as f32) / POS + Vec2::splat(0.5);
-                    let rgb = frame.sample(p);
+                    let rgb = frame.sample(Vec2::new(x as f32, y as f32) / POS);
                     for k in 0..3 {
                         px[k] = lo + rgb[k] * (hi - lo);
                     }
@@ -419,12 +427,7 @@ mod tests {
             roi.sample(&frame, n, -1.0, 1.0, mirror, &mut out);
             for v in 0..n {
                 for u in 0..n {
-                    let uu = if mirror { n - 1 - u } else { u };
-                    let p = roi.to_frame(Vec2::new(
-                        (uu as f32 + 0.5) / n as f32,
-                        (v as f32 + 0.5) / n as f32,
-                    ));
-                    let want = frame.sample(p);
+                    let want = frame.sample(roi.input_pixel(u, v, n, mirror));
                     let i = (v * n + u) * 3;
                     for k in 0..3 {
                         let got = (out[i + k] + 1.0) / 2.0;

@@ -44,6 +44,12 @@ pub enum LandmarkModel {
 }
 
 impl LandmarkModel {
+    /// Both, the face mesh and iris models first.
+    pub const ALL: [LandmarkModel; 2] = [
+        LandmarkModel::FaceMeshAndIris,
+        LandmarkModel::FaceMeshWithAttention,
+    ];
+
     /// The name used in files and messages (`face-mesh-and-iris`, `face-mesh-with-attention`).
     pub fn name(self) -> &'static str {
         match self {
@@ -157,11 +163,6 @@ impl FaceTracker {
         self
     }
 
-    /// Whether the next frame runs the single face mesh with attention.
-    pub fn runs_one_model(&self) -> bool {
-        self.one_model
-    }
-
     /// The landmark models the next frame runs.
     pub fn model(&self) -> LandmarkModel {
         if self.one_model {
@@ -180,21 +181,21 @@ impl FaceTracker {
         }
     }
 
+    /// Whether this engine can run `model` (every engine runs the face mesh and iris models).
+    pub fn can_run(&self, model: LandmarkModel) -> bool {
+        model == LandmarkModel::FaceMeshAndIris || self.engine.offers_face_with_irises()
+    }
+
     /// Runs `model` from the next frame on (a profile is read with the models it was
     /// calibrated with); an error, and no change, when the engine cannot run it.
     pub fn use_model(&mut self, model: LandmarkModel) -> Result<(), GazeError> {
-        match model {
-            LandmarkModel::FaceMeshAndIris => self.one_model = false,
-            LandmarkModel::FaceMeshWithAttention if self.engine.offers_face_with_irises() => {
-                self.one_model = true
-            }
-            LandmarkModel::FaceMeshWithAttention => {
-                return Err(GazeError::LandmarkModel {
-                    wanted: model,
-                    engine: self.engine.describe(),
-                });
-            }
+        if !self.can_run(model) {
+            return Err(GazeError::LandmarkModel {
+                wanted: model,
+                engine: self.engine.describe(),
+            });
         }
+        self.one_model = model == LandmarkModel::FaceMeshWithAttention;
         Ok(())
     }
 

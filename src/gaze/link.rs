@@ -254,12 +254,16 @@ pub struct EyeLink {
     pub engine: String,
     /// The source, described.
     pub source: String,
+    /// The landmark models the engine can run (a profile of others reads no actions).
+    pub landmarks: Vec<LandmarkModel>,
 }
 
 impl EyeLink {
     /// Starts the gaze thread on `spec`, reading actions with `profile` (none: features only,
     /// for calibration) and the classifier and filter of `tuning`. Returns once the engine is
-    /// loaded (an error if it cannot be); the source opens on the thread.
+    /// loaded (an error if it cannot be); the source opens on the thread. A profile of
+    /// landmark models the engine cannot run is not read (features only), and the first
+    /// message says why ([`LinkProblem::Profile`]).
     pub fn start(
         spec: GazeSourceSpec,
         profile: Option<Profile>,
@@ -279,23 +283,38 @@ impl EyeLink {
         let thread = std::thread::Builder::new()
             .name("gaze".into())
             .spawn(move || {
-                let pipeline = if let GazeSourceSpec::Stream(_) = spec {
-                    let _ = ready_tx.send(Ok("recorded features (no inference)".to_string()));
-                    GazePipeline::recorded(profile, &tuning)
+                let runs = |p: &GazePipeline| {
+                    LandmarkModel::ALL
+                        .into_iter()
+                        .filter(|m| p.can_run(*m))
+                        .collect::<Vec<_>>()
+                };
+                let (pipeline, profile_problem) = if let GazeSourceSpec::Stream(_) = spec {
+                    let pipe = GazePipeline::recorded(profile, &tuning);
+                    let _ = ready_tx.send(Ok((
+                        "recorded features (no inference)".to_string(),
+                        runs(&pipe),
+                    )));
+                    (pipe, None)
                 } else {
                     let opened = open_engine(engine, &ModelSet::builtin()).and_then(|(e, note)| {
                         let d = e.describe();
-                        let mut pipe = GazePipeline::new(FaceTracker::new(e), None, &tuning)?;
-                        pipe.set_profile(profile)?;
-                        Ok((pipe, d, note))
+                        Ok((
+                            GazePipeline::new(FaceTracker::new(e), None, &tuning)?,
+                            d,
+                            note,
+                        ))
                     });
                     match opened {
-                        Ok((pipe, d, note)) => {
-                            let _ = ready_tx.send(Ok(match note {
+                        Ok((mut pipe, d, note)) => {
+                            let d = match note {
                                 Some(n) => format!("{d} — {n}"),
                                 None => d,
-                            }));
-                            pipe
+                            };
+                            let _ = ready_tx.send(Ok((d, runs(&pipe))));
+                            // A profile the engine cannot run: features only, and said so.
+                            let problem = pipe.set_profile(profile).err();
+                            (pipe, problem)
                         }
                         Err(e) => {
                             let _ = ready_tx.send(Err(e));
@@ -309,6 +328,11 @@ impl EyeLink {
                     control: control_rx,
                     prompt: None,
                 };
+                if let Some(e) = profile_problem {
+                    thread.send(EyeMessage::problem(LinkProblem::Profile {
+                        message: e.to_string(),
+                    }));
+                }
                 match spec {
                     GazeSourceSpec::Stream(path) => thread.play_stream(&path),
                     GazeSourceSpec::Camera(req) => thread
@@ -321,7 +345,7 @@ impl EyeLink {
                 }
             })
             .map_err(GazeError::ThreadSpawn)?;
-        let engine = ready_rx
+        let (engine, landmarks) = ready_rx
             .recv_timeout(READY_TIMEOUT)
             .map_err(|_| GazeError::ThreadNotReady)??;
         Ok(Self {
@@ -330,6 +354,7 @@ impl EyeLink {
             control,
             engine,
             source: label,
+            landmarks,
         })
     }
 
@@ -600,5 +625,38 @@ mod tests {
         );
         let (_, got) = play("broken.json", "[{", 1);
         assert!(matches!(got[0].error, Some(LinkProblem::Open { retrying, .. }) if !retrying));
+    }
+
+    #[test]
+    fn a_profile_the_engine_cannot_run_starts_the_link_reading_features_and_says_why() {
+        let profile = Profile {
+            version: super::super::calibrate::PROFILE_VERSION,
+            user: "u".into(),
+            features: Vec::new(),
+            actions: Vec::new(),
+            neutral_head_rad: [0.0; 3],
+            face_scale_px: 100.0,
+            landmarks: LandmarkModel::FaceMeshWithAttention,
+        };
+        let spec = GazeSourceSpec::from_path("tests/data/astronaut.png".into());
+        let link = EyeLink::start(spec, Some(profile), EngineChoice::Tract, Tuning::default())
+            .expect("the link starts all the same");
+        assert_eq!(link.landmarks, vec![LandmarkModel::FaceMeshAndIris]);
+        let (mut got, until) = (Vec::new(), Instant::now() + Duration::from_secs(30));
+        while got.len() < 2 && Instant::now() < until {
+            got.extend(link.drain());
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        assert!(!got.is_empty(), "no message in 30 s");
+        let Some(LinkProblem::Profile { message }) = &got[0].error else {
+            panic!("first message: {:?}", got[0].error);
+        };
+        assert!(message.contains("face-mesh-with-attention"), "{message}");
+        assert!(
+            got[1..]
+                .iter()
+                .all(|m| m.features.is_some() && m.action.is_none()),
+            "features, no actions"
+        );
     }
 }

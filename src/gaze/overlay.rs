@@ -18,7 +18,7 @@ fn dot(f: &mut RgbFrame, p: Vec2, r: i32, c: [u8; 3]) {
     for dy in -r..=r {
         for dx in -r..=r {
             if dx * dx + dy * dy <= r * r {
-                put(f, p.x as i32 + dx, p.y as i32 + dy, c);
+                put(f, p.x.round() as i32 + dx, p.y.round() as i32 + dy, c);
             }
         }
     }
@@ -28,7 +28,7 @@ fn line(f: &mut RgbFrame, a: Vec2, b: Vec2, c: [u8; 3]) {
     let n = (b - a).length().ceil().max(1.0) as i32;
     for k in 0..=n {
         let p = a + (b - a) * (k as f32 / n as f32);
-        put(f, p.x as i32, p.y as i32, c);
+        put(f, p.x.round() as i32, p.y.round() as i32, c);
     }
 }
 
@@ -56,7 +56,7 @@ pub fn draw(frame: &mut RgbFrame, face: Option<&Face>, features: Option<&Feature
         return;
     };
     for p in &face.landmarks {
-        put(frame, p.x as i32, p.y as i32, [60, 220, 90]);
+        put(frame, p.x.round() as i32, p.y.round() as i32, [60, 220, 90]);
     }
     let roi = face.right_eye.roi;
     let corners = [Vec2::ZERO, Vec2::X, Vec2::ONE, Vec2::Y].map(|c| roi.to_frame(c));

@@ -126,6 +126,12 @@ impl GazePipeline {
         }
     }
 
+    /// Whether `model`'s landmarks can be run here (always, for a recorded stream: its
+    /// features carry their own).
+    pub fn can_run(&self, model: LandmarkModel) -> bool {
+        self.tracker.as_ref().is_none_or(|t| t.can_run(model))
+    }
+
     /// The landmark models the next frame runs; `None` for a recorded-stream pipeline.
     pub fn landmarks(&self) -> Option<LandmarkModel> {
         self.tracker.as_ref().map(FaceTracker::model)

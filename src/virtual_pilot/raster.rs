@@ -85,7 +85,9 @@ impl Default for Look {
     }
 }
 
-/// What a rendered frame shows, known exactly: for tests and for scoring the pipeline.
+/// What a rendered frame shows, known exactly: for tests and for scoring the pipeline. In the
+/// gaze pipeline's frame coordinates (`crate::gaze::crop`: pixel centres at whole numbers;
+/// the renderer itself samples pixel `x` at `x + 0.5` of its projection).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Truth {
     /// Where each iris's centre is in the image, px: right eye, left eye.
@@ -316,7 +318,10 @@ pub(super) struct Scratch {
 /// Where the irises and corners are; `screen` is the posed vertices already projected.
 fn truth(posed: &PosedFace, screen: &[Option<Vec2>], cam: &Webcam) -> Truth {
     use super::face::EYE_CORNERS;
-    let px = |p: Vec3| cam.project(p).unwrap_or(Vec2::splat(-1.0));
+    let px = |p: Vec3| {
+        cam.project(p)
+            .map_or(Vec2::splat(-1.0), |q| q - Vec2::splat(0.5))
+    };
     let inside =
         |q: Vec2| q.x >= 0.0 && q.y >= 0.0 && q.x < cam.width as f32 && q.y < cam.height as f32;
     Truth {
