@@ -414,11 +414,10 @@ pub struct Calibration {
     tuning: ClassifierTuning,
     /// The profile being redone's reference poses: face-mesh view, eye view (if it has one).
     reference: Option<(PoseReference, Option<PoseReference>)>,
-    /// The landmark models of the frames taken: the profile's being redone (`fixed`), else
-    /// the first captured frame's. A frame of other models is skipped, as one with no face is.
+    /// The landmark models of the frames taken: the profile's being redone (the one
+    /// `reference` is of), else the first captured frame's. A frame of other models is
+    /// skipped, as one with no face is.
     landmarks: Option<LandmarkModel>,
-    /// Whether `landmarks` is the redone profile's.
-    fixed: bool,
     /// Frames skipped for being of other landmark models.
     skipped: usize,
 }
@@ -437,7 +436,6 @@ impl Calibration {
             tuning: ClassifierTuning::default(),
             reference: None,
             landmarks: None,
-            fixed: false,
             skipped: 0,
         }
     }
@@ -450,7 +448,6 @@ impl Calibration {
     pub fn against(mut self, tuning: &ClassifierTuning, profile: Option<&Profile>) -> Self {
         self.tuning = *tuning;
         self.landmarks = profile.map(|p| p.landmarks);
-        self.fixed = profile.is_some();
         self.reference = profile.map(|p| {
             (
                 PoseReference::of(p, View::Mesh).expect("the face-mesh view is always there"),
@@ -529,7 +526,8 @@ impl Calibration {
     /// stay), so that frames measured before the tracker switched models do not hold the
     /// whole calibration to the old ones.
     fn takes(&mut self, model: LandmarkModel) -> bool {
-        let first = !self.fixed && self.captured.is_empty() && self.done.is_empty();
+        let redo = self.reference.is_some();
+        let first = !redo && self.captured.is_empty() && self.done.is_empty();
         if first {
             self.landmarks = Some(model);
         }
