@@ -151,6 +151,16 @@ pub struct LandmarkFit {
     /// feature by how steady it really is. Measured on the virtual pilot: the residual spread
     /// of compensated features on the fitting persons, the grid value that reads them best.
     pub nuisance_sd: [f32; 4],
+    /// The eye view's nuisance spread per action, in [`crate::control::GazeAction::ALL`]'s
+    /// order (units as [`LandmarkFit::nuisance_sd`]): an eye turned far to one side or looking
+    /// down moves more with the head than one at the centre, so its distances are taken in
+    /// its own spread. `nuisance_sd` scaled per feature by how much more or less that action's
+    /// compensated features spread than all actions' on the fitting persons' posed frames
+    /// (their median absolute deviations; `scripts/gaze/two_views.py`). `None` (a fit written
+    /// before December 24): `nuisance_sd` for every action. The face-mesh view, where `raise`
+    /// is read, keeps `nuisance_sd` for all.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eye_nuisance_sd_by_action: Option<[[f32; 4]; 10]>,
     /// Openness below which the eye counts as closed, as a share of the calibrated squint's
     /// (`Classifier::closed_openness`). The iris model's lids read a closed eye at about half
     /// a squint: 0.7 flags 68 % of the fitting persons' blink frames (upper lid under 0.3)
@@ -167,6 +177,7 @@ impl LandmarkFit {
             pose: PoseCompensation::mesh(),
             eye_pose: PoseCompensation::eye(),
             nuisance_sd: [0.02, 0.02, 0.01, 0.003],
+            eye_nuisance_sd_by_action: Some(EYE_NUISANCE_SD_BY_ACTION),
             closed_of_squint: 0.7,
         }
     }
@@ -183,7 +194,7 @@ impl LandmarkFit {
     }
 
     /// The single face mesh with attention's fit (`scripts/gaze/two_views.py --prefix
-    /// ATTENTION_` on persons 101–116 read with `--engine litert-one`).
+    /// ATTENTION_ --from-means` on persons 101–116 read with `--engine litert-one`).
     pub fn attention() -> Self {
         Self {
             pose: PoseCompensation {
@@ -199,6 +210,7 @@ impl LandmarkFit {
                 brow: COEF_ATTENTION_EYE_BROW,
             },
             nuisance_sd: ATTENTION_NUISANCE_SD,
+            eye_nuisance_sd_by_action: Some(ATTENTION_EYE_NUISANCE_SD_BY_ACTION),
             closed_of_squint: 0.4,
         }
     }
@@ -318,37 +330,62 @@ const COEF_EYE_BROW: [f32; POSE_TERMS] = [
     -0.01307,
 ];
 
-// Written by `scripts/gaze/two_views.py --prefix ATTENTION_` (the single face mesh with
-// attention; its docstring says how the frames were made).
+// Written by `scripts/gaze/two_views.py --prefix ATTENTION_ --from-means` (the single face
+// mesh with attention; its docstring says how the frames were made).
 const COEF_ATTENTION_HORIZONTAL: [f32; POSE_TERMS] = [
-    -0.4703, 0.02751, -0.2384, -0.191, -0.5537, 0.3973, 0.2754, 0.2836, -0.3002, -0.8983, -0.1726,
+    -0.4433, 0.03998, -0.249, -0.172, -0.3923, -0.1497, 0.354, 0.2438, -0.1775, -0.7326, 0.1506,
 ];
 const COEF_ATTENTION_VERTICAL: [f32; POSE_TERMS] = [
-    0.05191, 0.01108, 0.001966, 0.2951, -0.5187, 0.224, 0.7155, 0.4448, -0.02158, -0.07394, 0.2985,
+    0.03839, 0.01806, -0.006058, 0.2578, -0.2829, 1.156, 0.5761, 0.3716, -0.1339, -0.03189, 0.1652,
 ];
 const COEF_ATTENTION_OPENNESS: [f32; POSE_TERMS] = [
-    -0.1019, 0.02923, 0.3754, -0.0947, 0.07009, -1.48, 0.477, 0.04676, -0.1042, -0.0756, -0.9691,
+    -0.0809, -0.01178, 0.3949, 0.007929, 0.1076, -2.116, 0.268, 0.02086, -0.04345, 0.0567, -1.052,
 ];
 const COEF_ATTENTION_BROW: [f32; POSE_TERMS] = [
-    0.09705, -0.1564, -0.03888, -0.0527, -0.03466, -0.3386, -0.05706, -0.222, 0.2138, 0.07007,
-    -0.2975,
+    0.08552, -0.1508, -0.01415, -0.03168, -0.2198, -0.5088, -0.04228, -0.1911, 0.1999, -0.01665,
+    -0.2603,
 ];
 const COEF_ATTENTION_EYE_HORIZONTAL: [f32; POSE_TERMS] = [
-    -0.2408, -0.04072, -0.1072, -0.195, -0.3913, -0.1051, 0.1539, 0.03211, -0.09228, -0.2618,
-    0.01967,
+    -0.2254, -0.02255, -0.1532, -0.1461, 0.212, -0.4932, 0.1648, 0.04218, -0.06721, -0.3028, 0.4742,
 ];
 const COEF_ATTENTION_EYE_VERTICAL: [f32; POSE_TERMS] = [
-    -0.0003653, 0.06802, -0.1752, 0.1591, 0.1649, -0.6778, 0.1552, 0.1842, -0.02392, -0.2385,
-    0.2684,
+    -0.005487, 0.05889, -0.1393, 0.1008, 0.1756, -0.1941, 0.1736, 0.1244, -0.07492, -0.3535, 0.188,
 ];
 const COEF_ATTENTION_EYE_OPENNESS: [f32; POSE_TERMS] = [
-    -0.1067, 0.015, 0.4072, 0.07796, 0.3955, -1.927, 0.4292, 0.1469, -0.0881, -0.05516, -0.8781,
+    -0.08764, -0.01364, 0.4612, 0.3, -0.2731, -2.269, 0.2676, 0.01536, -0.04028, 0.09311, -1.111,
 ];
 const COEF_ATTENTION_EYE_BROW: [f32; POSE_TERMS] = [
-    0.09631, -0.1591, -0.02934, 0.02139, -0.1048, -0.7114, -0.03713, -0.1849, 0.2393, 0.07634,
-    -0.288,
+    0.08515, -0.1508, 0.01276, 0.04211, -0.1576, -0.6882, -0.03967, -0.1924, 0.2006, -0.01709,
+    -0.2696,
 ];
-const ATTENTION_NUISANCE_SD: [f32; 4] = [0.03, 0.02, 0.02, 0.006];
+const ATTENTION_NUISANCE_SD: [f32; 4] = [0.02, 0.02, 0.02, 0.003];
+const ATTENTION_EYE_NUISANCE_SD_BY_ACTION: [[f32; 4]; 10] = [
+    [0.01136, 0.01741, 0.01856, 0.002811],
+    [0.02226, 0.01876, 0.02253, 0.003148],
+    [0.0196, 0.02046, 0.01828, 0.003191],
+    [0.02499, 0.01987, 0.01929, 0.002791],
+    [0.02609, 0.0251, 0.02441, 0.003242],
+    [0.03098, 0.02811, 0.02985, 0.003657],
+    [0.0123, 0.01721, 0.01343, 0.002929],
+    [0.01336, 0.01623, 0.0171, 0.002732],
+    [0.01355, 0.01519, 0.01428, 0.002566],
+    [0.0146, 0.0179, 0.01668, 0.002776],
+];
+
+// Written by `scripts/gaze/two_views.py --nuisance 0.02,0.02,0.01,0.003` on the frames the
+// face mesh and iris models' weights above were fitted on (it reproduces those weights).
+const EYE_NUISANCE_SD_BY_ACTION: [[f32; 4]; 10] = [
+    [0.01476, 0.02187, 0.009905, 0.003259],
+    [0.0223, 0.02018, 0.01047, 0.00316],
+    [0.0153, 0.02197, 0.01127, 0.002532],
+    [0.01677, 0.01758, 0.008879, 0.003101],
+    [0.02995, 0.02187, 0.01112, 0.002628],
+    [0.02375, 0.01829, 0.006864, 0.002967],
+    [0.02402, 0.01978, 0.008362, 0.00305],
+    [0.01617, 0.01892, 0.008378, 0.00274],
+    [0.01431, 0.01857, 0.007995, 0.003483],
+    [0.01628, 0.02039, 0.01455, 0.002953],
+];
 
 impl Default for ClassifierTuning {
     fn default() -> Self {
@@ -544,5 +581,20 @@ mod tests {
         assert_eq!(t.reject_distance_sd, 7.0);
         assert_eq!(t.face_mesh_and_iris, LandmarkFit::face_mesh_and_iris());
         assert_eq!(t.face_mesh_with_attention, LandmarkFit::attention());
+    }
+
+    #[test]
+    fn a_fit_written_before_the_spread_per_action_reads_every_action_in_its_nuisance_spread() {
+        for fit in [LandmarkFit::face_mesh_and_iris(), LandmarkFit::attention()] {
+            let table = fit.eye_nuisance_sd_by_action.expect("both fits have one");
+            assert!(table.iter().flatten().all(|&v| v > 0.0 && v < 0.1));
+            let mut old = fit;
+            old.eye_nuisance_sd_by_action = None;
+            let text = ron::to_string(&old).unwrap();
+            assert!(!text.contains("eye_nuisance_sd_by_action"), "{text}");
+            assert_eq!(ron::from_str::<LandmarkFit>(&text).unwrap(), old);
+            let text = ron::to_string(&fit).unwrap();
+            assert_eq!(ron::from_str::<LandmarkFit>(&text).unwrap(), fit);
+        }
     }
 }

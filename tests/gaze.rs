@@ -855,6 +855,32 @@ fn raise_is_read_in_the_face_mesh_view_and_the_other_actions_in_the_eye_view() {
 }
 
 #[test]
+fn the_eye_view_takes_each_action_s_distance_in_that_action_s_own_spread() {
+    let profile = with_eye_view(synthetic_profile());
+    let (left, far_left) = (GazeAction::Left, GazeAction::FarLeft);
+    let mesh = profile.stats(left).unwrap().mean;
+    let eye = |a: GazeAction| profile.stats(a).and_then(|s| s.eye).unwrap().mean;
+    // In the eye view, a little nearer far-left's mean than left's (horizontal 0.25 and
+    // 0.38 there); the face-mesh view says left, so it is not a raise and the eye view reads.
+    let h = eye(far_left)[0] + 0.45 * (eye(left)[0] - eye(far_left)[0]);
+    let frame = two_views(mesh, Some([h, eye(left)[1]]));
+    let read = |by_action: Option<[[f32; 4]; 10]>| {
+        let mut tuning = ClassifierTuning::default();
+        tuning.face_mesh_and_iris.eye_nuisance_sd_by_action = by_action;
+        Classifier::new(profile.clone(), tuning).read(&frame).action
+    };
+    // One spread for all: the nearer.
+    assert_eq!(read(None), far_left);
+    let nuisance = ClassifierTuning::default().face_mesh_and_iris.nuisance_sd;
+    assert_eq!(read(Some([nuisance; 10])), far_left);
+    // Left's gaze spreads three times as far under head pose: the frame is within left's.
+    let mut table = [nuisance; 10];
+    let k = GazeAction::ALL.iter().position(|&a| a == left).unwrap();
+    table[k][0] *= 3.0;
+    assert_eq!(read(Some(table)), left);
+}
+
+#[test]
 fn a_calibration_keeps_the_eye_view_only_when_every_frame_has_it() {
     let run = |eye_everywhere: bool| {
         let mut cal = Calibration::new(&[GazeAction::Center, GazeAction::Left], 0.0, 3);

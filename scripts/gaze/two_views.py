@@ -1,23 +1,34 @@
 #!/usr/bin/env python3
-"""Fits one landmark model's whole `tuning::LandmarkFit` (both views' pose compensation and the
-nuisance spread) and measures it the way the classifier reads: `raise` in the face-mesh view
-with its margin, the other nine actions in the eye view. What `LandmarkFit::attention` was
-made with:
+"""Fits one landmark model's whole `tuning::LandmarkFit` (both views' pose compensation, the
+nuisance spread and the eye view's spread per action) and measures it the way the classifier
+reads: `raise` in the face-mesh view with its margin, the other nine actions in the eye view.
+What `LandmarkFit::attention` was made with:
 
     gazerace gaze eval --persons 16 --first-seed 101 --frontal-blocks 1 --nuisance \
         --posed-blocks 6 --engine litert-one --frames train.csv
     gazerace gaze eval --persons 5 --first-seed 1 --nuisance --engine litert-one \
         --frames test1.csv   # and 6, 11, 16, 21
-    python3 scripts/gaze/two_views.py [--prefix ATTENTION_] train.csv [test1.csv …]
+    python3 scripts/gaze/two_views.py --prefix ATTENTION_ --from-means train.csv [test1.csv …]
+
+and the two models' spread per action (their weights and nuisance spread are `fit_pose.py`'s,
+which this reproduces on the same frames):
+
+    python3 scripts/gaze/two_views.py --nuisance 0.02,0.02,0.01,0.003 train.csv [tests …]
 
 The weights are `fit_pose.py`'s and `fit_pose.py --eye`'s (least squares on the fitting
-persons' held posed frames). The nuisance spread, one for both views as the classifier takes
-it, is the value of a small grid that reads the fitting persons best (frontal % + posed %,
-per frame). It prints the Rust constants for `src/tuning.rs`, then per file (the fitting
-persons first) the per-frame accuracy frontal and posed, the share of held `raise` frames
-read `raise`, and the frames read `raise` that were meant as another action. Held frames are
-those `fit_pose.py` scores (0.35 s after the intent changed, eyes open); the temporal filter
-is not modelled (`gazerace gaze eval` gives the filtered figures). Last, for candidates of
+persons' held posed frames; with `--from-means`, the terms taken at each frame's intended
+action's calibrated mean rather than at its measured features, which reads the single model
+better and the two models worse). The eye view's spread per action is the nuisance spread
+scaled, per feature, by how much more or less that action's compensated features spread on
+the fitting persons' posed frames than all actions' do (the median absolute deviation, as
+the residuals are heavy-tailed; `LandmarkFit::eye_nuisance_sd_by_action`). The nuisance
+spread, one for both views as the classifier takes it, is the value of a small grid that
+reads the fitting persons best (frontal % + posed %, per frame), unless `--nuisance` gives
+it. It prints the Rust constants for `src/tuning.rs`, then per file (the fitting persons
+first) the per-frame accuracy frontal and posed, the share of held `raise` frames read
+`raise`, and the frames read `raise` that were meant as another action. Held frames are those
+`fit_pose.py` scores (0.35 s after the intent changed, eyes open); the temporal filter is not
+modelled (`gazerace gaze eval` gives the filtered figures). Last, for candidates of
 `LandmarkFit::closed_of_squint`, the share of the fitting persons' frames whose openness is
 below that share of their calibrated squint's: of the blink frames (the rendered upper lid
 under 0.3) and of the others, all and held far-right. Needs numpy and pandas.
@@ -46,13 +57,30 @@ def views(path):
 
 
 def distances(g, cal_p, w, nuisance):
-    """Distances of frames `g` to each calibrated action, in the classifier's spreads."""
+    """Distances of frames `g` to each calibrated action, in the classifier's spreads
+    (`nuisance`: one spread per feature, or one row per action in `ACTIONS` order)."""
     head0, stats = fp.profile(cal_p, w)
     pooled = np.maximum(np.sqrt(np.mean([s[1] ** 2 for s in stats.values()], axis=0)), fp.NOISE_FLOOR)
-    scale = np.hypot(pooled, nuisance)
+    scale = np.hypot(pooled, np.broadcast_to(nuisance, (len(ACTIONS), 4)))
     X = fp.compensate(g, head0, stats["center"][0], w)
     M = np.array([stats[a][0] for a in ACTIONS])
-    return np.sqrt((((X[:, None, :] - M[None]) / scale) ** 2).sum(-1))
+    return np.sqrt((((X[:, None, :] - M[None]) / scale[None]) ** 2).sum(-1))
+
+
+def action_shape(cal, held, w):
+    """Per action (rows in `ACTIONS` order) and feature, how much more or less its compensated
+    features spread on the posed held frames than all actions' do: each action's median
+    absolute deviation from its calibrated mean over the root mean square of those."""
+    resid = {a: [] for a in ACTIONS}
+    for p, g in held[held.posed].groupby("person"):
+        head0, stats = fp.profile(cal[cal.person == p], w)
+        X = fp.compensate(g, head0, stats["center"][0], w)
+        for a in ACTIONS:
+            m = g.intent.values == a
+            resid[a].append(X[m] - stats[a][0])
+    mad = np.array([1.4826 * np.median(np.abs(r - np.median(r, 0)), 0)
+                    for r in (np.vstack(resid[a]) for a in ACTIONS)])
+    return mad / np.sqrt((mad ** 2).mean(0))
 
 
 def read(mesh, eye):
@@ -73,14 +101,15 @@ def read(mesh, eye):
     return np.array(out)
 
 
-def score(data, w_mesh, w_eye, nuisance):
-    """(frontal %, posed %, raise recall %, false raise frames) on one file's held frames."""
+def score(data, w_mesh, w_eye, nuisance, shape):
+    """(frontal %, posed %, raise recall %, false raise frames) on one file's held frames, the
+    eye view's spread per action `nuisance` × `shape`."""
     (cal_m, held_m), (cal_e, held_e) = data
     rows = []
     for p, g in held_m.groupby("person"):
         ge = held_e.loc[g.index]
         r = read(distances(g, cal_m[cal_m.person == p], w_mesh, nuisance),
-                 distances(ge, cal_e[cal_e.person == p], w_eye, nuisance))
+                 distances(ge, cal_e[cal_e.person == p], w_eye, nuisance * shape))
         rows.append(pd.DataFrame({"ok": r == g.intent.values, "posed": g.posed.values,
                                   "read_raise": r == "raise", "meant_raise": g.intent.values == "raise"}))
     s = pd.concat(rows, ignore_index=True)
@@ -108,24 +137,36 @@ def closed_shares(path):
 
 def main():
     args = sys.argv[1:]
-    prefix = ""
+    prefix, nuisance = "", None
     if "--prefix" in args:
         i = args.index("--prefix")
         prefix = args[i + 1]
         del args[i:i + 2]
+    if "--nuisance" in args:
+        i = args.index("--nuisance")
+        nuisance = tuple(float(v) for v in args[i + 1].split(","))
+        del args[i:i + 2]
+    from_means = "--from-means" in args
+    args = [a for a in args if a != "--from-means"]
     train = views(args[0])
     (cal_m, held_m), (cal_e, held_e) = train
-    w_mesh, _ = fp.fit(cal_m, held_m)
-    w_eye, _ = fp.fit(cal_e, held_e)
-    nuisance = max(GRID, key=lambda n: sum(score(train, w_mesh, w_eye, np.array(n))[:2]))
+    w_mesh, _ = fp.fit(cal_m, held_m, from_means=from_means)
+    w_eye, _ = fp.fit(cal_e, held_e, from_means=from_means)
+    shape = action_shape(cal_e, held_e, w_eye)
+    if nuisance is None:
+        nuisance = max(GRID, key=lambda n: sum(score(train, w_mesh, w_eye, np.array(n), shape)[:2]))
     for view, w in [("", w_mesh), ("EYE_", w_eye)]:
         for name, row in zip(["HORIZONTAL", "VERTICAL", "OPENNESS", "BROW"], w):
             print(f"const COEF_{prefix}{view}{name}: [f32; POSE_TERMS] = [{', '.join(f'{v:.4}' for v in row)}];")
     print(f"const {prefix}NUISANCE_SD: [f32; 4] = [{', '.join(str(v) for v in nuisance)}];")
-    print("per frame: frontal %, posed %, raise read as raise %, false raise frames")
+    rows = ", ".join("[" + ", ".join(f"{v:.4}" for v in row) + "]" for row in np.array(nuisance) * shape)
+    print(f"const {prefix}EYE_NUISANCE_SD_BY_ACTION: [[f32; 4]; 10] = [{rows}];")
+    print("per frame: frontal %, posed %, raise read as raise %, false raise frames"
+          " (with the spread per action; without it)")
     for path, data in [(args[0], train)] + [(a, views(a)) for a in args[1:]]:
-        f, p, r, fr = score(data, w_mesh, w_eye, np.array(nuisance))
-        print(f"  {path}: {f:.1f} {p:.1f} {r:.0f} {fr}")
+        f, p, r, fr = score(data, w_mesh, w_eye, np.array(nuisance), shape)
+        f0, p0, r0, fr0 = score(data, w_mesh, w_eye, np.array(nuisance), np.ones_like(shape))
+        print(f"  {path}: {f:.1f} {p:.1f} {r:.0f} {fr}; {f0:.1f} {p0:.1f} {r0:.0f} {fr0}")
     print("closed below this share of the squint's openness (fitting persons):")
     closed_shares(args[0])
 

@@ -117,14 +117,19 @@ pub fn compensate_in(
     Some(std::array::from_fn(|k| v[k] - shift[k]))
 }
 
-/// How one view measures: its reference pose and, per feature, the standard deviation
-/// distances are taken in (the profile's pooled spread in that view and the tuning's
-/// nuisance spread, in quadrature).
+/// How one view measures: its reference pose and, per action (in [`GazeAction::ALL`]'s
+/// order) and feature, the standard deviation distances are taken in (the profile's pooled
+/// spread in that view and the tuning's nuisance spread, in quadrature).
 #[derive(Debug, Clone, Copy)]
 struct ViewScale {
     view: View,
     reference: PoseReference,
-    scale: [f32; 4],
+    scale: [[f32; 4]; 10],
+}
+
+/// `a`'s place in [`GazeAction::ALL`].
+fn action_index(a: GazeAction) -> usize {
+    GazeAction::ALL.iter().position(|&x| x == a).unwrap_or(0)
 }
 
 /// The per-frame classifier: a profile and the thresholds it is read with, with the fit of
@@ -141,13 +146,20 @@ pub struct Classifier {
 impl Classifier {
     /// A classifier for a calibrated profile, with the given thresholds.
     pub fn new(profile: Profile, tuning: ClassifierTuning) -> Self {
-        let nuisance_sd = tuning.fit(profile.landmarks).nuisance_sd;
+        let fit = tuning.fit(profile.landmarks);
         let view = |view: View| {
             let pooled = profile.pooled_sd_in(view)?;
+            let nuisance = |a: usize| match (view, &fit.eye_nuisance_sd_by_action) {
+                (View::Eye, Some(by_action)) => by_action[a],
+                _ => fit.nuisance_sd,
+            };
             Some(ViewScale {
                 view,
                 reference: PoseReference::of(&profile, view)?,
-                scale: std::array::from_fn(|k| pooled[k].hypot(nuisance_sd[k]).max(1e-6)),
+                scale: std::array::from_fn(|a| {
+                    let n = nuisance(a);
+                    std::array::from_fn(|k| pooled[k].hypot(n[k]).max(1e-6))
+                }),
             })
         };
         Self {
@@ -161,12 +173,14 @@ impl Classifier {
     /// How far (compensated) face-mesh view features `v` are from `s`'s calibration, in the
     /// classifier's standard deviations.
     pub fn distance(&self, s: &ActionStats, v: [f32; 4]) -> f32 {
-        Self::distance_in(&self.mesh, s.mean, v)
+        Self::distance_in(&self.mesh, s.action, s.mean, v)
     }
 
-    fn distance_in(view: &ViewScale, mean: [f32; 4], v: [f32; 4]) -> f32 {
+    /// How far `v` is from `action`'s calibrated `mean` in `view`, in that action's spread.
+    fn distance_in(view: &ViewScale, action: GazeAction, mean: [f32; 4], v: [f32; 4]) -> f32 {
+        let scale = &view.scale[action_index(action)];
         (0..4)
-            .map(|k| ((v[k] - mean[k]) / view.scale[k]).powi(2))
+            .map(|k| ((v[k] - mean[k]) / scale[k]).powi(2))
             .sum::<f32>()
             .sqrt()
     }
@@ -246,7 +260,7 @@ impl Classifier {
             .filter_map(|s| {
                 Some((
                     s.action,
-                    Self::distance_in(view, s.in_view(view.view)?.mean, v),
+                    Self::distance_in(view, s.action, s.in_view(view.view)?.mean, v),
                 ))
             })
             .collect();

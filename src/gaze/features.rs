@@ -31,6 +31,21 @@ pub mod idx {
     pub const REGION_BROW: usize = 66;
 }
 
+/// How far `model`'s landmark depth is stretched before the head's yaw and pitch are read
+/// from it, so that both landmark models read a head turn alike (and `max_head_turn_deg`
+/// means the same degrees with either). The single face mesh with attention's depth runs at
+/// 0.90 of the face mesh model's: on the virtual pilot's posed frames (persons 101–116, the
+/// head within ±14°), its yaw reads the rendered turn at a slope of 0.90 per person (0.83–0.97)
+/// and its pitch at 0.90 of the face mesh's, where the face mesh and iris models read yaw at
+/// 0.99 (0.91–1.06). Unstretched, a head turned 25° from where the pilot calibrated read as
+/// 19.5–20.2° and was not always refused (`max_head_turn_deg` 20).
+pub fn depth_gain(model: LandmarkModel) -> f32 {
+    match model {
+        LandmarkModel::FaceMeshAndIris => 1.0,
+        LandmarkModel::FaceMeshWithAttention => 1.10,
+    }
+}
+
 /// The two measurements of the eye the classifier reads: both have the openness and brow
 /// height; they differ in the eye corners the iris is placed against.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -74,7 +89,8 @@ pub struct Features {
     /// eye region's brow and corners, where a raise lifts it 1.8–3.4× as far above a `wide`
     /// as that model's mesh brow does (README, "The single model").
     pub brow: f32,
-    /// Head yaw, rad (+ = turned to the subject's left), from the landmarks' depth.
+    /// Head yaw, rad (+ = turned to the subject's left), from the landmarks' depth (stretched
+    /// by [`depth_gain`] of their model).
     pub head_yaw: f32,
     /// Head pitch, rad (+ = chin down, as measured on rendered faces; 0 is not exactly level:
     /// compare with the calibrated pose).
@@ -166,7 +182,8 @@ impl Features {
         let other = p(idx::OTHER_OUTER);
         let iod = (other - outer).length().max(1e-6);
         let eye_line = other - outer;
-        let z = |i: usize| face.landmarks[i].z;
+        let gain = depth_gain(face.model);
+        let z = |i: usize| face.landmarks[i].z * gain;
         let vertical_span = (p(idx::CHIN) - p(idx::FOREHEAD)).length().max(1e-6);
         // The iris model's eye contour: lower lid 0..=8 (33 … 133), upper lid 9..=15 (246 … 173).
         let region = &face.right_eye.region;
