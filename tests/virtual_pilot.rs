@@ -67,7 +67,7 @@ fn the_tracker_finds_the_rendered_iris_where_the_renderer_put_it() {
 #[test]
 fn a_turned_head_looking_at_the_same_point_gives_the_same_compensated_features() {
     use gazerace::gaze::classify::{PoseReference, compensate};
-    use gazerace::tuning::PoseCompensation;
+    use gazerace::tuning::ClassifierTuning;
     let rig = FaceRig::astronaut().unwrap();
     let mut pipe = pipeline();
     let look = Look {
@@ -84,7 +84,8 @@ fn a_turned_head_looking_at_the_same_point_gives_the_same_compensated_features()
             .unwrap()
     };
     let front = features(Expression::default());
-    let c = PoseCompensation::mesh();
+    // The face-mesh view's compensation of the landmark models the default engine ran.
+    let c = ClassifierTuning::default().fit(front.landmarks).pose;
     let reference = PoseReference {
         head_rad: [front.head_yaw, front.head_pitch],
         center: front.vector(),
@@ -94,9 +95,11 @@ fn a_turned_head_looking_at_the_same_point_gives_the_same_compensated_features()
     // alone is within the fit's residual spread (≈ 0.02 per feature), so the whole set is
     // judged: compensated, the features move by well under two thirds as much as raw, and no
     // pose is made worse by more than half that spread. Measured on December 24, the crops
-    // mapped as MediaPipe maps them: raw 0.209 in all, compensated 0.118, each pose
-    // 0.021–0.034 (three of the four move only 0.028–0.042 raw, so the residual spread is most
-    // of what is left; before, with the detector's input 1.5 px off MediaPipe's, under half).
+    // mapped as MediaPipe maps them: with the face mesh and iris models, raw 0.209 in all,
+    // compensated 0.118, each pose 0.021–0.034 (three of the four move only 0.028–0.042 raw,
+    // so the residual spread is most of what is left; before, with the detector's input 1.5 px
+    // off MediaPipe's, under half); with the single face mesh with attention, LiteRT's default
+    // since, raw 0.194, compensated 0.113, each pose 0.013–0.043 from 0.036–0.058.
     let (mut moved_sum, mut left_sum) = (0.0, 0.0);
     for e in [
         Expression {
@@ -156,7 +159,7 @@ fn a_short_virtual_calibration_reads_actions_and_a_turned_head_reads_as_center()
         last = camera_action(&mut camera, &mut pipe, t, GazeAction::FarLeft);
     }
     assert_eq!(last, Some(GazeAction::FarLeft));
-    // The head turned 25° (past the 15° limit) while the eyes do far-right: center, held.
+    // The head turned 25° (past the 20° limit) while the eyes do far-right: center, held.
     let rest = camera.person().rest_head_deg;
     camera.set_pose(
         [rest[0] + 25.0, rest[1], rest[2]],

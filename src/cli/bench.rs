@@ -107,7 +107,7 @@ pub struct BenchArgs {
     /// reaching the sim, ms (fixed, so runs stay deterministic; `bench --gaze` measures it).
     #[arg(long, default_value_t = gazerace::virtual_pilot::eye_bot::DEFAULT_PROCESSING_S * 1e3)]
     eye_latency_ms: f64,
-    /// Eye bot: the inference engine, auto | litert | litert-one (LiteRT, the single face mesh with attention) | ort | tract.
+    /// Eye bot: the inference engine, auto (LiteRT with the single face mesh with attention when found, else ONNX Runtime, else tract) | litert-one (that single model) | litert (LiteRT with the face mesh and iris models) | ort | tract.
     #[arg(long, default_value = "auto")]
     engine: EngineChoice,
     /// Gaze bot: misread actions at the rates of this confusion matrix (the JSON written by

@@ -31,7 +31,7 @@ pub struct EvalArgs {
     /// Blocks with nuisance per person (with --nuisance).
     #[arg(long, default_value_t = 6)]
     posed_blocks: usize,
-    /// Inference engine: auto | litert | litert-one (LiteRT, the single face mesh with attention) | ort | tract.
+    /// Inference engine: auto (LiteRT with the single face mesh with attention when found, else ONNX Runtime, else tract) | litert-one (that single model) | litert (LiteRT with the face mesh and iris models) | ort | tract.
     #[arg(long, default_value = "auto")]
     engine: EngineChoice,
     /// Write the evaluation (matrices and counts) as JSON here; `bench --confusion` reads it.

@@ -27,7 +27,7 @@ pub struct GazeSourceArgs {
     /// Camera resolution, WIDTHxHEIGHT.
     #[arg(long, default_value = "640x480", value_parser = parse_size)]
     resolution: UVec2,
-    /// Inference engine: auto | litert | litert-one (LiteRT, the single face mesh with attention) | ort | tract.
+    /// Inference engine: auto (LiteRT with the single face mesh with attention when found, else ONNX Runtime, else tract) | litert-one (that single model) | litert (LiteRT with the face mesh and iris models) | ort | tract.
     #[arg(long, default_value = "auto")]
     pub engine: EngineChoice,
 }

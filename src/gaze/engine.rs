@@ -134,10 +134,13 @@ impl ModelSet {
 /// Which engine to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum EngineChoice {
-    /// The fastest engine whose library is found: LiteRT, then ONNX Runtime, else tract.
+    /// The fastest engine whose library is found: LiteRT with the single face mesh with
+    /// attention (LiteRT with the face mesh and iris models if that model cannot be set up),
+    /// then ONNX Runtime, else tract. A profile calibrated on the two models is still read
+    /// with them ([`super::FaceTracker::use_model`]).
     #[default]
     Auto,
-    /// LiteRT only (an error if the library is missing).
+    /// LiteRT with the face mesh and iris models (an error if the library is missing).
     Litert,
     /// LiteRT with MediaPipe's single face mesh with attention instead of the face mesh and
     /// iris models (mesh and eyes in one pass; `litert-one`).
@@ -199,8 +202,9 @@ pub trait Engine: Send {
     }
 }
 
-/// Opens an engine for `models`. `Auto` tries LiteRT, then ONNX Runtime, and falls back to
-/// tract, saying in the returned note which were passed over and why.
+/// Opens an engine for `models`. `Auto` tries LiteRT with the single model, then LiteRT with
+/// the two models, then ONNX Runtime, and falls back to tract, saying in the returned note
+/// which were passed over and why.
 pub fn open_engine(
     choice: EngineChoice,
     models: &ModelSet,
@@ -215,7 +219,18 @@ pub fn open_engine(
         }
         EngineChoice::Auto => {
             let litert = match LiteRtEngine::new(models) {
-                Ok(e) => return Ok((Box::new(e), None)),
+                Ok(e) => {
+                    return Ok(match e.with_one_model() {
+                        Ok(one) => (Box::new(one), None),
+                        Err(why) => (
+                            Box::new(LiteRtEngine::new(models)?),
+                            Some(format!(
+                                "the single face mesh with attention not used ({why}); \
+                                 running LiteRT with the face mesh and iris models"
+                            )),
+                        ),
+                    });
+                }
                 Err(why) => why,
             };
             match OrtEngine::new(models) {

@@ -2,7 +2,7 @@
 //! a second to place the crop afresh), crop it square and rotated, run the 468-point face
 //! mesh, crop each eye, run the iris model (the subject's left eye mirrored), and map every
 //! point back to frame pixels. The next frame's face crop comes from this frame's landmarks.
-//! With an engine that offers it (`--engine litert-one`), MediaPipe's single face mesh with
+//! With an engine that offers it (LiteRT's, by default), MediaPipe's single face mesh with
 //! attention gives the mesh and the right eye in one pass instead ([`super::attention`]).
 
 use super::GazeError;

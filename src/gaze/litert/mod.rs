@@ -760,8 +760,8 @@ impl LiteRtEngine {
     /// Offers MediaPipe's single face mesh with attention to the tracker
     /// ([`Engine::run_face_with_irises`]): the mesh and the eyes in one pass, 0.5–0.7× the
     /// tracked frame of the two models. Compiled here, so that a failure shows at start-up.
-    /// Its landmarks are its own, not the two models' (README, "The single model"), so it is
-    /// chosen (`--engine litert-one`), not the default.
+    /// Its landmarks are its own, not the two models' (README, "The single model"), and the
+    /// classifier has a fit of its own for them; `auto` and `--engine litert-one` use it.
     pub fn with_one_model(mut self) -> Result<Self, GazeError> {
         use super::attention::{FILE_NAME, MODEL, custom_ops_at_version_1};
         let compiled = (|| {
