@@ -131,9 +131,11 @@ impl ClassifierTuning {
 
 /// How one landmark model's features move with the head and how steady they are beyond what a
 /// frontal calibration sees: fitted on virtual persons 101–116 (`scripts/gaze/fit_pose.py`
-/// for the two models, `scripts/gaze/two_views.py` for the single one).
+/// for the two models' weights and nuisance spread, `scripts/gaze/two_views.py` for their
+/// spread per action and for the whole of the single model's fit).
 /// A fit is one whole: `settings.ron` gives all its fields or none (no field of one model's
-/// fit is filled in from another's).
+/// fit is filled in from another's), but for `eye_nuisance_sd_by_action`, which a fit written
+/// before it existed lacks.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LandmarkFit {
@@ -156,7 +158,8 @@ pub struct LandmarkFit {
     /// down moves more with the head than one at the centre, so its distances are taken in
     /// its own spread. `nuisance_sd` scaled per feature by how much more or less that action's
     /// compensated features spread than all actions' on the fitting persons' posed frames
-    /// (their median absolute deviations; `scripts/gaze/two_views.py`). `None` (a fit written
+    /// (the median absolute deviation of its residuals from its calibrated mean, about their
+    /// median, over all ten actions' root mean square; `scripts/gaze/two_views.py`). `None` (a fit written
     /// before December 24): `nuisance_sd` for every action. The face-mesh view, where `raise`
     /// is read, keeps `nuisance_sd` for all.
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -3,8 +3,9 @@
 posed accuracy is stuck" and `ClassifierTuning::raise_margin_sd` were measured with.
 
     gazerace gaze eval --persons 16 --first-seed 101 --frontal-blocks 1 --nuisance \
-        --posed-blocks 6 --frames train.csv
-    gazerace gaze eval --persons 5 --nuisance --first-seed 1 --frames test1.csv   # and 6, 11, …
+        --posed-blocks 6 --engine litert --frames train.csv
+    gazerace gaze eval --persons 5 --nuisance --first-seed 1 --engine litert \
+        --frames test1.csv   # and 6, 11, …
     python3 scripts/gaze/classifier_trials.py train.csv test1.csv [test6.csv …]
 
 It reads the frames as `scripts/gaze/fit_pose.py` does (each person's profile rebuilt from the

@@ -4,8 +4,9 @@ under other rules: how `FilterTuning::vote_share` (0.4) and the rule that ambigu
 not vote were chosen, and what they cost.
 
     gazerace gaze eval --persons 16 --first-seed 101 --frontal-blocks 1 --nuisance \
-        --posed-blocks 6 --frames train.csv
-    gazerace gaze eval --persons 5 --nuisance --first-seed 1 --frames test1.csv   # and 6, 11, …
+        --posed-blocks 6 --engine litert --frames train.csv
+    gazerace gaze eval --persons 5 --nuisance --first-seed 1 --engine litert \
+        --frames test1.csv   # and 6, 11, …
     python3 scripts/gaze/filter_trials.py train.csv test1.csv [test6.csv …]
 
 The filter only sees each frame's raw reading (`raw`, `rejected`, `eyes_closed`, no face when

@@ -3,7 +3,7 @@
 nuisance spread (`LandmarkFit::nuisance_sd`) from virtual pilots' frames.
 
     gazerace gaze eval --persons 16 --first-seed 101 --frontal-blocks 1 --nuisance \
-        --posed-blocks 6 --frames train.csv
+        --posed-blocks 6 --engine litert --frames train.csv
     python3 scripts/gaze/fit_pose.py [--eye] train.csv [test.csv]
 
 Each person's profile is rebuilt from their calibration frames (the last `frames_per_action`

@@ -11,8 +11,10 @@ What `LandmarkFit::attention` was made with:
     python3 scripts/gaze/two_views.py --prefix ATTENTION_ --from-means train.csv [test1.csv …]
 
 and the two models' spread per action (their weights and nuisance spread are `fit_pose.py`'s,
-which this reproduces on the same frames):
+which this reproduces on the same frames, read with `--engine litert`):
 
+    gazerace gaze eval --persons 16 --first-seed 101 --frontal-blocks 1 --nuisance \
+        --posed-blocks 6 --engine litert --frames train.csv
     python3 scripts/gaze/two_views.py --nuisance 0.02,0.02,0.01,0.003 train.csv [tests …]
 
 The weights are `fit_pose.py`'s and `fit_pose.py --eye`'s (least squares on the fitting
@@ -20,13 +22,16 @@ persons' held posed frames; with `--from-means`, the terms taken at each frame's
 action's calibrated mean rather than at its measured features, which reads the single model
 better and the two models worse). The eye view's spread per action is the nuisance spread
 scaled, per feature, by how much more or less that action's compensated features spread on
-the fitting persons' posed frames than all actions' do (the median absolute deviation, as
-the residuals are heavy-tailed; `LandmarkFit::eye_nuisance_sd_by_action`). The nuisance
+the fitting persons' posed frames than all ten actions' do in the root mean square (the
+median absolute deviation of each action's residuals from its calibrated mean, taken about
+their median, as the residuals are heavy-tailed: `LandmarkFit::eye_nuisance_sd_by_action`;
+`raise`'s row is fitted too, though the eye view never reads it). The nuisance
 spread, one for both views as the classifier takes it, is the value of a small grid that
 reads the fitting persons best (frontal % + posed %, per frame), unless `--nuisance` gives
 it. It prints the Rust constants for `src/tuning.rs`, then per file (the fitting persons
 first) the per-frame accuracy frontal and posed, the share of held `raise` frames read
-`raise`, and the frames read `raise` that were meant as another action. Held frames are those
+`raise`, and the frames read `raise` that were meant as another action, with the spread per
+action and then without it (one spread for all, as before December 24). Held frames are those
 `fit_pose.py` scores (0.35 s after the intent changed, eyes open); the temporal filter is not
 modelled (`gazerace gaze eval` gives the filtered figures). Last, for candidates of
 `LandmarkFit::closed_of_squint`, the share of the fitting persons' frames whose openness is
@@ -69,8 +74,9 @@ def distances(g, cal_p, w, nuisance):
 
 def action_shape(cal, held, w):
     """Per action (rows in `ACTIONS` order) and feature, how much more or less its compensated
-    features spread on the posed held frames than all actions' do: each action's median
-    absolute deviation from its calibrated mean over the root mean square of those."""
+    features spread on the posed held frames than all actions' do: the median absolute
+    deviation (about their median) of each action's residuals from its calibrated mean, over
+    the root mean square of those."""
     resid = {a: [] for a in ACTIONS}
     for p, g in held[held.posed].groupby("person"):
         head0, stats = fp.profile(cal[cal.person == p], w)

@@ -2,7 +2,7 @@
 
 use super::CliError;
 use super::common::{check_replay, load_airframe, parse_size, threads_or_all, write_json};
-use super::gaze_source::user_tuning;
+use super::gaze_source::{open_engine_saying, user_tuning};
 use clap::{Args, Subcommand};
 use gazerace::autopilot::AutopilotChoice;
 use gazerace::bench::sweep::{self, Shard};
@@ -107,7 +107,7 @@ pub struct BenchArgs {
     /// reaching the sim, ms (fixed, so runs stay deterministic; `bench --gaze` measures it).
     #[arg(long, default_value_t = gazerace::virtual_pilot::eye_bot::DEFAULT_PROCESSING_S * 1e3)]
     eye_latency_ms: f64,
-    /// Eye bot: the inference engine, auto (LiteRT with the single face mesh with attention when found, else ONNX Runtime, else tract) | litert-one (that single model) | litert (LiteRT with the face mesh and iris models) | ort | tract.
+    /// Eye bot: the inference engine, auto (LiteRT with the single face mesh with attention, or with the two models if that cannot be set up; else ONNX Runtime; else tract) | litert-one (that single model) | litert (LiteRT with the face mesh and iris models) | ort | tract.
     #[arg(long, default_value = "auto")]
     engine: EngineChoice,
     /// Gaze bot: misread actions at the rates of this confusion matrix (the JSON written by
@@ -266,6 +266,7 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
     let mut specs = Vec::new();
     for kind in &args.pilot {
         if *kind == PilotKind::EyeBot {
+            drop(open_engine_saying(args.engine)?);
             let mut tuning = user_tuning();
             tuning.actions = bots.gaze.magnitudes;
             specs.push(BenchPilot::EyeBot(Box::new(EyeBotParams {
@@ -433,15 +434,20 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CliError> {
             gazerace::bench::gaze_table(&gaze_rows, mediapipe.as_ref())
         );
         let (p50, p95) = gazerace::bench::virtual_render_ms(200)?;
-        // The pipeline the virtual pilot feeds by default: the two models.
-        let tracked = gaze_rows
-            .iter()
-            .filter(|r| !r.one_model)
-            .map(|r| r.frame_ms.p50)
-            .fold(f64::INFINITY, f64::min);
+        // Against the pipeline the virtual pilot feeds by default (`auto`: the fastest engine)
+        // and against the two models'.
+        let fastest = |two_models: bool| {
+            gaze_rows
+                .iter()
+                .filter(|r| !(two_models && r.one_model))
+                .map(|r| r.frame_ms.p50)
+                .fold(f64::INFINITY, f64::min)
+        };
+        let (tracked, two) = (fastest(false), fastest(true));
         println!(
-            "virtual pilot: a rendered 640×480 frame takes {p50:.2} ms (p95 {p95:.2}), {:.0} % of the fastest two-model tracked frame ({tracked:.2} ms)\n",
-            100.0 * p50 / tracked
+            "virtual pilot: a rendered 640×480 frame takes {p50:.2} ms (p95 {p95:.2}), {:.0} % of the fastest tracked frame ({tracked:.2} ms), {:.0} % of the fastest two-model one ({two:.2} ms)\n",
+            100.0 * p50 / tracked,
+            100.0 * p50 / two
         );
     }
     let mut render_rows = Vec::new();

@@ -50,7 +50,7 @@ pub struct FlyArgs {
     /// Camera index for --input eye.
     #[arg(long, conflicts_with = "gaze_input")]
     camera: Option<u32>,
-    /// Inference engine: auto (LiteRT with the single face mesh with attention when found, else ONNX Runtime, else tract) | litert-one (that single model) | litert (LiteRT with the face mesh and iris models) | ort | tract.
+    /// Inference engine: auto (LiteRT with the single face mesh with attention, or with the two models if that cannot be set up; else ONNX Runtime; else tract) | litert-one (that single model) | litert (LiteRT with the face mesh and iris models) | ort | tract.
     #[arg(long, default_value = "auto")]
     engine: gazerace::gaze::EngineChoice,
 }

@@ -4,7 +4,7 @@
 
 use super::CliError;
 use super::common::write_json;
-use super::gaze_source::user_tuning;
+use super::gaze_source::{open_engine_saying, user_tuning};
 use clap::Args;
 use gazerace::gaze::EngineChoice;
 use gazerace::virtual_pilot::eval::{EvalPlan, evaluate};
@@ -31,7 +31,7 @@ pub struct EvalArgs {
     /// Blocks with nuisance per person (with --nuisance).
     #[arg(long, default_value_t = 6)]
     posed_blocks: usize,
-    /// Inference engine: auto (LiteRT with the single face mesh with attention when found, else ONNX Runtime, else tract) | litert-one (that single model) | litert (LiteRT with the face mesh and iris models) | ort | tract.
+    /// Inference engine: auto (LiteRT with the single face mesh with attention, or with the two models if that cannot be set up; else ONNX Runtime; else tract) | litert-one (that single model) | litert (LiteRT with the face mesh and iris models) | ort | tract.
     #[arg(long, default_value = "auto")]
     engine: EngineChoice,
     /// Write the evaluation (matrices and counts) as JSON here; `bench --confusion` reads it.
@@ -60,6 +60,7 @@ pub fn run(a: EvalArgs) -> Result<ExitCode, CliError> {
     let threads = a
         .threads
         .unwrap_or_else(gazerace::parallel::default_threads);
+    drop(open_engine_saying(a.engine)?);
     let e = evaluate(&persons, &user_tuning(), a.engine, plan, threads)?;
     println!("{}", table(&e));
     eprintln!(

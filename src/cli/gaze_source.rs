@@ -27,7 +27,7 @@ pub struct GazeSourceArgs {
     /// Camera resolution, WIDTHxHEIGHT.
     #[arg(long, default_value = "640x480", value_parser = parse_size)]
     resolution: UVec2,
-    /// Inference engine: auto (LiteRT with the single face mesh with attention when found, else ONNX Runtime, else tract) | litert-one (that single model) | litert (LiteRT with the face mesh and iris models) | ort | tract.
+    /// Inference engine: auto (LiteRT with the single face mesh with attention, or with the two models if that cannot be set up; else ONNX Runtime; else tract) | litert-one (that single model) | litert (LiteRT with the face mesh and iris models) | ort | tract.
     #[arg(long, default_value = "auto")]
     pub engine: EngineChoice,
 }
@@ -73,12 +73,22 @@ pub fn open_source(a: &GazeSourceArgs) -> Result<Box<dyn FrameSource>, CliError>
 
 /// Opens the inference engine chosen and a face tracker on it, saying on stderr which it is.
 pub fn open_tracker(choice: EngineChoice, both_eyes: bool) -> Result<FaceTracker, CliError> {
+    let engine = open_engine_saying(choice)?;
+    Ok(FaceTracker::new(engine).with_both_eyes(both_eyes))
+}
+
+/// Opens the inference engine chosen, saying on stderr which it is (and, for `auto`, what
+/// was passed over and why): for commands that open their engines themselves, once per
+/// person or run (`gaze eval`, the eye bot's `bench`), this is opened to say it and dropped.
+pub fn open_engine_saying(
+    choice: EngineChoice,
+) -> Result<Box<dyn gazerace::gaze::Engine>, CliError> {
     let (engine, note) = open_engine(choice, &ModelSet::builtin())?;
     if let Some(n) = note {
         eprintln!("{n}");
     }
     eprintln!("engine: {}", engine.describe());
-    Ok(FaceTracker::new(engine).with_both_eyes(both_eyes))
+    Ok(engine)
 }
 
 /// The eye-control tuning the game flies with: the user's settings' (`tuning` in

@@ -67,7 +67,7 @@ pub struct PlayArgs {
     /// Calibration profile for eye input (default: the pilot's, in the data folder).
     #[arg(long)]
     profile: Option<PathBuf>,
-    /// Inference engine for eye input: auto (LiteRT with the single face mesh with attention when found, else ONNX Runtime, else tract) | litert-one (that single model) | litert (LiteRT with the face mesh and iris models) | ort | tract.
+    /// Inference engine for eye input: auto (LiteRT with the single face mesh with attention, or with the two models if that cannot be set up; else ONNX Runtime; else tract) | litert-one (that single model) | litert (LiteRT with the face mesh and iris models) | ort | tract.
     #[arg(long, default_value = "auto")]
     engine: gazerace::gaze::EngineChoice,
     /// Open the eye calibration screen first.

@@ -12,7 +12,7 @@
 use super::calibrate::{ActionStats, Profile};
 use super::face::LandmarkModel;
 use super::features::{Features, View};
-use crate::control::GazeAction;
+use crate::control::{GazeAction, action_index};
 use crate::tuning::{ClassifierTuning, FilterTuning, PoseCompensation};
 use serde::Serialize;
 use std::collections::VecDeque;
@@ -125,11 +125,6 @@ struct ViewScale {
     view: View,
     reference: PoseReference,
     scale: [[f32; 4]; 10],
-}
-
-/// `a`'s place in [`GazeAction::ALL`].
-fn action_index(a: GazeAction) -> usize {
-    GazeAction::ALL.iter().position(|&x| x == a).unwrap_or(0)
 }
 
 /// The per-frame classifier: a profile and the thresholds it is read with, with the fit of

@@ -219,17 +219,14 @@ pub fn open_engine(
         }
         EngineChoice::Auto => {
             let litert = match LiteRtEngine::new(models) {
-                Ok(e) => {
-                    return Ok(match e.with_one_model() {
-                        Ok(one) => (Box::new(one), None),
-                        Err(why) => (
-                            Box::new(LiteRtEngine::new(models)?),
-                            Some(format!(
-                                "the single face mesh with attention not used ({why}); \
-                                 running LiteRT with the face mesh and iris models"
-                            )),
-                        ),
+                Ok(mut e) => {
+                    let note = e.add_one_model().err().map(|why| {
+                        format!(
+                            "the single face mesh with attention not used ({why}); \
+                             running LiteRT with the face mesh and iris models"
+                        )
                     });
+                    return Ok((Box::new(e), note));
                 }
                 Err(why) => why,
             };

@@ -38,7 +38,7 @@ pub mod idx {
 /// head within ±14°), its yaw reads the rendered turn at a slope of 0.90 per person (0.83–0.97)
 /// and its pitch at 0.90 of the face mesh's, where the face mesh and iris models read yaw at
 /// 0.99 (0.91–1.06). Unstretched, a head turned 25° from where the pilot calibrated read as
-/// 19.5–20.2° and was not always refused (`max_head_turn_deg` 20).
+/// 18.5–20.2° and was not always refused (`max_head_turn_deg` 20).
 pub fn depth_gain(model: LandmarkModel) -> f32 {
     match model {
         LandmarkModel::FaceMeshAndIris => 1.0,

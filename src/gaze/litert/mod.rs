@@ -763,6 +763,13 @@ impl LiteRtEngine {
     /// Its landmarks are its own, not the two models' (README, "The single model"), and the
     /// classifier has a fit of its own for them; `auto` and `--engine litert-one` use it.
     pub fn with_one_model(mut self) -> Result<Self, GazeError> {
+        self.add_one_model()?;
+        Ok(self)
+    }
+
+    /// [`LiteRtEngine::with_one_model`] in place: on an error the engine is left as it was,
+    /// running the face mesh and iris models.
+    pub fn add_one_model(&mut self) -> Result<(), GazeError> {
         use super::attention::{FILE_NAME, MODEL, custom_ops_at_version_1};
         let compiled = (|| {
             let rt = runtime()?;
@@ -780,7 +787,7 @@ impl LiteRtEngine {
             message,
         })?;
         self.attention = Some(compiled);
-        Ok(self)
+        Ok(())
     }
 }
 
