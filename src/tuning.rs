@@ -159,9 +159,9 @@ pub struct LandmarkFit {
     /// its own spread. `nuisance_sd` scaled per feature by how much more or less that action's
     /// compensated features spread than all actions' on the fitting persons' posed frames
     /// (the median absolute deviation of its residuals from its calibrated mean, about their
-    /// median, over all ten actions' root mean square; `scripts/gaze/two_views.py`). `None` (a fit written
-    /// before December 24): `nuisance_sd` for every action. The face-mesh view, where `raise`
-    /// is read, keeps `nuisance_sd` for all.
+    /// median, over all ten actions' root mean square; `scripts/gaze/two_views.py`). `None`
+    /// (a fit written before December 24): `nuisance_sd` for every action. The face-mesh
+    /// view, where `raise` is read, keeps `nuisance_sd` for all.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub eye_nuisance_sd_by_action: Option<[[f32; 4]; 10]>,
     /// Openness below which the eye counts as closed, as a share of the calibrated squint's
