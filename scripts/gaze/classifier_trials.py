@@ -14,7 +14,7 @@ per test file, the per-frame nearest-mean accuracy (frontal %, posed %) of:
 
 - the classifier as shipped before December 23, every action read in the face-mesh view (the
   face mesh and iris models' pose weights and nuisance spread, `LandmarkFit::face_mesh_and_iris`
-  in `src/tuning.rs`; the eye view since, `Features::eye_gaze`, is modelled by `two_views.py`);
+  in `src/tuning/`; the eye view since, `Features::eye_gaze`, is modelled by `two_views.py`);
 - two more pose terms, the brow's products with yaw and pitch (refitted on the training file);
 - each action's own spread, with its log-determinant, instead of the pooled spread;
 - each action's features predicted under the head's pose from its calibrated mean, instead
@@ -44,13 +44,13 @@ ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
 
 
 def shipped():
-    """The pose weights and nuisance spread in src/tuning.rs."""
-    src = open(os.path.join(ROOT, "src", "tuning.rs")).read()
+    """The face mesh and iris models' pose weights and nuisance spread in src/tuning/fits.rs."""
+    src = open(os.path.join(ROOT, "src", "tuning", "fits.rs")).read()
     rows = []
     for name in ["HORIZONTAL", "VERTICAL", "OPENNESS", "BROW"]:
         m = re.search(r"COEF_%s: \[f32; POSE_TERMS\] = \[(.*?)\];" % name, src, re.S)
         rows.append([float(v) for v in m.group(1).split(",") if v.strip()])
-    nuisance = re.search(r"nuisance_sd: \[(.*?)\]", src.split("pub fn face_mesh_and_iris()")[1])
+    nuisance = re.search(r" NUISANCE_SD: \[f32; 4\] = \[(.*?)\]", src)
     return np.array(rows), [float(v) for v in nuisance.group(1).split(",")]
 
 

@@ -12,7 +12,7 @@ features compensated to the `center` phase's mean head pose. The weights are fit
 squares on the held frames (0.35 s after the intent changed, eyes open) of the blocks with
 nuisance: the shift of each feature from its action's calibrated mean, against the terms of
 `PoseCompensation::terms`. The fit is iterated (the profile depends on the weights). It prints
-the weights as Rust arrays for `src/tuning.rs`, the residual spread per feature, and the
+the weights as Rust arrays for `src/tuning/fits.rs`, the residual spread per feature, and the
 nuisance spread (a small grid, the one that reads the fitting persons best); with a
 second file (persons not in the fit), it also prints the per-frame accuracy a nearest-mean
 reading gets there, frontal and posed, before and after. With `--eye`, the same for the

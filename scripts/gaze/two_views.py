@@ -28,7 +28,7 @@ their median, as the residuals are heavy-tailed: `LandmarkFit::eye_nuisance_sd_b
 `raise`'s row is fitted too, though the eye view never reads it). The nuisance
 spread, one for both views as the classifier takes it, is the value of a small grid that
 reads the fitting persons best (frontal % + posed %, per frame), unless `--nuisance` gives
-it. It prints the Rust constants for `src/tuning.rs`, then per file (the fitting persons
+it. It prints the Rust constants for `src/tuning/fits.rs`, then per file (the fitting persons
 first) the per-frame accuracy frontal and posed, the share of held `raise` frames read
 `raise`, and the frames read `raise` that were meant as another action, with the spread per
 action and then without it (one spread for all, as before December 24). Held frames are those

@@ -50,6 +50,15 @@ impl LandmarkModel {
         LandmarkModel::FaceMeshWithAttention,
     ];
 
+    /// The single model when `one_model`, else the face mesh and iris models.
+    fn of(one_model: bool) -> Self {
+        if one_model {
+            LandmarkModel::FaceMeshWithAttention
+        } else {
+            LandmarkModel::FaceMeshAndIris
+        }
+    }
+
     /// The name used in files and messages (`face-mesh-and-iris`, `face-mesh-with-attention`).
     pub fn name(self) -> &'static str {
         match self {
@@ -165,20 +174,12 @@ impl FaceTracker {
 
     /// The landmark models the next frame runs.
     pub fn model(&self) -> LandmarkModel {
-        if self.one_model {
-            LandmarkModel::FaceMeshWithAttention
-        } else {
-            LandmarkModel::FaceMeshAndIris
-        }
+        LandmarkModel::of(self.one_model)
     }
 
     /// The landmark models this engine runs best: the single model when it offers it.
     pub fn preferred_model(&self) -> LandmarkModel {
-        if self.engine.offers_face_with_irises() {
-            LandmarkModel::FaceMeshWithAttention
-        } else {
-            LandmarkModel::FaceMeshAndIris
-        }
+        LandmarkModel::of(self.engine.offers_face_with_irises())
     }
 
     /// Whether this engine can run `model` (every engine runs the face mesh and iris models).
@@ -286,10 +287,7 @@ impl FaceTracker {
                 continue;
             };
             let t = Instant::now();
-            let model = match eye {
-                Some(_) => LandmarkModel::FaceMeshWithAttention,
-                None => LandmarkModel::FaceMeshAndIris,
-            };
+            let model = LandmarkModel::of(eye.is_some());
             let right_eye = match eye {
                 Some(eye) => eye,
                 None => self.eye(frame, &landmarks, RIGHT_EYE_CORNERS, false)?,
